@@ -1,0 +1,1 @@
+"""Playroom package."""
