@@ -1,0 +1,412 @@
+"""`Playroom`: the two-avatar simulation that the server, the scripted players and `PlayroomEnv` drive.
+
+Each `step` takes one action per role, advances physics by one observation step (1/30 s) and returns one
+`AvatarObservation` per role: the first-person RGB image with the grasp target outlined, the words the
+other avatar said this step, and privileged data (poses, held object, objects in view, grasp target).
+
+Holding: each avatar has a mocap "hand" placed on its view axis; grabbing activates a soft weld between
+the hand and the object. The object keeps colliding, so it pushes, touches and rests on things, and it
+follows the view: looking up lifts it. All holding state lives in `MjData` (`mocap_pos`, `mocap_quat`,
+`eq_active`), so `get_state`/`set_state` capture it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sim.actions import MOVE_DIRECTIONS, AvatarAction
+from sim.catalogue import SIZE_SCALE
+from sim.config import SimConfig
+from sim.mjcf import (
+    CAMERA_FORWARD_M,
+    EYE_HEIGHT_M,
+    GROUP_AVATAR,
+    GROUP_CEILING,
+    GROUP_COLLIDER,
+    GROUP_MESH,
+    GROUP_SHELL,
+    BuildOptions,
+    build_mjcf,
+    furniture_body,
+    hold_weld,
+    object_body,
+)
+from sim.render import RoomRenderer, draw_box_outline, project
+from sim.room_spec import ROLES, RoomSpec
+from sim.sampling import AVATAR_RADIUS_M, sample_room
+from sim.shapes import get_shape
+
+_RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
+BOX_RGB = (255, 255, 255)
+"""Colour of the grasp-target outline drawn into observations."""
+
+
+@dataclass(frozen=True)
+class AvatarPose:
+    """Where an avatar is and where it looks."""
+
+    pos_m: tuple[float, float]
+    """Base position on the floor."""
+    yaw_rad: float
+    """Heading; 0 looks along +x, positive turns left."""
+    pitch_rad: float
+    """View pitch; positive looks up."""
+    camera_pos_m: tuple[float, float, float]
+    """Position of the first-person camera."""
+
+
+@dataclass(frozen=True, eq=False)
+class AvatarObservation:
+    """What one avatar perceives after a step, plus privileged data for training and task checks."""
+
+    rgb: np.ndarray
+    """(H, W, 3) uint8 first-person view with the grasp target's bounding box outlined."""
+    heard: str
+    """Words the other avatar said this step ("" if none)."""
+    pose: AvatarPose
+    """Privileged: the avatar's pose."""
+    held: int
+    """Privileged: index of the held small object, or -1."""
+    grasp_target: int
+    """Privileged: index of the object `grab` would take now, or -1."""
+    visible: tuple[int, ...]
+    """Privileged: indices of small objects in view (centre or top unoccluded and in the frame)."""
+    visible_furniture: tuple[int, ...]
+    """Privileged: indices of furniture items in view."""
+
+
+class Playroom:
+    """A Playroom room with a setter and a solver avatar, stepped at `config.control_hz`."""
+
+    def __init__(self, config: SimConfig | None = None) -> None:
+        self.config = config or SimConfig()
+        self.spec: RoomSpec | None = None
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self._renderer: RoomRenderer | None = None
+        self.step_count = 0
+        self.transcript: list[tuple[int, str, str]] = []
+        """Every utterance so far as (step, speaker role, text)."""
+
+    # ----------------------------------------------------------------------------------------- lifecycle
+    def reset(self, spec: RoomSpec | None = None, *, seed: int | None = None) -> dict[str, AvatarObservation]:
+        """Builds the room of `spec` (or samples one from `seed`) and returns the first observations."""
+        if spec is None:
+            if seed is None:
+                raise ValueError("reset: give a RoomSpec or a seed")
+            spec = sample_room(seed)
+        elif not isinstance(spec, RoomSpec):
+            raise ValueError(f"reset: spec is a {type(spec).__name__}; need a RoomSpec")
+        width, height = self.config.max_view
+        xml = build_mjcf(spec, BuildOptions(self.config.timestep_s, width, height))
+        model = mujoco.MjModel.from_xml_string(xml)
+        if self._renderer is not None:
+            self._renderer.close()
+        self.spec, self.model, self.data = spec, model, mujoco.MjData(model)
+        self._renderer = RoomRenderer(model)
+        self._index_model()
+        for role in ROLES:
+            a = spec.avatars[role]
+            self.data.qpos[self._qadr[role]["yaw"]] = a.yaw_rad
+            self.data.ctrl[self._act[role]["yaw"]] = a.yaw_rad
+        mujoco.mj_forward(model, self.data)
+        self.step_count = 0
+        self.transcript = []
+        self._held = {role: -1 for role in ROLES}
+        self._hold = {role: (0.0, np.array([1.0, 0.0, 0.0, 0.0])) for role in ROLES}
+        self._heard = {role: "" for role in ROLES}
+        return self._observe()
+
+    def close(self) -> None:
+        """Frees rendering resources."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------------------------------- stepping
+    def step(self, actions: Mapping[str, AvatarAction | Mapping | None]) -> dict[str, AvatarObservation]:
+        """Applies one action per role for one observation step and returns the new observations.
+
+        A missing role does nothing. Invalid actions raise ValueError before anything changes.
+        """
+        if self.model is None:
+            raise RuntimeError("step before reset: call reset(spec or seed) first")
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions: {type(actions).__name__}; need a mapping role -> action")
+        unknown = set(actions) - set(ROLES)
+        if unknown:
+            raise ValueError(f"actions: unknown roles {sorted(unknown)}; allowed: {list(ROLES)}")
+        parsed = {role: AvatarAction.parse(actions.get(role), who=f"actions[{role!r}]") for role in ROLES}
+        data, cfg = self.data, self.config
+        dt = cfg.step_s
+        for role, action in parsed.items():
+            act = self._act[role]
+            if action.grab:
+                self._toggle_grab(role)
+            yaw = data.ctrl[act["yaw"]] - math.radians(cfg.max_yaw_rate_deg_s) * action.look[0] * dt
+            limit = math.radians(cfg.pitch_limit_deg)
+            pitch = min(limit, max(-limit, data.ctrl[act["pitch"]] + math.radians(cfg.max_pitch_rate_deg_s) * action.look[1] * dt))
+            data.ctrl[act["yaw"]] = yaw
+            data.ctrl[act["pitch"]] = pitch
+            forward, left = MOVE_DIRECTIONS[action.move] * cfg.move_speed_m_s
+            c, s = math.cos(yaw), math.sin(yaw)
+            data.ctrl[act["vx"]] = c * forward - s * left
+            data.ctrl[act["vy"]] = s * forward + c * left
+            if self._held[role] >= 0:
+                self._place_hand(role, yaw, pitch)
+        mujoco.mj_step(self.model, data, nstep=cfg.substeps)
+        self.step_count += 1
+        for role, other in (("setter", "solver"), ("solver", "setter")):
+            self._heard[role] = parsed[other].say
+        for role in ROLES:
+            if parsed[role].say:
+                self.transcript.append((self.step_count, role, parsed[role].say))
+        return self._observe()
+
+    @property
+    def time_s(self) -> float:
+        """Returns the simulated time since reset."""
+        return float(self.data.time) if self.data is not None else 0.0
+
+    # ---------------------------------------------------------------------------------------------- state
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Returns a copy of the full physics state (for exact replay and recording)."""
+        d = self.data
+        return {
+            "time": np.array([d.time]),
+            "qpos": d.qpos.copy(),
+            "qvel": d.qvel.copy(),
+            "act": d.act.copy(),
+            "ctrl": d.ctrl.copy(),
+            "qacc_warmstart": d.qacc_warmstart.copy(),
+            "mocap_pos": d.mocap_pos.copy(),
+            "mocap_quat": d.mocap_quat.copy(),
+            "eq_active": d.eq_active.copy(),
+        }
+
+    def held_objects(self) -> dict[str, int]:
+        """Returns the held object index (or -1) per role."""
+        return dict(self._held)
+
+    def pose(self, role: str) -> AvatarPose:
+        """Returns an avatar's pose."""
+        q, d = self._qadr[role], self.data
+        cam = self._cam[role]
+        return AvatarPose(
+            (float(d.qpos[q["x"]] + self._base0[role][0]), float(d.qpos[q["y"]] + self._base0[role][1])),
+            float(d.qpos[q["yaw"]]),
+            float(d.qpos[q["pitch"]]),
+            tuple(float(v) for v in d.cam_xpos[cam]),
+        )
+
+    def object_position(self, i: int) -> np.ndarray:
+        """Returns the world position of small object `i`'s origin (the centre of its base)."""
+        return self.data.xpos[self._object_bodies[i]].copy()
+
+    def render_view(self, view: str, size: tuple[int, int] | None = None) -> np.ndarray:
+        """Returns an RGB image of "setter", "solver" (first person, no outline) or "overhead" at `size`."""
+        width, height = size or self.config.viewer_size or self.config.view_size
+        if view == "overhead":
+            groups = (GROUP_SHELL, GROUP_MESH, *GROUP_AVATAR.values())
+            return self._renderer.render(self.data, self._overhead_cam, width, height, groups)
+        if view not in ROLES:
+            raise ValueError(f"view: {view!r}; allowed: setter, solver, overhead")
+        return self._renderer.render(self.data, self._cam[view], width, height, self._view_groups[view])
+
+    # ------------------------------------------------------------------------------------------ internals
+    def _index_model(self) -> None:
+        m, spec = self.model, self.spec
+        name = mujoco.mj_name2id
+        self._qadr, self._act, self._cam, self._base_body, self._base0 = {}, {}, {}, {}, {}
+        self._view_groups, self._hand = {}, {}
+        for role in ROLES:
+            self._qadr[role] = {
+                k: int(m.jnt_qposadr[name(m, mujoco.mjtObj.mjOBJ_JOINT, f"{role}_{k}")]) for k in ("x", "y", "yaw", "pitch")
+            }
+            self._act[role] = {
+                k: name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{role}_{k}") for k in ("vx", "vy", "yaw", "pitch")
+            }
+            self._cam[role] = name(m, mujoco.mjtObj.mjOBJ_CAMERA, role)
+            self._base_body[role] = name(m, mujoco.mjtObj.mjOBJ_BODY, role)
+            self._base0[role] = spec.avatars[role].pos_m
+            self._hand[role] = int(m.body_mocapid[name(m, mujoco.mjtObj.mjOBJ_BODY, f"{role}_hold")])
+            other = "solver" if role == "setter" else "setter"
+            self._view_groups[role] = (GROUP_SHELL, GROUP_MESH, GROUP_CEILING, GROUP_AVATAR[other])
+        self._overhead_cam = name(m, mujoco.mjtObj.mjOBJ_CAMERA, "overhead")
+        n = len(spec.objects)
+        self._object_bodies = np.array([name(m, mujoco.mjtObj.mjOBJ_BODY, object_body(i)) for i in range(n)], dtype=np.int32)
+        self._furniture_bodies = np.array(
+            [name(m, mujoco.mjtObj.mjOBJ_BODY, furniture_body(i)) for i in range(len(spec.furniture))], dtype=np.int32
+        )
+        self._weld = {
+            role: [name(m, mujoco.mjtObj.mjOBJ_EQUALITY, hold_weld(role, i)) for i in range(n)] for role in ROLES
+        }
+        # body id -> object index (-1 for everything else), for ray hits.
+        self._body_to_object = np.full(m.nbody, -1, dtype=np.int32)
+        self._body_to_object[self._object_bodies] = np.arange(n, dtype=np.int32)
+        self._body_to_furniture = np.full(m.nbody, -1, dtype=np.int32)
+        self._body_to_furniture[self._furniture_bodies] = np.arange(len(spec.furniture), dtype=np.int32)
+        # Local bounding boxes (8 corners) and centres of each object, at its size.
+        corners, centres, heights = [], [], []
+        for o in spec.objects:
+            half = get_shape(o.type).half_extents * SIZE_SCALE[o.size]
+            corners.append([[sx * half[0], sy * half[1], half[2] * (sz + 1) / 2] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            centres.append([0.0, 0.0, half[2] / 2])
+            heights.append(half[2])
+        self._object_corners = np.array(corners, dtype=np.float64).reshape(n, 8, 3)
+        self._object_centres = np.array(centres, dtype=np.float64).reshape(n, 3)
+        self._object_heights = np.array(heights, dtype=np.float64)
+        self._object_radius = np.array(
+            [float(np.linalg.norm(get_shape(o.type).half_extents[:2])) * SIZE_SCALE[o.size] for o in spec.objects]
+        )
+        self._furniture_centres = np.array(
+            [[*f.pos_m, get_shape(f.type).height_m * 0.5] for f in spec.furniture], dtype=np.float64
+        ).reshape(-1, 3)
+        cfg = self.config
+        # Grasp rays: the reticle centre and a ring of 8 around it, in camera axes (x right, y up, -z ahead).
+        cone = math.tan(math.radians(cfg.grasp_cone_deg))
+        ring = [(0.0, 0.0)] + [(cone * math.cos(a), cone * math.sin(a)) for a in np.arange(8) * math.pi / 4]
+        self._grasp_rays_cam = np.array([[x, y, -1.0] for x, y in ring], dtype=np.float64)
+        self._grasp_rays_cam /= np.linalg.norm(self._grasp_rays_cam, axis=1, keepdims=True)
+        self._fovy = {role: float(m.cam_fovy[self._cam[role]]) for role in ROLES}
+        self._ray_geomid = np.zeros(max(2 * n + len(spec.furniture), 9), dtype=np.int32)
+        self._ray_dist = np.zeros(max(2 * n + len(spec.furniture), 9), dtype=np.float64)
+
+    def _camera_axes(self, role: str) -> tuple[np.ndarray, np.ndarray]:
+        cam = self._cam[role]
+        return self.data.cam_xpos[cam], self.data.cam_xmat[cam].reshape(3, 3)
+
+    def _grasp_target(self, role: str) -> tuple[int, float]:
+        if self._held[role] >= 0:
+            return -1, 0.0
+        pos, mat = self._camera_axes(role)
+        rays = self._grasp_rays_cam @ mat.T  # (9, 3) world directions
+        geomid, dist = self._ray_geomid[:9], self._ray_dist[:9]
+        mujoco.mj_multiRay(
+            self.model, self.data, pos, rays.ravel(), _RAY_GROUPS, 1, self._base_body[role], geomid, dist, None, 9,
+            self.config.reach_m,
+        )
+        other_held = {h for r, h in self._held.items() if r != role}
+        for k in range(9):  # the centre ray first, then the ring
+            if geomid[k] < 0 or dist[k] > self.config.reach_m:
+                continue
+            obj = int(self._body_to_object[self.model.geom_bodyid[geomid[k]]])
+            if obj >= 0 and obj not in other_held:
+                return obj, float(dist[k])
+        return -1, 0.0
+
+    def _toggle_grab(self, role: str) -> None:
+        held = self._held[role]
+        if held >= 0:
+            self.data.eq_active[self._weld[role][held]] = 0
+            self._held[role] = -1
+            return
+        target, _ = self._grasp_target(role)
+        if target < 0:
+            return
+        pos, _ = self._camera_axes(role)
+        body = self._object_bodies[target]
+        centre = self.data.xpos[body] + self.data.xmat[body].reshape(3, 3) @ self._object_centres[target]
+        lo, hi = self.config.hold_distance_m
+        distance = min(hi, max(lo, float(np.linalg.norm(centre - pos))))
+        # Keep the object's orientation relative to the avatar's heading.
+        yaw = float(self.data.qpos[self._qadr[role]["yaw"]])
+        q_rel = np.empty(4)
+        mujoco.mju_mulQuat(q_rel, np.array([math.cos(yaw / 2), 0, 0, -math.sin(yaw / 2)]), self.data.xquat[body])
+        self._hold[role] = (distance, q_rel)
+        self._held[role] = target
+        self._place_hand(role, float(self.data.ctrl[self._act[role]["yaw"]]), float(self.data.ctrl[self._act[role]["pitch"]]))
+        self.data.eq_active[self._weld[role][target]] = 1
+
+    def _place_hand(self, role: str, yaw: float, pitch: float) -> None:
+        """Moves the role's mocap hand so the held object's centre sits on the commanded view axis."""
+        distance, q_rel = self._hold[role]
+        i = self._held[role]
+        q = self._qadr[role]
+        base = np.array(
+            [self.data.qpos[q["x"]] + self._base0[role][0], self.data.qpos[q["y"]] + self._base0[role][1], 0.0]
+        )
+        cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+        eye = base + np.array([cy * cp * CAMERA_FORWARD_M, sy * cp * CAMERA_FORWARD_M, EYE_HEIGHT_M + sp * CAMERA_FORWARD_M])
+        centre = eye + distance * np.array([cy * cp, sy * cp, sp])
+        # Never inside the holder's own body: keep the centre out of its cylinder.
+        horizontal = math.hypot(centre[0] - base[0], centre[1] - base[1])
+        min_h = AVATAR_RADIUS_M + self._object_radius[i] + 0.05
+        if horizontal < min_h:
+            centre[0] = base[0] + cy * min_h
+            centre[1] = base[1] + sy * min_h
+        centre[2] = max(centre[2], self._object_heights[i] / 2 + 0.005)
+        quat = np.empty(4)
+        mujoco.mju_mulQuat(quat, np.array([math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]), q_rel)
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, quat)
+        hand = self._hand[role]
+        self.data.mocap_pos[hand] = centre - rot.reshape(3, 3) @ self._object_centres[i]
+        self.data.mocap_quat[hand] = quat
+
+    def _visible(self, role: str) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        n = len(self.spec.objects)
+        pos, mat = self._camera_axes(role)
+        bodies = self._object_bodies
+        # Object centres and tops, then furniture centres: (2n + F, 3) points.
+        rot = self.data.xmat[bodies].reshape(n, 3, 3)
+        centres = self.data.xpos[bodies] + np.einsum("nij,nj->ni", rot, self._object_centres)
+        tops = self.data.xpos[bodies] + np.einsum("nij,nj->ni", rot, self._object_centres * 1.9)
+        points = np.concatenate([centres, tops, self._furniture_centres])
+        width, height = self.config.view_size
+        uv, in_front = project(points, pos, mat, self._fovy[role], width, height)
+        in_frame = in_front & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
+        k = len(points)
+        if not in_frame.any():
+            return (), ()
+        vec = points - pos
+        dist = np.linalg.norm(vec, axis=1)
+        vec = vec / np.maximum(dist, 1e-9)[:, None]
+        geomid, hit = self._ray_geomid[:k], self._ray_dist[:k]
+        mujoco.mj_multiRay(
+            self.model, self.data, pos, vec.ravel(), _RAY_GROUPS, 1, self._base_body[role], geomid, hit, None, k, 30.0
+        )
+        hit_body = np.where(geomid >= 0, self.model.geom_bodyid[np.maximum(geomid, 0)], -1)
+        hit_object = np.where(hit_body >= 0, self._body_to_object[np.maximum(hit_body, 0)], -1)
+        hit_furniture = np.where(hit_body >= 0, self._body_to_furniture[np.maximum(hit_body, 0)], -1)
+        index = np.arange(n)
+        seen = in_frame[:n] & (hit_object[:n] == index) | in_frame[n : 2 * n] & (hit_object[n : 2 * n] == index)
+        seen_furniture = in_frame[2 * n :] & (hit_furniture[2 * n :] == np.arange(k - 2 * n))
+        return tuple(int(i) for i in np.flatnonzero(seen)), tuple(int(i) for i in np.flatnonzero(seen_furniture))
+
+    def _outline(self, role: str, target: int, image: np.ndarray) -> None:
+        body = self._object_bodies[target]
+        corners = self.data.xpos[body] + self._object_corners[target] @ self.data.xmat[body].reshape(3, 3).T
+        pos, mat = self._camera_axes(role)
+        height, width = image.shape[:2]
+        uv, in_front = project(corners, pos, mat, self._fovy[role], width, height)
+        if not in_front.all():
+            return
+        x0, y0 = np.floor(uv.min(axis=0)).astype(int)
+        x1, y1 = np.ceil(uv.max(axis=0)).astype(int)
+        draw_box_outline(image, (x0, y0, x1, y1), BOX_RGB)
+
+    def _observe(self) -> dict[str, AvatarObservation]:
+        out = {}
+        width, height = self.config.view_size
+        for role in ROLES:
+            target, _ = self._grasp_target(role)
+            rgb = self._renderer.render(self.data, self._cam[role], width, height, self._view_groups[role])
+            if target >= 0:
+                self._outline(role, target, rgb)
+            visible, visible_furniture = self._visible(role)
+            out[role] = AvatarObservation(
+                rgb=rgb,
+                heard=self._heard[role],
+                pose=self.pose(role),
+                held=self._held[role],
+                grasp_target=target,
+                visible=visible,
+                visible_furniture=visible_furniture,
+            )
+        return out
