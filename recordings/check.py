@@ -19,12 +19,14 @@ def check_session(root: str | Path, decode_frames: bool = False) -> list[Problem
     problems: list[Problem] = []
     index_path = root / schema.SESSION_INDEX
     indexed: dict[int, dict] = {}
+    index_ok = True
     try:
         index = schema.load_json(index_path, schema.SESSION_FORMAT)
         for entry in index["episodes"]:
             indexed[int(entry["episode_id"])] = entry
     except (FormatError, KeyError, TypeError, ValueError) as exc:
         problems.append(Problem(index_path, f"{exc}; `playroom recordings repair` rebuilds it"))
+        index_ok = False
     finished: dict[int, Path] = {}
     for partial in schema.partial_episode_dirs(root):
         problems.append(Problem(partial, "unfinished episode; `playroom recordings repair` finishes it"))
@@ -39,6 +41,8 @@ def check_session(root: str | Path, decode_frames: bool = False) -> list[Problem
             problems.append(Problem(directory, f"holds episode_id {episode.start.episode_id}; name mismatch"))
         finished[episode.start.episode_id] = directory
         entry = indexed.get(episode.start.episode_id)
+        if not index_ok:
+            continue
         if entry is None:
             problems.append(
                 Problem(index_path, f"episode {episode.start.episode_id} is missing from the index")
@@ -52,11 +56,14 @@ def check_session(root: str | Path, decode_frames: bool = False) -> list[Problem
                 )
             )
     for episode_id in sorted(set(indexed) - set(finished)):
-        problems.append(
-            Problem(root / schema.episode_dir_name(episode_id), "listed in the index but not readable")
-        )
-    ids = sorted(set(indexed) | set(finished))
-    missing = sorted(set(range(ids[-1] + 1)) - set(ids)) if ids else []
+        directory = root / schema.episode_dir_name(episode_id)
+        if not directory.exists():
+            problems.append(Problem(directory, "listed in the index but the directory is missing"))
+    on_disk = {
+        int(d.name[len("episode-") :][:6])
+        for d in schema.episode_dirs(root) + schema.partial_episode_dirs(root)
+    }
+    missing = sorted(set(range(max(on_disk) + 1)) - on_disk) if on_disk else []
     if missing:
         problems.append(Problem(root, f"episode ids have gaps: {missing[:20]} are absent"))
     return problems
