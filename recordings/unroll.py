@@ -225,7 +225,7 @@ def iter_unrolls(
         if len(traj) == 0:
             continue
         if buffer is None:
-            buffer, filled = _empty_unroll(T, traj, config.max_visible, tokenizer), 0
+            buffer, filled = _empty_unroll(T, traj, tokenizer), 0
         offset = 0
         while offset < len(traj):
             n = min(T - filled, len(traj) - offset)
@@ -236,12 +236,12 @@ def iter_unrolls(
             offset += n
             if filled == T:
                 yield buffer
-                buffer, filled = _empty_unroll(T, traj, config.max_visible, tokenizer), 0
+                buffer, filled = _empty_unroll(T, traj, tokenizer), 0
     if buffer is not None and filled > 0:
         yield buffer
 
 
-def _empty_unroll(T: int, like: Trajectory, max_visible: int, tokenizer: Callable | None) -> Unroll:
+def _empty_unroll(T: int, like: Trajectory, tokenizer: Callable | None) -> Unroll:
     def text() -> np.ndarray:
         return np.full(T, "", object)
 
@@ -254,7 +254,7 @@ def _empty_unroll(T: int, like: Trajectory, max_visible: int, tokenizer: Callabl
         heard=text(),
         prompt=text(),
         modifier=text(),
-        visible=np.full((T, max_visible), -1, np.int16),
+        visible=np.full((T, like.visible.shape[1]), -1, np.int16),
         step=np.full(T, -1, np.int64),
         episode_id=np.full(T, -1, np.int64),
         first=np.zeros(T, bool),
