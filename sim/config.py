@@ -34,6 +34,8 @@ class SimConfig:
     """A grabbed object is held on the view axis at its grab-time distance, clamped to this range."""
     grasp_cone_deg: float = 2.5
     """Half-angle of the ring of grasp rays around the reticle (a reticle of a few pixels, as for people)."""
+    rendered_roles: tuple[str, ...] = ("setter", "solver")
+    """Roles whose first-person RGB is rendered every step; the others' observations carry `rgb=None`."""
     episode_limit_s: float = 120.0
     """Episode length after which `PlayroomEnv` truncates (paper: 2 minutes)."""
 
@@ -51,6 +53,8 @@ class SimConfig:
         for name in ("move_speed_m_s", "max_yaw_rate_deg_s", "max_pitch_rate_deg_s", "reach_m", "episode_limit_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"SimConfig.{name}: {getattr(self, name)!r}; need a positive number")
+        if not set(self.rendered_roles) <= {"setter", "solver"}:
+            raise ValueError(f"SimConfig.rendered_roles: {self.rendered_roles!r}; allowed roles: setter, solver")
         if not 0 < self.pitch_limit_deg < 90:
             raise ValueError(f"SimConfig.pitch_limit_deg: {self.pitch_limit_deg!r}; allowed (0, 90)")
         lo, hi = self.hold_distance_m

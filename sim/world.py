@@ -64,8 +64,9 @@ class AvatarPose:
 class AvatarObservation:
     """What one avatar perceives after a step, plus privileged data for training and task checks."""
 
-    rgb: np.ndarray
-    """(H, W, 3) uint8 first-person view with the grasp target's bounding box outlined."""
+    rgb: np.ndarray | None
+    """(H, W, 3) uint8 first-person view with the grasp target's bounding box outlined (None when the role
+    is not in `SimConfig.rendered_roles`)."""
     heard: str
     """Words the other avatar said this step ("" if none)."""
     pose: AvatarPose
@@ -396,9 +397,11 @@ class Playroom:
         width, height = self.config.view_size
         for role in ROLES:
             target, _ = self._grasp_target(role)
-            rgb = self._renderer.render(self.data, self._cam[role], width, height, self._view_groups[role])
-            if target >= 0:
-                self._outline(role, target, rgb)
+            rgb = None
+            if role in self.config.rendered_roles:
+                rgb = self._renderer.render(self.data, self._cam[role], width, height, self._view_groups[role])
+                if target >= 0:
+                    self._outline(role, target, rgb)
             visible, visible_furniture = self._visible(role)
             out[role] = AvatarObservation(
                 rgb=rgb,

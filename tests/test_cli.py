@@ -1,0 +1,46 @@
+"""The `playroom` command: subcommands are listed and the simulator's commands run."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+
+from playroom_cli.main import build_parser, main
+
+
+def test_help_lists_the_subcommands(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    for command in ("sim", "bench"):
+        assert command in out
+
+
+def test_bench_lists_sim():
+    parser = build_parser()
+    args = parser.parse_args(["bench", "sim", "--quick", "--json"])
+    assert args.quick and args.json
+
+
+def test_sim_catalogue_writes_a_contact_sheet(tmp_path, capsys):
+    out = tmp_path / "sheet.png"
+    assert main(["sim", "catalogue", "--out", str(out), "--scale", "1"]) == 0
+    image = cv2.imread(str(out))
+    assert image is not None and image.shape[1] >= 96 * 5
+
+
+def test_sim_room_writes_views_and_prints_the_spec(tmp_path, capsys):
+    assert main(["sim", "room", "--seed", "2", "--out", str(tmp_path), "--json"]) == 0
+    spec = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert spec["seed"] == 2
+    for name in ("solver_96x72.png", "setter.png", "overhead.png"):
+        assert cv2.imread(str(tmp_path / name)) is not None
+
+
+def test_bench_sim_reports_every_number(monkeypatch):
+    from sim import bench
+
+    result = bench.run(quick=True, seeds=range(2))
+    for key in ("steps_per_s_both_views", "steps_per_s_one_view", "physics_steps_per_s", "new_room_ms", "bare_mujoco_ratio"):
+        assert result[key] > 0, key
+    json.dumps(result)
