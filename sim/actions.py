@@ -12,7 +12,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MOVES = ("none", "forward", "back", "left", "right", "forward_left", "forward_right", "back_left", "back_right")
+MOVES = (
+    "none",
+    "forward",
+    "back",
+    "left",
+    "right",
+    "forward_left",
+    "forward_right",
+    "back_left",
+    "back_right",
+)
 """The 9 move values, by index."""
 MOVE_DIRECTIONS = np.array(
     [[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=np.float64
@@ -51,7 +61,11 @@ class AvatarAction:
         move = fields.get("move", 0)
         if isinstance(move, np.ndarray) and move.shape == ():
             move = move.item()
-        if isinstance(move, bool) or not isinstance(move, int | np.integer) or not 0 <= int(move) < len(MOVES):
+        if (
+            isinstance(move, bool)
+            or not isinstance(move, int | np.integer)
+            or not 0 <= int(move) < len(MOVES)
+        ):
             raise ValueError(f"{who}.move: {move!r}; allowed: integers 0-8 ({', '.join(MOVES)})")
         look = fields.get("look", (0.0, 0.0))
         try:

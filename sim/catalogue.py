@@ -62,6 +62,7 @@ DETAIL_RGB: dict[str, tuple[float, float, float]] = {
     "glass": (0.55, 0.75, 0.90),
     "metal": (0.62, 0.64, 0.66),
     "beak": (1.00, 0.55, 0.00),
+    "spine": (0.20, 0.26, 0.45),
 }
 """Fixed colours of details (wheels, windows, leaves) that do not take the object's colour."""
 

@@ -15,7 +15,9 @@ def register_cli(sub, bench) -> None:
 
     cat = sim_sub.add_parser("catalogue", help="render a contact sheet of every object and furniture type")
     cat.add_argument("--out", default="catalogue.png", help="PNG to write (default: catalogue.png)")
-    cat.add_argument("--scale", type=int, default=3, help="nearest-neighbour upscaling for people (1 = 96x72 tiles)")
+    cat.add_argument(
+        "--scale", type=int, default=3, help="nearest-neighbour upscaling for people (1 = 96x72 tiles)"
+    )
     cat.set_defaults(handler=_catalogue)
 
     room = sim_sub.add_parser("room", help="render a room's first-person and overhead views, print its spec")

@@ -50,16 +50,26 @@ class SimConfig:
                 continue
             if len(value) != 2 or not all(isinstance(v, int) and 16 <= v <= 4096 for v in value):
                 raise ValueError(f"SimConfig.{name}: {value!r}; need (width, height) integers in 16-4096")
-        for name in ("move_speed_m_s", "max_yaw_rate_deg_s", "max_pitch_rate_deg_s", "reach_m", "episode_limit_s"):
+        for name in (
+            "move_speed_m_s",
+            "max_yaw_rate_deg_s",
+            "max_pitch_rate_deg_s",
+            "reach_m",
+            "episode_limit_s",
+        ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"SimConfig.{name}: {getattr(self, name)!r}; need a positive number")
         if not set(self.rendered_roles) <= {"setter", "solver"}:
-            raise ValueError(f"SimConfig.rendered_roles: {self.rendered_roles!r}; allowed roles: setter, solver")
+            raise ValueError(
+                f"SimConfig.rendered_roles: {self.rendered_roles!r}; allowed roles: setter, solver"
+            )
         if not 0 < self.pitch_limit_deg < 90:
             raise ValueError(f"SimConfig.pitch_limit_deg: {self.pitch_limit_deg!r}; allowed (0, 90)")
         lo, hi = self.hold_distance_m
         if not 0.3 <= lo <= hi <= self.reach_m:
-            raise ValueError(f"SimConfig.hold_distance_m: {self.hold_distance_m}; need 0.3 <= lo <= hi <= reach_m")
+            raise ValueError(
+                f"SimConfig.hold_distance_m: {self.hold_distance_m}; need 0.3 <= lo <= hi <= reach_m"
+            )
 
     @property
     def timestep_s(self) -> float:

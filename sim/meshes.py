@@ -38,6 +38,12 @@ def rotation(euler_deg: tuple[float, float, float]) -> np.ndarray:
     return rx @ ry @ rz
 
 
+def pointing_euler_deg(direction) -> tuple[float, float, float]:
+    """Returns intrinsic x-y-z Euler angles in degrees that turn local +z onto `direction`."""
+    dx, dy, dz = np.asarray(direction, dtype=np.float64) / np.linalg.norm(direction)
+    return (math.degrees(math.atan2(-dy, dz)), math.degrees(math.asin(max(-1.0, min(1.0, dx)))), 0.0)
+
+
 class MeshBuilder:
     """Accumulates flat-shaded primitives into one mesh; every method returns `self` for chaining."""
 
@@ -56,11 +62,16 @@ class MeshBuilder:
     def box(self, half_xyz, pos=(0.0, 0.0, 0.0), euler_deg=(0.0, 0.0, 0.0)) -> MeshBuilder:
         """Adds a box with the given half extents (4 vertices per face so edges stay sharp)."""
         hx, hy, hz = half_xyz
-        corners = np.array([[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        corners = np.array(
+            [[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+        )
         # Each face as 4 corner indices, counter-clockwise from outside.
         quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
         vertices = np.concatenate([corners[list(q)] for q in quads])
-        faces = np.array([[4 * i, 4 * i + 1, 4 * i + 2] for i in range(6)] + [[4 * i, 4 * i + 2, 4 * i + 3] for i in range(6)])
+        faces = np.array(
+            [[4 * i, 4 * i + 1, 4 * i + 2] for i in range(6)]
+            + [[4 * i, 4 * i + 2, 4 * i + 3] for i in range(6)]
+        )
         return self._add(vertices, faces, pos, euler_deg)
 
     def prism(
@@ -104,7 +115,11 @@ class MeshBuilder:
             for i in range(slices):
                 theta = 2 * math.pi * i / slices
                 vertices.append(
-                    [rx * math.cos(phi) * math.cos(theta), ry * math.cos(phi) * math.sin(theta), rz * math.sin(phi)]
+                    [
+                        rx * math.cos(phi) * math.cos(theta),
+                        ry * math.cos(phi) * math.sin(theta),
+                        rz * math.sin(phi),
+                    ]
                 )
         vertices.append([0.0, 0.0, rz])
         top = len(vertices) - 1
@@ -137,10 +152,43 @@ class MeshBuilder:
             cx, cy = radius * math.cos(angle) * scale_xy[0], radius * math.sin(angle) * scale_xy[1]
             length = 2 * math.pi * radius * max(scale_xy) * step / 360 * 1.08
             center = rot @ np.array([cx, cy, 0.0]) + np.asarray(pos, dtype=np.float64)
-            sub = MeshBuilder().box((thickness / 2, length / 2, depth / 2), euler_deg=(0.0, 0.0, math.degrees(angle)))
+            sub = MeshBuilder().box(
+                (thickness / 2, length / 2, depth / 2), euler_deg=(0.0, 0.0, math.degrees(angle))
+            )
             mesh = sub.build()
             self._add(mesh.vertices @ rot.T, mesh.faces, center, (0.0, 0.0, 0.0))
         return self
+
+    def wedge(self, half_xyz, pos=(0.0, 0.0, 0.0), euler_deg=(0.0, 0.0, 0.0)) -> MeshBuilder:
+        """Adds a right-triangular prism: the triangle (-x,-z), (+x,-z), (-x,+z) extruded along y (a fin, a sail)."""
+        hx, hy, hz = half_xyz
+        triangle = [(-hx, -hz), (hx, -hz), (-hx, hz)]
+        front = [np.array([x, -hy, z]) for x, z in triangle]
+        back = [np.array([x, hy, z]) for x, z in triangle]
+        polygons = [front, back] + [
+            [front[i], front[(i + 1) % 3], back[(i + 1) % 3], back[i]] for i in range(3)
+        ]
+        centroid = np.zeros(3)
+        vertices, faces = [], []
+        for polygon in polygons:
+            # Wind every face counter-clockwise seen from outside (its normal points away from the centroid).
+            normal = np.cross(polygon[1] - polygon[0], polygon[2] - polygon[0])
+            if normal @ (np.mean(polygon, axis=0) - centroid) < 0:
+                polygon = polygon[::-1]
+            base = len(vertices)
+            vertices += polygon
+            faces += [[base, base + k, base + k + 1] for k in range(1, len(polygon) - 1)]
+        return self._add(np.array(vertices), np.array(faces), pos, euler_deg)
+
+    def bar(self, start, end, half_width: float) -> MeshBuilder:
+        """Adds a square-section bar from point `start` to point `end` (a splayed leg, a strut)."""
+        start, end = np.asarray(start, dtype=np.float64), np.asarray(end, dtype=np.float64)
+        half_length = float(np.linalg.norm(end - start)) / 2
+        return self.box(
+            (half_width, half_width, half_length),
+            pos=(start + end) / 2,
+            euler_deg=pointing_euler_deg(end - start),
+        )
 
     def build(self) -> Mesh:
         """Returns the merged mesh."""

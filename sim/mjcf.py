@@ -215,7 +215,11 @@ def _shell(spec: RoomSpec) -> list[str]:
             f'contype="0" conaffinity="0" group="{GROUP_SHELL}"/>'
         )
         if feature.kind == "door":
-            knob = (px + ux * feature.width_m * 0.35 + nx * 0.04, py + uy * feature.width_m * 0.35 + ny * 0.04, 1.0)
+            knob = (
+                px + ux * feature.width_m * 0.35 + nx * 0.04,
+                py + uy * feature.width_m * 0.35 + ny * 0.04,
+                1.0,
+            )
             out.append(
                 f'<geom type="box" size="0.025 0.025 0.025" pos="{vec(knob)}" quat="{quat}" '
                 f'rgba="{rgba(rgb_of("metal"))}" contype="0" conaffinity="0" group="{GROUP_SHELL}"/>'
@@ -235,14 +239,18 @@ def _mesh_name(name: str, part: int, scale: float) -> str:
     return f"{name.replace(' ', '_')}_{part}_{scale:g}"
 
 
-def shape_geoms(shape: Shape, scale: float, colour: str, assets: dict[str, str], collide: str, mass: bool) -> str:
+def shape_geoms(
+    shape: Shape, scale: float, colour: str, assets: dict[str, str], collide: str, mass: bool
+) -> str:
     contype, conaffinity = collide.split()
     out = []
     for k, part in enumerate(shape.parts):
         mesh = _mesh_name(shape.name, k, scale)
         if mesh not in assets:
             vertices, faces = _mesh_text(shape.name, k)
-            assets[mesh] = f'<mesh name="{mesh}" vertex="{vertices}" face="{faces}" scale="{vec((scale,) * 3)}"/>'
+            assets[mesh] = (
+                f'<mesh name="{mesh}" vertex="{vertices}" face="{faces}" scale="{vec((scale,) * 3)}"/>'
+            )
         rgb = rgb_of(colour if part.colour == "main" else part.colour)
         out.append(
             f'<geom type="mesh" mesh="{mesh}" rgba="{rgba(rgb)}" contype="0" conaffinity="0" '
@@ -277,19 +285,26 @@ def _volume(type_: str, size) -> float:
 
 @cache
 def _avatar_mesh_text() -> dict[str, tuple[str, str]]:
-    body = MeshBuilder().prism(AVATAR_RADIUS_M, 0.45, pos=(0, 0, 0.5), sides=10, radius_top=AVATAR_RADIUS_M * 0.8)
+    body = MeshBuilder().prism(
+        AVATAR_RADIUS_M, 0.45, pos=(0, 0, 0.5), sides=10, radius_top=AVATAR_RADIUS_M * 0.8
+    )
     body.prism(0.12, 0.06, pos=(0, 0, 1.0), sides=8)  # neck
     head = MeshBuilder().box((0.16, 0.17, 0.13), pos=(0.0, 0, 0.0))
     visor = MeshBuilder().box((0.02, 0.13, 0.04), pos=(0.15, 0, 0.02))
     out = {}
     for name, builder in (("avatar_body", body), ("avatar_head", head), ("avatar_visor", visor)):
         mesh = builder.build()
-        out[name] = (" ".join(f"{v:.5g}" for v in mesh.vertices.ravel()), " ".join(map(str, mesh.faces.ravel())))
+        out[name] = (
+            " ".join(f"{v:.5g}" for v in mesh.vertices.ravel()),
+            " ".join(map(str, mesh.faces.ravel())),
+        )
     return out
 
 
 def avatar_assets() -> str:
-    return "".join(f'<mesh name="{n}" vertex="{v}" face="{fc}"/>' for n, (v, fc) in _avatar_mesh_text().items())
+    return "".join(
+        f'<mesh name="{n}" vertex="{v}" face="{fc}"/>' for n, (v, fc) in _avatar_mesh_text().items()
+    )
 
 
 def _avatar(role: str, pos_xy) -> str:

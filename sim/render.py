@@ -7,10 +7,13 @@ reused for every camera. `mujoco.Renderer` would make a new GL context per room.
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
 
 _GL_CONTEXT = None
+
 
 def gl_context():
     """Returns the process-wide OpenGL context, made current (created on first use)."""
@@ -26,6 +29,7 @@ def gl_context():
         _GL_CONTEXT = gl.GLContext(64, 64)  # MuJoCo renders into its own framebuffer; the size is unused
     _GL_CONTEXT.make_current()
     return _GL_CONTEXT
+
 
 class RoomRenderer:
     """Renders any camera of one compiled model at any size up to the model's offscreen buffer."""
@@ -95,7 +99,15 @@ class RoomRenderer:
         except Exception:  # noqa: BLE001 - interpreter shutdown may already have torn GL down
             pass
 
-def project(points_world: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_deg: float, width: int, height: int):
+
+def project(
+    points_world: np.ndarray,
+    cam_pos: np.ndarray,
+    cam_mat: np.ndarray,
+    fovy_deg: float,
+    width: int,
+    height: int,
+):
     """Returns pixel coordinates (N, 2) and a mask of points in front of the camera, for (N, 3) points."""
     rel = (points_world - cam_pos) @ cam_mat.reshape(3, 3)  # (N, 3) in camera axes: x right, y up, z back
     depth = -rel[:, 2]
@@ -105,6 +117,7 @@ def project(points_world: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, 
     u = width / 2 + focal * rel[:, 0] / safe
     v = height / 2 - focal * rel[:, 1] / safe
     return np.stack([u, v], axis=1), in_front
+
 
 def draw_box_outline(image: np.ndarray, box: tuple[int, int, int, int], rgb=(255, 255, 255)) -> None:
     """Draws a 1-pixel rectangle outline (x0, y0, x1, y1 inclusive) into an image, clipped to it."""

@@ -158,11 +158,16 @@ class RoomSpec:
                 height_m=float(_get(raw, "height_m", (int, float))),
                 wall_colour=_get(raw, "wall_colour", str),
                 ceiling_colour=_get(raw, "ceiling_colour", str),
-                features=tuple(_record(WallFeature, f, f"features[{i}]") for i, f in enumerate(_list(raw, "features"))),
-                furniture=tuple(
-                    _record(FurnitureSpec, f, f"furniture[{i}]") for i, f in enumerate(_list(raw, "furniture"))
+                features=tuple(
+                    _record(WallFeature, f, f"features[{i}]") for i, f in enumerate(_list(raw, "features"))
                 ),
-                objects=tuple(_record(ObjectSpec, o, f"objects[{i}]") for i, o in enumerate(_list(raw, "objects"))),
+                furniture=tuple(
+                    _record(FurnitureSpec, f, f"furniture[{i}]")
+                    for i, f in enumerate(_list(raw, "furniture"))
+                ),
+                objects=tuple(
+                    _record(ObjectSpec, o, f"objects[{i}]") for i, o in enumerate(_list(raw, "objects"))
+                ),
                 avatars={
                     role: _record(AvatarSpec, a, f"avatars.{role}")
                     for role, a in _get(raw, "avatars", dict).items()
@@ -228,7 +233,11 @@ def _validate(spec: RoomSpec) -> None:
             raise ValueError(f"{where}.pos_m: {o.pos_m} must be three finite numbers inside the room")
         kind, _, index = o.support.partition(":")
         limit = {"floor": None, "furniture": len(spec.furniture), "shelf": n_shelves}.get(kind, -1)
-        if limit == -1 or (limit is None) != (index == "") or (limit is not None and not _index_ok(index, limit)):
+        if (
+            limit == -1
+            or (limit is None) != (index == "")
+            or (limit is not None and not _index_ok(index, limit))
+        ):
             raise ValueError(f"{where}.support: {o.support!r}; allowed 'floor', 'furniture:<i>', 'shelf:<i>'")
     if sorted(spec.avatars) != sorted(ROLES):
         raise ValueError(f"RoomSpec.avatars: roles {sorted(spec.avatars)}; need exactly {list(ROLES)}")
@@ -277,7 +286,9 @@ def _record(cls, raw, where: str):
     required = {f.name for f in fields(cls) if f.default is MISSING}
     unknown = set(raw) - names
     if unknown:
-        raise ValueError(f"RoomSpec JSON: {where} has unknown fields {sorted(unknown)}; allowed {sorted(names)}")
+        raise ValueError(
+            f"RoomSpec JSON: {where} has unknown fields {sorted(unknown)}; allowed {sorted(names)}"
+        )
     missing = required - set(raw)
     if missing:
         raise ValueError(f"RoomSpec JSON: {where} is missing {sorted(missing)}")

@@ -13,8 +13,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.catalogue import FURNITURE, FURNITURE_SIZE_SCALE, OBJECT_COLOURS, SIZE_SCALE, SIZES, SMALL_OBJECTS, WALL_COLOURS
-from sim.room_spec import AvatarSpec, FurnitureSpec, ObjectSpec, RoomSpec, WallFeature, floor_contains, wall_segments
+from sim.catalogue import (
+    FURNITURE,
+    FURNITURE_SIZE_SCALE,
+    OBJECT_COLOURS,
+    SIZE_SCALE,
+    SIZES,
+    SMALL_OBJECTS,
+    WALL_COLOURS,
+)
+from sim.room_spec import (
+    AvatarSpec,
+    FurnitureSpec,
+    ObjectSpec,
+    RoomSpec,
+    WallFeature,
+    floor_contains,
+    wall_segments,
+)
 from sim.shapes import get_shape
 
 AVATAR_RADIUS_M = 0.25
@@ -61,7 +77,9 @@ def sample_room_from(rng: np.random.Generator, seed: int | None = None) -> RoomS
     raise RuntimeError(f"could not place a room in {_MAX_ATTEMPTS} attempts (seed {seed})")
 
 
-def furniture_footprint(type_: str, size: str, wall_start, wall_end, offset_m: float) -> tuple[Rect, tuple, float]:
+def furniture_footprint(
+    type_: str, size: str, wall_start, wall_end, offset_m: float
+) -> tuple[Rect, tuple, float]:
     """Returns (footprint, centre, yaw) of furniture standing against a wall at `offset_m` along it."""
     shape = get_shape(type_)
     scale = FURNITURE_SIZE_SCALE[size]
@@ -133,7 +151,9 @@ def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
                 continue
             if not free_on_wall(wall, off - half_along, off + half_along, 0.0, height):
                 continue
-            furniture.append(FurnitureSpec(type_, colour, size, wall, (float(centre[0]), float(centre[1])), float(yaw)))
+            furniture.append(
+                FurnitureSpec(type_, colour, size, wall, (float(centre[0]), float(centre[1])), float(yaw))
+            )
             rects.append(rect)
             floor_use[wall].append((off - half_along, off + half_along, height))
             break

@@ -27,7 +27,6 @@ from sim.mjcf import (
     EYE_HEIGHT_M,
     GROUP_AVATAR,
     GROUP_CEILING,
-    GROUP_COLLIDER,
     GROUP_MESH,
     GROUP_SHELL,
     BuildOptions,
@@ -151,7 +150,13 @@ class Playroom:
                 self._toggle_grab(role)
             yaw = data.ctrl[act["yaw"]] - math.radians(cfg.max_yaw_rate_deg_s) * action.look[0] * dt
             limit = math.radians(cfg.pitch_limit_deg)
-            pitch = min(limit, max(-limit, data.ctrl[act["pitch"]] + math.radians(cfg.max_pitch_rate_deg_s) * action.look[1] * dt))
+            pitch = min(
+                limit,
+                max(
+                    -limit,
+                    data.ctrl[act["pitch"]] + math.radians(cfg.max_pitch_rate_deg_s) * action.look[1] * dt,
+                ),
+            )
             data.ctrl[act["yaw"]] = yaw
             data.ctrl[act["pitch"]] = pitch
             forward, left = MOVE_DIRECTIONS[action.move] * cfg.move_speed_m_s
@@ -227,7 +232,8 @@ class Playroom:
         self._view_groups, self._hand = {}, {}
         for role in ROLES:
             self._qadr[role] = {
-                k: int(m.jnt_qposadr[name(m, mujoco.mjtObj.mjOBJ_JOINT, f"{role}_{k}")]) for k in ("x", "y", "yaw", "pitch")
+                k: int(m.jnt_qposadr[name(m, mujoco.mjtObj.mjOBJ_JOINT, f"{role}_{k}")])
+                for k in ("x", "y", "yaw", "pitch")
             }
             self._act[role] = {
                 k: name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{role}_{k}") for k in ("vx", "vy", "yaw", "pitch")
@@ -240,12 +246,16 @@ class Playroom:
             self._view_groups[role] = (GROUP_SHELL, GROUP_MESH, GROUP_CEILING, GROUP_AVATAR[other])
         self._overhead_cam = name(m, mujoco.mjtObj.mjOBJ_CAMERA, "overhead")
         n = len(spec.objects)
-        self._object_bodies = np.array([name(m, mujoco.mjtObj.mjOBJ_BODY, object_body(i)) for i in range(n)], dtype=np.int32)
+        self._object_bodies = np.array(
+            [name(m, mujoco.mjtObj.mjOBJ_BODY, object_body(i)) for i in range(n)], dtype=np.int32
+        )
         self._furniture_bodies = np.array(
-            [name(m, mujoco.mjtObj.mjOBJ_BODY, furniture_body(i)) for i in range(len(spec.furniture))], dtype=np.int32
+            [name(m, mujoco.mjtObj.mjOBJ_BODY, furniture_body(i)) for i in range(len(spec.furniture))],
+            dtype=np.int32,
         )
         self._weld = {
-            role: [name(m, mujoco.mjtObj.mjOBJ_EQUALITY, hold_weld(role, i)) for i in range(n)] for role in ROLES
+            role: [name(m, mujoco.mjtObj.mjOBJ_EQUALITY, hold_weld(role, i)) for i in range(n)]
+            for role in ROLES
         }
         # body id -> object index (-1 for everything else), for ray hits.
         self._body_to_object = np.full(m.nbody, -1, dtype=np.int32)
@@ -256,14 +266,24 @@ class Playroom:
         corners, centres, heights = [], [], []
         for o in spec.objects:
             half = get_shape(o.type).half_extents * SIZE_SCALE[o.size]
-            corners.append([[sx * half[0], sy * half[1], half[2] * (sz + 1) / 2] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            corners.append(
+                [
+                    [sx * half[0], sy * half[1], half[2] * (sz + 1) / 2]
+                    for sx in (-1, 1)
+                    for sy in (-1, 1)
+                    for sz in (-1, 1)
+                ]
+            )
             centres.append([0.0, 0.0, half[2] / 2])
             heights.append(half[2])
         self._object_corners = np.array(corners, dtype=np.float64).reshape(n, 8, 3)
         self._object_centres = np.array(centres, dtype=np.float64).reshape(n, 3)
         self._object_heights = np.array(heights, dtype=np.float64)
         self._object_radius = np.array(
-            [float(np.linalg.norm(get_shape(o.type).half_extents[:2])) * SIZE_SCALE[o.size] for o in spec.objects]
+            [
+                float(np.linalg.norm(get_shape(o.type).half_extents[:2])) * SIZE_SCALE[o.size]
+                for o in spec.objects
+            ]
         )
         self._furniture_centres = np.array(
             [[*f.pos_m, get_shape(f.type).height_m * 0.5] for f in spec.furniture], dtype=np.float64
@@ -289,7 +309,17 @@ class Playroom:
         rays = self._grasp_rays_cam @ mat.T  # (9, 3) world directions
         geomid, dist = self._ray_geomid[:9], self._ray_dist[:9]
         mujoco.mj_multiRay(
-            self.model, self.data, pos, rays.ravel(), _RAY_GROUPS, 1, self._base_body[role], geomid, dist, None, 9,
+            self.model,
+            self.data,
+            pos,
+            rays.ravel(),
+            _RAY_GROUPS,
+            1,
+            self._base_body[role],
+            geomid,
+            dist,
+            None,
+            9,
             self.config.reach_m,
         )
         other_held = {h for r, h in self._held.items() if r != role}
@@ -318,10 +348,16 @@ class Playroom:
         # Keep the object's orientation relative to the avatar's heading.
         yaw = float(self.data.qpos[self._qadr[role]["yaw"]])
         q_rel = np.empty(4)
-        mujoco.mju_mulQuat(q_rel, np.array([math.cos(yaw / 2), 0, 0, -math.sin(yaw / 2)]), self.data.xquat[body])
+        mujoco.mju_mulQuat(
+            q_rel, np.array([math.cos(yaw / 2), 0, 0, -math.sin(yaw / 2)]), self.data.xquat[body]
+        )
         self._hold[role] = (distance, q_rel)
         self._held[role] = target
-        self._place_hand(role, float(self.data.ctrl[self._act[role]["yaw"]]), float(self.data.ctrl[self._act[role]["pitch"]]))
+        self._place_hand(
+            role,
+            float(self.data.ctrl[self._act[role]["yaw"]]),
+            float(self.data.ctrl[self._act[role]["pitch"]]),
+        )
         self.data.eq_active[self._weld[role][target]] = 1
 
     def _place_hand(self, role: str, yaw: float, pitch: float) -> None:
@@ -330,10 +366,16 @@ class Playroom:
         i = self._held[role]
         q = self._qadr[role]
         base = np.array(
-            [self.data.qpos[q["x"]] + self._base0[role][0], self.data.qpos[q["y"]] + self._base0[role][1], 0.0]
+            [
+                self.data.qpos[q["x"]] + self._base0[role][0],
+                self.data.qpos[q["y"]] + self._base0[role][1],
+                0.0,
+            ]
         )
         cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
-        eye = base + np.array([cy * cp * CAMERA_FORWARD_M, sy * cp * CAMERA_FORWARD_M, EYE_HEIGHT_M + sp * CAMERA_FORWARD_M])
+        eye = base + np.array(
+            [cy * cp * CAMERA_FORWARD_M, sy * cp * CAMERA_FORWARD_M, EYE_HEIGHT_M + sp * CAMERA_FORWARD_M]
+        )
         centre = eye + distance * np.array([cy * cp, sy * cp, sp])
         # Never inside the holder's own body: keep the centre out of its cylinder.
         horizontal = math.hypot(centre[0] - base[0], centre[1] - base[1])
@@ -370,15 +412,30 @@ class Playroom:
         vec = vec / np.maximum(dist, 1e-9)[:, None]
         geomid, hit = self._ray_geomid[:k], self._ray_dist[:k]
         mujoco.mj_multiRay(
-            self.model, self.data, pos, vec.ravel(), _RAY_GROUPS, 1, self._base_body[role], geomid, hit, None, k, 30.0
+            self.model,
+            self.data,
+            pos,
+            vec.ravel(),
+            _RAY_GROUPS,
+            1,
+            self._base_body[role],
+            geomid,
+            hit,
+            None,
+            k,
+            30.0,
         )
         hit_body = np.where(geomid >= 0, self.model.geom_bodyid[np.maximum(geomid, 0)], -1)
         hit_object = np.where(hit_body >= 0, self._body_to_object[np.maximum(hit_body, 0)], -1)
         hit_furniture = np.where(hit_body >= 0, self._body_to_furniture[np.maximum(hit_body, 0)], -1)
         index = np.arange(n)
-        seen = in_frame[:n] & (hit_object[:n] == index) | in_frame[n : 2 * n] & (hit_object[n : 2 * n] == index)
+        seen = in_frame[:n] & (hit_object[:n] == index) | in_frame[n : 2 * n] & (
+            hit_object[n : 2 * n] == index
+        )
         seen_furniture = in_frame[2 * n :] & (hit_furniture[2 * n :] == np.arange(k - 2 * n))
-        return tuple(int(i) for i in np.flatnonzero(seen)), tuple(int(i) for i in np.flatnonzero(seen_furniture))
+        return tuple(int(i) for i in np.flatnonzero(seen)), tuple(
+            int(i) for i in np.flatnonzero(seen_furniture)
+        )
 
     def _outline(self, role: str, target: int, image: np.ndarray) -> None:
         body = self._object_bodies[target]
@@ -399,7 +456,9 @@ class Playroom:
             target, _ = self._grasp_target(role)
             rgb = None
             if role in self.config.rendered_roles:
-                rgb = self._renderer.render(self.data, self._cam[role], width, height, self._view_groups[role])
+                rgb = self._renderer.render(
+                    self.data, self._cam[role], width, height, self._view_groups[role]
+                )
                 if target >= 0:
                     self._outline(role, target, rgb)
             visible, visible_furniture = self._visible(role)

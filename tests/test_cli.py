@@ -41,6 +41,12 @@ def test_bench_sim_reports_every_number(monkeypatch):
     from sim import bench
 
     result = bench.run(quick=True, seeds=range(2))
-    for key in ("steps_per_s_both_views", "steps_per_s_one_view", "physics_steps_per_s", "new_room_ms", "bare_mujoco_ratio"):
+    for key in (
+        "steps_per_s_both_views",
+        "steps_per_s_one_view",
+        "physics_steps_per_s",
+        "new_room_ms",
+        "bare_mujoco_ratio",
+    ):
         assert result[key] > 0, key
     json.dumps(result)

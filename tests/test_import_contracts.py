@@ -30,6 +30,8 @@ def test_import_linter_contracts_hold():
 )
 def test_importing_a_package_loads_nothing_it_must_not(package, forbidden):
     code = f"import sys, {package}; print(' '.join(m for m in {forbidden!r} if m in sys.modules))"
-    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == ""

@@ -28,7 +28,9 @@ def hand_room(objects=(), furniture=None, solver=((2.0, 3.0), 0.0), setter=((6.0
     )
 
 
-def one_object_room(type_: str, size: str = "medium", colour: str = "red", distance_m: float = 1.0) -> RoomSpec:
+def one_object_room(
+    type_: str, size: str = "medium", colour: str = "red", distance_m: float = 1.0
+) -> RoomSpec:
     """Returns a room with one object on the floor `distance_m` in front of the solver."""
     obj = ObjectSpec(type_, colour, size, (2.0 + distance_m, 3.0, 0.001), 0.3, "floor")
     return hand_room(objects=(obj,))

@@ -39,8 +39,12 @@ def test_a_fresh_renderer_draws_the_same_pixels_as_a_reused_one():
 
 
 def test_projection_puts_a_point_ahead_at_the_image_centre():
-    cam_mat = np.array([[0, 0, -1], [-1, 0, 0], [0, 1, 0]], dtype=float).reshape(-1)  # columns: right, up, back
-    uv, in_front = project(np.array([[5.0, 0.0, 1.0], [-5.0, 0, 1]]), np.array([0.0, 0, 1]), cam_mat, 60, 96, 72)
+    cam_mat = np.array([[0, 0, -1], [-1, 0, 0], [0, 1, 0]], dtype=float).reshape(
+        -1
+    )  # columns: right, up, back
+    uv, in_front = project(
+        np.array([[5.0, 0.0, 1.0], [-5.0, 0, 1]]), np.array([0.0, 0, 1]), cam_mat, 60, 96, 72
+    )
     np.testing.assert_allclose(uv[0], [48, 36])
     assert in_front.tolist() == [True, False]
 

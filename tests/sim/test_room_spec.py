@@ -29,7 +29,16 @@ def test_rebuilding_from_json_gives_the_same_model_bit_for_bit():
     xml_a, xml_b = build_mjcf(spec, OPTIONS), build_mjcf(again, OPTIONS)
     assert xml_a == xml_b
     a, b = mujoco.MjModel.from_xml_string(xml_a), mujoco.MjModel.from_xml_string(xml_b)
-    for field in ("geom_pos", "geom_quat", "geom_size", "geom_rgba", "body_pos", "body_quat", "body_mass", "mesh_vert"):
+    for field in (
+        "geom_pos",
+        "geom_quat",
+        "geom_size",
+        "geom_rgba",
+        "body_pos",
+        "body_quat",
+        "body_mass",
+        "mesh_vert",
+    ):
         np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
 
 

@@ -51,7 +51,10 @@ def _penetrations(model, data, tolerance_m=1e-3):
     bad = []
     for c in data.contact[: data.ncon]:
         if c.dist < -tolerance_m:
-            names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]) for g in (c.geom1, c.geom2)]
+            names = [
+                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g])
+                for g in (c.geom1, c.geom2)
+            ]
             bad.append((names, c.dist))
     return bad
 
@@ -68,7 +71,11 @@ def test_nothing_interpenetrates_at_reset_and_objects_rest_within_half_a_second(
         free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
         for j in free:
             v = data.qvel[model.jnt_dofadr[j] : model.jnt_dofadr[j] + 6]
-            assert np.linalg.norm(v[:3]) < 0.05, (seed, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j), v)
+            assert np.linalg.norm(v[:3]) < 0.05, (
+                seed,
+                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j),
+                v,
+            )
         for i, o in enumerate(spec.objects):
             z0 = o.pos_m[2]
             body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"object_{i}")
