@@ -21,6 +21,7 @@ only builds the dataclasses below from JSON scalars and typed arrays, and refuse
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import struct
 import types
@@ -545,6 +546,11 @@ def _to_json(value: Any, arrays: list[np.ndarray]) -> Any:
     return value
 
 
+@functools.cache
+def _fields_of(cls: type) -> tuple[dict[str, Any], frozenset[str]]:
+    return get_type_hints(cls), frozenset(f.name for f in dataclasses.fields(cls))
+
+
 def _from_json(hint: Any, value: Any, arrays: list[np.ndarray], path: str) -> Any:
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
@@ -556,8 +562,7 @@ def _from_json(hint: Any, value: Any, arrays: list[np.ndarray], path: str) -> An
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, dict):
             _fail(path, f"expected an object, got {type(value).__name__}")
-        hints = get_type_hints(hint)
-        names = {f.name for f in dataclasses.fields(hint)}
+        hints, names = _fields_of(hint)
         if set(value) != names:
             _fail(path, f"expected fields {sorted(names)}, got {sorted(value)}")
         return hint(**{k: _from_json(hints[k], v, arrays, f"{path}.{k}") for k, v in value.items()})

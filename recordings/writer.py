@@ -11,13 +11,18 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
+import os
 import queue
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pyarrow as pa
 
 from recordings import schema
@@ -36,6 +41,8 @@ from recordings.protocol import (
     to_json_dict,
 )
 
+ENCODERS = ("process", "thread", "inline")
+
 
 @dataclass(frozen=True)
 class WriterConfig:
@@ -47,8 +54,9 @@ class WriterConfig:
     """A chunk is also flushed once its first step is this many wall-clock seconds old."""
     codec: CodecConfig = field(default_factory=CodecConfig)
     """How camera frames are compressed."""
-    background: bool = True
-    """Encode and write chunks on a background thread, so the caller's step loop only copies arrays."""
+    encoder: str = "process"
+    """Where chunks are encoded and written: "process" (a child process, so PyAV's hold on the GIL never
+    stalls the caller), "thread" (a background thread of this process) or "inline" (in `add_step`)."""
     max_pending_chunks: int = 1
     """Chunks that may wait for the background thread before `add_step` blocks; bounds memory and loss."""
 
@@ -57,6 +65,8 @@ class WriterConfig:
             raise ValueError(f"WriterConfig.chunk_steps: expected >= 1, got {self.chunk_steps}")
         if self.max_chunk_s <= 0:
             raise ValueError(f"WriterConfig.max_chunk_s: expected > 0, got {self.max_chunk_s}")
+        if self.encoder not in ENCODERS:
+            raise ValueError(f"WriterConfig.encoder: expected one of {ENCODERS}, got {self.encoder!r}")
         if self.max_pending_chunks < 1:
             raise ValueError(f"WriterConfig.max_pending_chunks: expected >= 1, got {self.max_pending_chunks}")
 
@@ -66,27 +76,97 @@ def codec_to_json(config: CodecConfig) -> dict:
     return {"name": config.name, "crf": config.crf, "preset": config.preset, "png_level": config.png_level}
 
 
-def write_chunk(
-    partial_dir: Path, index: int, start: EpisodeStart, steps: list[Step], codec: CodecConfig
+def raw_chunk_table(start: EpisodeStart, steps: list[Step]) -> pa.Table:
+    """Returns the chunk table of `steps` with raw (unencoded) frames: H*W*3 RGB bytes per row."""
+    raw = {camera: [s.frames[camera].tobytes() for s in steps] for camera in start.cameras}
+    return schema.steps_to_table(start, steps, raw)
+
+
+def encode_chunk_table(
+    partial_dir: Path, index: int, start: EpisodeStart, raw: pa.Table, codec: CodecConfig
 ) -> dict:
-    """Encodes and durably writes one chunk; returns its entry for the episode header."""
-    packets = {}
+    """Encodes the raw frames of a chunk table and writes the chunk durably; returns its header entry."""
+    table = raw
+    shape = (start.frame_height, start.frame_width, 3)
     for camera in start.cameras:
-        encoder = ChunkEncoder(codec, start.frame_height, start.frame_width)
-        packets[camera] = [encoder.encode(s.frames[camera]) for s in steps]
-    table = schema.steps_to_table(start, steps, packets)
+        encoder = ChunkEncoder(codec, *shape[:2])
+        name = f"frame.{camera}"
+        packets = [
+            encoder.encode(np.frombuffer(b, np.uint8).reshape(shape)) for b in raw.column(name).to_pylist()
+        ]
+        position = table.schema.get_field_index(name)
+        table = table.set_column(position, table.schema.field(name), pa.array(packets, pa.binary()))
     sink = io.BytesIO()
     with pa.ipc.new_file(sink, table.schema) as arrow_writer:
         arrow_writer.write_table(table)
     data = sink.getvalue()
-    name = schema.chunk_file_name(index)
-    schema.write_atomic(partial_dir / name, data)
+    chunk_name = schema.chunk_file_name(index)
+    schema.write_atomic(partial_dir / chunk_name, data)
     return {
-        "file": name,
-        "first_step": steps[0].step,
-        "num_steps": len(steps),
+        "file": chunk_name,
+        "first_step": int(raw.column("step")[0].as_py()),
+        "num_steps": raw.num_rows,
         "sha256": hashlib.sha256(data).hexdigest(),
     }
+
+
+def write_chunk(
+    partial_dir: Path, index: int, start: EpisodeStart, steps: list[Step], codec: CodecConfig
+) -> dict:
+    """Encodes and durably writes one chunk in this process; returns its entry for the episode header."""
+    return encode_chunk_table(partial_dir, index, start, raw_chunk_table(start, steps), codec)
+
+
+class _EncoderProcess:
+    """A child process that encodes and writes chunks (see recordings.encoder_process)."""
+
+    def __init__(self) -> None:
+        self._process = subprocess.Popen(
+            [sys.executable, "-m", "recordings.encoder_process", str(os.getpid())],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+        )
+
+    @property
+    def pid(self) -> int:
+        return self._process.pid
+
+    def write_chunk(
+        self, partial_dir: Path, index: int, start: EpisodeStart, steps: list[Step], codec: CodecConfig
+    ) -> dict:
+        from recordings.encoder_process import write_frame
+
+        table = raw_chunk_table(start, steps)
+        sink = pa.BufferOutputStream()
+        with pa.ipc.new_stream(sink, table.schema) as stream:
+            stream.write_table(table)
+        control = {
+            "dir": str(partial_dir),
+            "index": index,
+            "start": to_json_dict(start),
+            "codec": codec_to_json(codec),
+        }
+        try:
+            write_frame(self._process.stdin, json.dumps(control).encode())
+            write_frame(self._process.stdin, sink.getvalue().to_pybytes())
+            self._process.stdin.flush()
+            line = self._process.stdout.readline()
+        except (BrokenPipeError, OSError) as exc:
+            raise RuntimeError(f"the encoder process died (exit code {self._process.poll()})") from exc
+        if not line:
+            raise RuntimeError(f"the encoder process died (exit code {self._process.wait()})")
+        reply = json.loads(line)
+        if "error" in reply:
+            raise RuntimeError(
+                f"the encoder process failed on {partial_dir / schema.chunk_file_name(index)}: "
+                f"{reply['error']}"
+            )
+        return reply["ok"]
+
+    def close(self) -> None:
+        self._process.stdin.close()
+        self._process.wait()
+        self._process.stdout.close()
 
 
 class _Worker:
@@ -218,9 +298,11 @@ class EpisodeWriter:
         self._submitted += 1
         args = (self.partial_dir, index, self.start, steps, self._config.codec)
 
+        encoder = self._session._encoder
+
         def job() -> None:
             # One worker thread runs jobs in order, so chunks are appended in index order.
-            self._chunks.append(write_chunk(*args))
+            self._chunks.append(encoder.write_chunk(*args) if encoder else write_chunk(*args))
 
         self._session._run(job)
 
@@ -324,7 +406,8 @@ class SessionWriter:
             self._entries = list(index["episodes"])
         else:
             write_index(self.root, session_id, [])
-        self._worker = _Worker(self.config.max_pending_chunks) if self.config.background else None
+        self._worker = _Worker(self.config.max_pending_chunks) if self.config.encoder != "inline" else None
+        self._encoder = _EncoderProcess() if self.config.encoder == "process" else None
         self._episode: EpisodeWriter | None = None
 
     def start_episode(self, start: EpisodeStart) -> EpisodeWriter:
@@ -390,10 +473,21 @@ class SessionWriter:
 
     def close(self) -> None:
         """Stops the background thread; an episode not ended stays `.partial` for `repair`."""
-        if self._worker is not None:
-            self._drain()
-            self._worker.close()
-            self._worker = None
+        try:
+            if self._worker is not None:
+                self._drain()
+        finally:
+            if self._worker is not None:
+                self._worker.close()
+                self._worker = None
+            if self._encoder is not None:
+                self._encoder.close()
+                self._encoder = None
+
+    @property
+    def encoder_pid(self) -> int | None:
+        """The encoder child process's id (None without one), for supervisors and tests."""
+        return self._encoder.pid if self._encoder else None
 
     def __enter__(self) -> SessionWriter:
         return self

@@ -15,8 +15,8 @@ def main(root: str) -> None:
     episodes = [
         synthetic_episode("killed", e, NUM_STEPS, seed=100 + e, nq=7, nv=6) for e in range(NUM_EPISODES)
     ]
-    print("ready", flush=True)
     with SessionWriter(root, "killed", CONFIG) as session:
+        print("ready", session.encoder_pid, flush=True)
         for start, steps, end in episodes:
             episode = session.start_episode(start)
             for step in steps:

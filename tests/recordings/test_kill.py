@@ -25,7 +25,8 @@ def _kill_at(root: Path, events_before_kill: int, delay_s: float) -> tuple[dict[
     child = subprocess.Popen([sys.executable, str(CHILD), str(root)], stdout=subprocess.PIPE, text=True)
     reported: dict[int, int] = {}
     ended: set[int] = set()
-    assert child.stdout.readline().strip() == "ready"
+    ready, encoder_pid = child.stdout.readline().split()
+    assert ready == "ready"
     for _ in range(events_before_kill):
         line = child.stdout.readline().split()
         if not line:
@@ -38,7 +39,21 @@ def _kill_at(root: Path, events_before_kill: int, delay_s: float) -> tuple[dict[
     os.kill(child.pid, signal.SIGKILL)
     child.wait()
     child.stdout.close()
+    _wait_gone(int(encoder_pid))
     return reported, ended
+
+
+def _wait_gone(pid: int) -> None:
+    """Waits until the killed writer's encoder process has died with it (its parent-death signal)."""
+    stat = Path(f"/proc/{pid}/stat")
+    for _ in range(500):
+        try:
+            if stat.read_text().rsplit(")", 1)[1].split()[0] in "ZX":
+                return
+        except (FileNotFoundError, ProcessLookupError):
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"encoder process {pid} outlived its SIGKILLed parent")
 
 
 def test_sigkill_at_random_points_loses_at_most_the_unfinished_chunks(tmp_path):

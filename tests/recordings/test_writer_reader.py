@@ -24,12 +24,12 @@ def _write(root, episodes, config=PNG):
             episode.end(end)
 
 
-@pytest.mark.parametrize("background", [True, False])
-def test_lossless_round_trip_is_exact(tmp_path, background):
+@pytest.mark.parametrize("encoder", ["process", "thread", "inline"])
+def test_lossless_round_trip_is_exact(tmp_path, encoder):
     episodes = [
         synthetic_episode("s0", e, 21, seed=e, cameras=("setter", "solver", "overhead")) for e in range(2)
     ]
-    _write(tmp_path, episodes, WriterConfig(chunk_steps=8, codec=CodecConfig("png"), background=background))
+    _write(tmp_path, episodes, WriterConfig(chunk_steps=8, codec=CodecConfig("png"), encoder=encoder))
     reader = SessionReader(tmp_path)
     got = list(reader)
     assert reader.problems == [] and reader.session_id == "s0"
