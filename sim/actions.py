@@ -33,7 +33,7 @@ MOVE_DIRECTIONS[5:] /= math.sqrt(2.0)
 
 @dataclass(frozen=True)
 class AvatarAction:
-    """One avatar's action for one observation step. Build through `AvatarAction.parse` to validate."""
+    """One avatar's action for one observation step; invalid values raise ValueError on construction."""
 
     move: int = 0
     """Index into MOVES."""
@@ -44,45 +44,62 @@ class AvatarAction:
     say: str = ""
     """Words spoken this step ("" for none)."""
 
+    def __post_init__(self) -> None:
+        move, look, grab, say = _checked(self.move, self.look, self.grab, self.say, "AvatarAction")
+        object.__setattr__(self, "move", move)
+        object.__setattr__(self, "look", look)
+        object.__setattr__(self, "grab", grab)
+        object.__setattr__(self, "say", say)
+
     @classmethod
     def parse(cls, raw: AvatarAction | Mapping | None, who: str = "action") -> AvatarAction:
         """Returns a validated action from an `AvatarAction`, a mapping of its fields, or None (no-op)."""
         if raw is None:
             return NOOP
         if isinstance(raw, AvatarAction):
-            fields = {"move": raw.move, "look": raw.look, "grab": raw.grab, "say": raw.say}
-        elif isinstance(raw, Mapping):
-            unknown = set(raw) - {"move", "look", "grab", "say"}
-            if unknown:
-                raise ValueError(f"{who}: unknown fields {sorted(unknown)}; allowed: move, look, grab, say")
-            fields = dict(raw)
-        else:
+            return raw
+        if not isinstance(raw, Mapping):
             raise ValueError(f"{who}: {type(raw).__name__}; need an AvatarAction or a mapping of its fields")
-        move = fields.get("move", 0)
+        unknown = set(raw) - {"move", "look", "grab", "say"}
+        if unknown:
+            raise ValueError(f"{who}: unknown fields {sorted(unknown)}; allowed: move, look, grab, say")
+        values = _checked(
+            raw.get("move", 0), raw.get("look", (0.0, 0.0)), raw.get("grab", False), raw.get("say", ""), who
+        )
+        return cls(*values)
+
+
+def _checked(move, look, grab, say, who: str) -> tuple[int, tuple[float, float], bool, str]:
+    """Returns the fields as plain Python values, or raises ValueError naming the bad one."""
+    if type(move) is not int:  # the common case skips NumPy entirely
         if isinstance(move, np.ndarray) and move.shape == ():
             move = move.item()
-        if (
-            isinstance(move, bool)
-            or not isinstance(move, int | np.integer)
-            or not 0 <= int(move) < len(MOVES)
-        ):
+        if isinstance(move, bool | np.bool_) or not isinstance(move, int | np.integer):
             raise ValueError(f"{who}.move: {move!r}; allowed: integers 0-8 ({', '.join(MOVES)})")
-        look = fields.get("look", (0.0, 0.0))
+        move = int(move)
+    if not 0 <= move < len(MOVES):
+        raise ValueError(f"{who}.move: {move!r}; allowed: integers 0-8 ({', '.join(MOVES)})")
+    if type(look) is tuple and len(look) == 2 and type(look[0]) is float and type(look[1]) is float:
+        x, y = look
+    else:
         try:
-            look_arr = np.asarray(look, dtype=np.float64)
+            arr = np.asarray(look, dtype=np.float64)
         except (TypeError, ValueError):
             raise ValueError(f"{who}.look: {look!r}; need two numbers in [-1, 1]") from None
-        if look_arr.shape != (2,) or not np.all(np.isfinite(look_arr)) or np.any(np.abs(look_arr) > 1.0):
-            raise ValueError(f"{who}.look: {look!r}; need shape (2,), finite, each in [-1, 1]")
-        grab = fields.get("grab", False)
+        if arr.shape != (2,):
+            raise ValueError(f"{who}.look: shape {arr.shape}; need shape (2,), each in [-1, 1]")
+        x, y = float(arr[0]), float(arr[1])
+    if not (-1.0 <= x <= 1.0 and -1.0 <= y <= 1.0):  # NaN fails every comparison
+        raise ValueError(f"{who}.look: {look!r}; need two finite numbers, each in [-1, 1]")
+    if type(grab) is not bool:
         if isinstance(grab, np.ndarray) and grab.shape == ():
             grab = grab.item()
         if not isinstance(grab, bool | int | np.integer | np.bool_) or int(grab) not in (0, 1):
             raise ValueError(f"{who}.grab: {grab!r}; allowed: True/False or 0/1")
-        say = fields.get("say", "")
-        if not isinstance(say, str):
-            raise ValueError(f"{who}.say: {type(say).__name__}; need a string")
-        return cls(int(move), (float(look_arr[0]), float(look_arr[1])), bool(grab), say)
+        grab = bool(grab)
+    if not isinstance(say, str):
+        raise ValueError(f"{who}.say: {type(say).__name__}; need a string")
+    return move, (x, y), grab, say
 
 
 NOOP = AvatarAction()

@@ -71,8 +71,8 @@ class RoomRenderer:
         mujoco.mjv_updateScene(
             self._model, data, option, self._perturb, self._camera, mujoco.mjtCatBit.mjCAT_ALL, self._scene
         )
-        gl_context()
-        # Several rooms may live in one process: bind this room's framebuffer before drawing.
+        # Several rooms may live in one process: bind this room's framebuffer before drawing. (The
+        # process-wide GL context was made current when the renderer was created.)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
         rect = mujoco.MjrRect(0, 0, width, height)
         mujoco.mjr_render(rect, self._scene, self._context)

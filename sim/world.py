@@ -262,6 +262,10 @@ class Playroom:
         self._body_to_object[self._object_bodies] = np.arange(n, dtype=np.int32)
         self._body_to_furniture = np.full(m.nbody, -1, dtype=np.int32)
         self._body_to_furniture[self._furniture_bodies] = np.arange(len(spec.furniture), dtype=np.int32)
+        # geom id -> body id, where index -1 (a ray that hit nothing) lands on an extra body mapped to -1.
+        self._geom_body = np.append(m.geom_bodyid, m.nbody).astype(np.int32)
+        self._body_to_object = np.append(self._body_to_object, -1)
+        self._body_to_furniture = np.append(self._body_to_furniture, -1)
         # Local bounding boxes (8 corners) and centres of each object, at its size.
         corners, centres, heights = [], [], []
         for o in spec.objects:
@@ -392,24 +396,28 @@ class Playroom:
         self.data.mocap_pos[hand] = centre - rot.reshape(3, 3) @ self._object_centres[i]
         self.data.mocap_quat[hand] = quat
 
-    def _visible(self, role: str) -> tuple[tuple[int, ...], tuple[int, ...]]:
-        n = len(self.spec.objects)
-        pos, mat = self._camera_axes(role)
+    def _sight_points(self) -> np.ndarray:
+        """Returns the points visibility is tested at: object centres, object tops, furniture centres."""
         bodies = self._object_bodies
-        # Object centres and tops, then furniture centres: (2n + F, 3) points.
-        rot = self.data.xmat[bodies].reshape(n, 3, 3)
-        centres = self.data.xpos[bodies] + np.einsum("nij,nj->ni", rot, self._object_centres)
-        tops = self.data.xpos[bodies] + np.einsum("nij,nj->ni", rot, self._object_centres * 1.9)
-        points = np.concatenate([centres, tops, self._furniture_centres])
+        xpos = self.data.xpos[bodies]
+        offsets = np.matmul(self.data.xmat[bodies].reshape(-1, 3, 3), self._object_centres[:, :, None])[
+            :, :, 0
+        ]
+        return np.concatenate([xpos + offsets, xpos + 1.9 * offsets, self._furniture_centres])
+
+    def _visible(self, role: str, points: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        n = len(self._object_bodies)
+        pos, mat = self._camera_axes(role)
         width, height = self.config.view_size
         uv, in_front = project(points, pos, mat, self._fovy[role], width, height)
-        in_frame = in_front & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
-        k = len(points)
-        if not in_frame.any():
+        candidates = np.flatnonzero(
+            in_front & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
+        )
+        k = len(candidates)
+        if k == 0:
             return (), ()
-        vec = points - pos
-        dist = np.linalg.norm(vec, axis=1)
-        vec = vec / np.maximum(dist, 1e-9)[:, None]
+        vec = points[candidates] - pos
+        vec /= np.linalg.norm(vec, axis=1, keepdims=True)
         geomid, hit = self._ray_geomid[:k], self._ray_dist[:k]
         mujoco.mj_multiRay(
             self.model,
@@ -425,17 +433,18 @@ class Playroom:
             k,
             30.0,
         )
-        hit_body = np.where(geomid >= 0, self.model.geom_bodyid[np.maximum(geomid, 0)], -1)
-        hit_object = np.where(hit_body >= 0, self._body_to_object[np.maximum(hit_body, 0)], -1)
-        hit_furniture = np.where(hit_body >= 0, self._body_to_furniture[np.maximum(hit_body, 0)], -1)
-        index = np.arange(n)
-        seen = in_frame[:n] & (hit_object[:n] == index) | in_frame[n : 2 * n] & (
-            hit_object[n : 2 * n] == index
-        )
-        seen_furniture = in_frame[2 * n :] & (hit_furniture[2 * n :] == np.arange(k - 2 * n))
-        return tuple(int(i) for i in np.flatnonzero(seen)), tuple(
-            int(i) for i in np.flatnonzero(seen_furniture)
-        )
+        body = self._geom_body[geomid]  # geomid -1 maps to the sentinel entry: no body
+        objects = {
+            int(c % n)
+            for c, o in zip(candidates, self._body_to_object[body], strict=True)
+            if c < 2 * n and o == c % n
+        }
+        furniture = {
+            int(c - 2 * n)
+            for c, f in zip(candidates, self._body_to_furniture[body], strict=True)
+            if c >= 2 * n and f == c - 2 * n
+        }
+        return tuple(sorted(objects)), tuple(sorted(furniture))
 
     def _outline(self, role: str, target: int, image: np.ndarray) -> None:
         body = self._object_bodies[target]
@@ -452,6 +461,7 @@ class Playroom:
     def _observe(self) -> dict[str, AvatarObservation]:
         out = {}
         width, height = self.config.view_size
+        points = self._sight_points()
         for role in ROLES:
             target, _ = self._grasp_target(role)
             rgb = None
@@ -461,7 +471,7 @@ class Playroom:
                 )
                 if target >= 0:
                     self._outline(role, target, rgb)
-            visible, visible_furniture = self._visible(role)
+            visible, visible_furniture = self._visible(role, points)
             out[role] = AvatarObservation(
                 rgb=rgb,
                 heard=self._heard[role],
