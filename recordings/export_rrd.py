@@ -1,0 +1,89 @@
+"""`playroom export rrd`: an episode as a Rerun recording (both views, chat, actions, task-check timeline)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from recordings.protocol import MOVES, ROLES, to_json_dict
+from recordings.reader import EpisodeReader
+from recordings.schema import fixed_column
+
+
+def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
+    """Writes `episode` to a .rrd file that the stock Rerun viewer (0.41) opens."""
+    import rerun as rr  # only here: recordings must import without rerun
+
+    start, end = episode.start, episode.end
+    recording = rr.RecordingStream(
+        "playroom", recording_id=f"{start.session_id}-episode-{start.episode_id:06d}", send_properties=True
+    )
+    recording.save(str(path))
+    table = episode.table()
+    steps = table.column("step").to_numpy()
+    sim_time = table.column("sim_time_s").to_numpy()
+    times = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=sim_time)]
+
+    header = "\n".join(
+        [
+            f"# Episode {start.episode_id} of session `{start.session_id}`",
+            f"- prompt: **{start.prompt}** {start.modifier}",
+            f"- room seed: {start.room_seed}",
+            *(
+                f"- {role}: {info.kind} {info.name} {info.checkpoint_sha256 or ''}"
+                for role, info in start.roles.items()
+            ),
+            f"- end: {end.reason}, verdict {end.verdict}, success step {end.success_step}, task check {end.task_success}",
+            f"- ratings: {[to_json_dict(r) for r in episode.ratings]}",
+        ]
+    )
+    recording.log("episode", rr.TextDocument(header, media_type=rr.MediaType.MARKDOWN), static=True)
+
+    for role in ROLES:
+        recording.send_columns(
+            f"actions/{role}/move",
+            times,
+            rr.Scalars.columns(scalars=table.column(f"{role}.move").to_numpy().astype(np.float64)),
+        )
+        look = fixed_column(table, f"{role}.look", "<f4").astype(np.float64)
+        for axis, name in enumerate(("look_yaw", "look_pitch")):
+            recording.send_columns(f"actions/{role}/{name}", times, rr.Scalars.columns(scalars=look[:, axis]))
+        grab = table.column(f"{role}.grab").to_numpy(zero_copy_only=False).astype(np.float64)
+        recording.send_columns(f"actions/{role}/grab", times, rr.Scalars.columns(scalars=grab))
+        held = table.column(f"{role}.held").to_numpy().astype(np.float64)
+        recording.send_columns(f"state/{role}/held", times, rr.Scalars.columns(scalars=held))
+    positions = {role: fixed_column(table, f"{role}.pos_m", "<f4") for role in ROLES}
+    says = {role: table.column(f"{role}.say").to_pylist() for role in ROLES}
+    moves = {role: table.column(f"{role}.move").to_pylist() for role in ROLES}
+    checks = table.column("task_check").to_pylist()
+    colours = {"setter": (230, 120, 40, 255), "solver": (40, 140, 230, 255)}
+
+    frames = {camera: episode.frames(camera) for camera in start.cameras}  # (N, H, W, 3) each
+    previous_check = None
+    for i, step in enumerate(steps):
+        recording.set_time("step", sequence=int(step))
+        recording.set_time("sim_time", duration=float(sim_time[i]))
+        for camera in start.cameras:
+            recording.log(f"views/{camera}", rr.Image(frames[camera][i]))
+        recording.log(
+            "world/avatars",
+            rr.Points3D(
+                np.stack([positions[r][i] for r in ROLES]),
+                labels=[f"{r}: {MOVES[moves[r][i]]}" for r in ROLES],
+                colors=[colours[r] for r in ROLES],
+                radii=0.15,
+            ),
+        )
+        for role in ROLES:
+            if says[role][i]:
+                recording.log("chat", rr.TextLog(f"{role}: {says[role][i]}", level=rr.TextLogLevel.INFO))
+        if checks[i] != previous_check:
+            level = rr.TextLogLevel.WARN if checks[i] in ("failure", None) else rr.TextLogLevel.INFO
+            recording.log("task_check", rr.TextLog(f"task check: {checks[i]}", level=level))
+            previous_check = checks[i]
+    if end.success_step is not None:
+        recording.set_time("step", sequence=int(end.success_step))
+        recording.log("task_check", rr.TextLog(f"human verdict: {end.verdict} at step {end.success_step}"))
+    recording.flush()
+    recording.disconnect()
