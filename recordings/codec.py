@@ -62,7 +62,7 @@ class ChunkEncoder:
                 "crf": str(config.crf),
                 "preset": config.preset,
                 "tune": "zerolatency",
-                "bframes": "0",
+                "bf": "0",
                 "threads": "1",
             }
             self._context = context

@@ -64,3 +64,11 @@ def test_bench_quick_prints_one_json_object(tmp_path, capsys, monkeypatch):
     ):
         assert key in result, key
     assert result["lossless"] is False and result["psnr_db"] >= 40
+
+
+def test_export_lerobot_writes_a_v3_dataset(tmp_path, capsys):
+    _session(tmp_path / "s")
+    out = tmp_path / "lerobot"
+    assert main(["export", "lerobot", str(tmp_path / "s"), "--out", str(out), "--role", "setter"]) == 0
+    assert "wrote 2 episodes" in capsys.readouterr().out
+    assert json.loads((out / "meta" / "info.json").read_text())["codebase_version"] == "v3.0"
