@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 
 from recordings import schema
 from recordings.codec import decode_chunk
@@ -46,6 +47,13 @@ def read_chunk_table(path: Path, expected: pa.Schema, first_step: int, sha256: s
         raise FormatError(
             f"{path}: schema differs from the one episode.json implies:\n{table.schema}\nexpected\n{expected}"
         )
+    for name in table.column_names:
+        if name.startswith("frame."):
+            column = table.column(name)
+            if column.null_count or (len(column) and pc.min(pc.binary_length(column)).as_py() == 0):
+                raise FormatError(
+                    f"{path}: {name}: a step has no frame (frame count differs from step count)"
+                )
     steps = table.column("step").to_numpy()
     if not np.array_equal(steps, np.arange(first_step, first_step + len(steps))):
         raise FormatError(f"{path}: steps are not consecutive from {first_step}: {steps[:5]}...")

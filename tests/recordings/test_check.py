@@ -166,3 +166,28 @@ def test_schema_mismatch_names_the_chunk(session):
     header["start"]["nq"] = 5
     path.write_text(json.dumps(header))
     assert "schema differs" in _only_problem(session, "episode-000000").message
+
+
+def test_a_step_without_a_frame_is_reported(session):
+    import hashlib
+    import io
+
+    import pyarrow as pa
+
+    directory = session / "episode-000002"
+    chunk_path = directory / "chunk-000001.arrow"
+    table = pa.ipc.open_file(chunk_path).read_all()
+    packets = table.column("frame.setter").to_pylist()
+    packets[0] = b""
+    position = table.schema.get_field_index("frame.setter")
+    table = table.set_column(position, table.schema.field(position), pa.array(packets, pa.binary()))
+    sink = io.BytesIO()
+    with pa.ipc.new_file(sink, table.schema) as w:
+        w.write_table(table)
+    chunk_path.write_bytes(sink.getvalue())
+    header_path = directory / "episode.json"
+    header = json.loads(header_path.read_text())
+    header["chunks"][1]["sha256"] = hashlib.sha256(sink.getvalue()).hexdigest()
+    header_path.write_text(json.dumps(header))
+    message = _only_problem(session, "episode-000002").message
+    assert "chunk-000001.arrow" in message and "frame count differs from step count" in message
