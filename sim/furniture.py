@@ -42,7 +42,7 @@ def arm_chair() -> Shape:
     feet = MeshBuilder()
     for x in (-0.35, 0.35):
         for y in (-0.4, 0.4):
-            feet.box((0.035, 0.035, 0.04), pos=(x, y, 0.04))
+            _solid(feet, colliders, (0.035, 0.035, 0.03), (x, y, 0.03))
     return Shape(
         "arm chair",
         parts=(Part(body.build()), Part(feet.build(), "dark")),
@@ -81,7 +81,10 @@ def stool() -> Shape:
     seat = MeshBuilder().prism(radius, 0.03, pos=(0, 0, seat_z - 0.03), sides=10)
     seat.prism(radius * 0.92, 0.012, pos=(0, 0, seat_z + 0.01), sides=10, radius_top=radius * 0.8)
     wood = MeshBuilder()
-    colliders = [Collider("box", (0.15, 0.15, 0.03), pos=(0, 0, seat_z - 0.03))]
+    top = seat_z + 0.022  # the cushion's crown
+    colliders = [
+        Collider("box", (0.15, 0.15, (top - seat_z + 0.06) / 2), pos=(0, 0, (top + seat_z - 0.06) / 2))
+    ]
     foot, head = 0.18, 0.12
     for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1)):
         wood.bar(
@@ -102,7 +105,7 @@ def stool() -> Shape:
         "stool",
         parts=(Part(seat.build()), Part(wood.build(), "wood")),
         colliders=tuple(colliders),
-        surfaces=(Surface((0, 0), (0.03, 0.03), seat_z + 0.02),),
+        surfaces=(Surface((0, 0), (0.03, 0.03), top),),
     )
 
 
@@ -193,7 +196,7 @@ def shelf() -> Shape:
     wood = MeshBuilder()
     for x in (-hx + 0.03, hx - 0.03):
         for y in (-hy + 0.03, hy - 0.03):
-            wood.box((0.025, 0.025, 0.03), pos=(x, y, 0.03))
+            _solid(wood, colliders, (0.025, 0.025, 0.03), (x, y, 0.03))
     wood.box((0.01, hy - 2 * board, 0.03), pos=(-hx + 0.01, 0, 0.3))
     free = (hx, hy - 2 * board)
     return Shape(

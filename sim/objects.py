@@ -27,9 +27,11 @@ def _wheels(
     builder: MeshBuilder, xs, y: float, radius: float, half_width: float, sides: int = 8
 ) -> MeshBuilder:
     """Adds a pair of wheels (at +y and -y) on each axle position in `xs`, resting on z=0."""
+    # The polygon's lowest corner, not its circumcircle, touches the floor.
+    z = -radius * min(math.sin(math.pi / sides + 2 * math.pi * k / sides) for k in range(sides))
     for x in xs:
         for side in (-1, 1):
-            builder.prism(radius, half_width, pos=(x, side * y, radius), euler_deg=(90, 0, 0), sides=sides)
+            builder.prism(radius, half_width, pos=(x, side * y, z), euler_deg=(90, 0, 0), sides=sides)
     return builder
 
 
@@ -45,7 +47,7 @@ def basketball() -> Shape:
     radius = 0.12
     ball = MeshBuilder().ellipsoid((radius,) * 3, pos=(0, 0, radius), slices=10, stacks=6)
     seams = MeshBuilder()
-    seam = (radius * 1.015, radius * 1.015, 0.005)
+    seam = (radius * 1.02, radius * 1.02, 0.011)
     for euler in ((0, 0, 0), (90, 0, 0), (90, 0, 90)):
         seams.ellipsoid(seam, pos=(0, 0, radius), euler_deg=euler, slices=12, stacks=2)
     return Shape(
@@ -98,25 +100,21 @@ def book() -> Shape:
 
 @shape("cushion")
 def cushion() -> Shape:
-    """Returns a square cushion: a puffy square pad with light piping and a central button."""
-    half, puff = 0.16, 0.06
-    pad = MeshBuilder().ellipsoid(
-        (half * 1.41, half * 1.41, puff), pos=(0, 0, puff), euler_deg=(0, 0, 45), slices=4, stacks=6
-    )
-    pad.box((half * 0.93, half * 0.93, puff * 0.55), pos=(0, 0, puff))
-    trim = MeshBuilder()
-    for k in range(4):
-        angle = math.radians(90 * k)
-        trim.box(
-            (0.006, half, 0.006),
-            pos=(half * math.cos(angle), half * math.sin(angle), puff),
-            euler_deg=(0, 0, 90 * k),
-        )
-    trim.ellipsoid((0.022, 0.022, 0.01), pos=(0, 0, 2 * puff), slices=6, stacks=2)
+    """Returns a square cushion: a puffy pad swelling from square edges, a light button in the middle."""
+    half, edge, puff = 0.16, 0.03, 0.065
+    pad = MeshBuilder().box((half, half, edge), pos=(0, 0, edge + 0.005))
+    pad.ellipsoid((half * 0.97, half * 0.97, puff), pos=(0, 0, puff), slices=8, stacks=4)
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            pad.ellipsoid((0.03, 0.03, 0.02), pos=(sx * half, sy * half, edge), slices=4, stacks=2)
+    button = MeshBuilder().ellipsoid((0.02, 0.02, 0.01), pos=(0, 0, 2 * puff - 0.004), slices=6, stacks=2)
     return Shape(
         "cushion",
-        parts=(Part(pad.build()), Part(trim.build(), "light")),
-        colliders=(Collider("box", (half, half, puff * 0.85), pos=(0, 0, puff * 0.85)),),
+        parts=(Part(pad.build()), Part(button.build(), "light")),
+        colliders=(
+            Collider("box", (half, half, edge + 0.005), pos=(0, 0, edge + 0.005)),
+            Collider("ellipsoid", (half * 0.97, half * 0.97, puff), pos=(0, 0, puff)),
+        ),
         mass_kg=0.3,
     )
 
@@ -163,7 +161,8 @@ def headphones() -> Shape:
         colliders=(
             Collider("box", (cup_r, 0.025, cup_r), pos=(0, -cup_y, cup_r)),
             Collider("box", (cup_r, 0.025, cup_r), pos=(0, cup_y, cup_r)),
-            Collider("box", (0.018, band_r * 0.7, 0.02), pos=(0, 0, band_z + band_r - 0.02)),
+            # Fills the arch too, so that a ray aimed between the cups still grasps the headphones.
+            Collider("box", (0.018, cup_y - 0.025, 0.06), pos=(0, 0, band_z + band_r - 0.06)),
         ),
         mass_kg=0.3,
     )
@@ -311,7 +310,8 @@ def teddy() -> Shape:
 
 @shape("boat")
 def boat() -> Shape:
-    """Returns a sailing boat: a pointed coloured hull, a light deck and a tall light sail on a mast."""
+    """Returns a sailing boat: a pointed coloured hull, a mast with a tall light mainsail and a jib."""
+    mast_x = 0.02
     hull = MeshBuilder().prism(
         0.15,
         0.04,
@@ -321,17 +321,16 @@ def boat() -> Shape:
         radius_top=0.18,
         scale_xy=(1.0, 0.45),
     )
-    sail = MeshBuilder().wedge((0.065, 0.003, 0.11), pos=(-0.045, 0, 0.2))
-    sail.wedge((0.04, 0.003, 0.085), pos=(0.065, 0, 0.175), euler_deg=(0, 0, 180))
-    sail.box((0.14, 0.07, 0.004), pos=(-0.01, 0, 0.08))
-    mast = MeshBuilder().box((0.006, 0.006, 0.13), pos=(0.018, 0, 0.21))
-    mast.box((0.07, 0.005, 0.005), pos=(-0.045, 0, 0.09))
+    sails = MeshBuilder().wedge((0.075, 0.003, 0.12), pos=(mast_x - 0.075, 0, 0.215), euler_deg=(0, 0, 180))
+    sails.wedge((0.05, 0.003, 0.09), pos=(mast_x + 0.055, 0, 0.185))
+    mast = MeshBuilder().box((0.006, 0.006, 0.14), pos=(mast_x, 0, 0.22))
+    mast.box((0.078, 0.005, 0.005), pos=(mast_x - 0.075, 0, 0.092))
     return Shape(
         "boat",
-        parts=(Part(hull.build()), Part(sail.build(), "light"), Part(mast.build(), "wood")),
+        parts=(Part(hull.build()), Part(sails.build(), "light"), Part(mast.build(), "wood")),
         colliders=(
             Collider("box", (0.17, 0.07, 0.04), pos=(0.0, 0, 0.04)),
-            Collider("box", (0.07, 0.006, 0.11), pos=(-0.02, 0, 0.2)),
+            Collider("box", (0.13, 0.006, 0.12), pos=(mast_x - 0.02, 0, 0.215)),
         ),
         mass_kg=0.3,
     )
@@ -385,22 +384,17 @@ def train() -> Shape:
 
 @shape("carriage")
 def carriage() -> Shape:
-    """Returns a horse-drawn carriage: a high cabin with a domed roof, big spoked wheels and shafts."""
-    cabin = MeshBuilder().box((0.085, 0.07, 0.07), pos=(-0.02, 0, 0.15))
-    cabin.ellipsoid((0.1, 0.078, 0.04), pos=(-0.02, 0, 0.22), slices=6, stacks=3)
-    cabin.box((0.035, 0.06, 0.012), pos=(0.1, 0, 0.13))
-    glass = MeshBuilder().box((0.035, 0.0715, 0.03), pos=(-0.02, 0, 0.17))
-    dark = MeshBuilder()
-    _wheels(dark, (-0.085,), 0.085, 0.075, 0.01, sides=8)
-    _wheels(dark, (0.075,), 0.085, 0.055, 0.01, sides=6)
-    for side in (-1, 1):
-        dark.bar((0.07, side * 0.05, 0.09), (0.185, side * 0.05, 0.04), 0.006)
+    """Returns a fairy-tale carriage: a round coach body with a door window and a crown, on four big wheels."""
+    coach = MeshBuilder().ellipsoid((0.11, 0.07, 0.085), pos=(0, 0, 0.155), slices=8, stacks=4)
+    coach.prism(0.02, 0.012, pos=(0, 0, 0.25), sides=4, radius_top=0.03)
+    glass = MeshBuilder().box((0.035, 0.071, 0.03), pos=(0, 0, 0.175))
+    dark = _wheels(MeshBuilder(), (-0.09, 0.09), 0.078, 0.062, 0.006, sides=7)
     return Shape(
         "carriage",
-        parts=(Part(cabin.build()), Part(glass.build(), "glass"), Part(dark.build(), "dark")),
+        parts=(Part(coach.build()), Part(glass.build(), "glass"), Part(dark.build(), "dark")),
         colliders=(
-            Collider("box", (0.105, 0.08, 0.095), pos=(-0.02, 0, 0.165)),
-            Collider("box", (0.16, 0.095, 0.04), pos=(0.0, 0, 0.04)),
+            Collider("ellipsoid", (0.11, 0.07, 0.085), pos=(0, 0, 0.155)),
+            Collider("box", (0.15, 0.09, 0.04), pos=(0.0, 0, 0.04)),
         ),
         mass_kg=0.4,
     )
@@ -466,7 +460,7 @@ def plane() -> Shape:
     body.prism(0.032, 0.03, pos=(-0.16, 0, z + 0.006), euler_deg=(0, -90, 0), sides=8, radius_top=0.01)
     for side in (-1, 1):
         body.box((0.035, 0.095, 0.005), pos=(-0.005, side * 0.095, z - 0.012), euler_deg=(0, 0, side * 25))
-        body.box((0.018, 0.045, 0.004), pos=(-0.165, side * 0.045, z + 0.012), euler_deg=(0, 0, side * 25))
+        body.box((0.018, 0.045, 0.004), pos=(-0.158, side * 0.045, z + 0.012), euler_deg=(0, 0, side * 25))
     body.wedge((0.03, 0.004, 0.045), pos=(-0.165, 0, z + 0.065))
     glass = MeshBuilder().box((0.1, 0.0325, 0.006), pos=(-0.01, 0, z + 0.01))
     glass.box((0.012, 0.02, 0.008), pos=(0.14, 0, z + 0.017), euler_deg=(0, -30, 0))
@@ -548,7 +542,7 @@ def rocket() -> Shape:
 @shape("racket")
 def racket() -> Shape:
     """Returns a tennis racket lying flat: an oval coloured frame round light strings, and a handle."""
-    head_x, head_rx, head_ry = 0.08, 0.11, 0.085
+    head_x, head_rx, head_ry = 0.075, 0.105, 0.085
     frame = MeshBuilder().ring(
         1.0, 0.014, 0.032, pos=(head_x, 0, 0.016), segments=8, scale_xy=(head_rx, head_ry)
     )
@@ -558,13 +552,13 @@ def racket() -> Shape:
     strings = MeshBuilder().prism(
         1.0, 0.003, pos=(head_x, 0, 0.016), sides=8, scale_xy=(head_rx - 0.006, head_ry - 0.006)
     )
-    grip = MeshBuilder().prism(0.022, 0.045, pos=(-0.15, 0, 0.025), euler_deg=(0, 90, 0), sides=6)
+    grip = MeshBuilder().prism(0.0305, 0.045, pos=(-0.15, 0, 0.0305), euler_deg=(0, 90, 0), sides=6)
     return Shape(
         "racket",
         parts=(Part(frame.build()), Part(strings.build(), "light"), Part(grip.build(), "dark")),
         colliders=(
             Collider("cylinder", (head_ry, 0.016), pos=(head_x, 0, 0.016)),
-            Collider("box", (0.11, 0.022, 0.022), pos=(-0.095, 0, 0.022)),
+            Collider("box", (0.1, 0.026, 0.03), pos=(-0.095, 0, 0.03)),
         ),
         mass_kg=0.3,
     )
@@ -591,6 +585,7 @@ def rubber_duck() -> Shape:
         colliders=(
             Collider("ellipsoid", (0.10, 0.08, 0.065), pos=(0, 0, 0.065)),
             Collider("sphere", (0.055,), pos=(0.06, 0, 0.15)),
+            Collider("box", (0.03, 0.025, 0.01), pos=(0.125, 0, 0.145)),
         ),
         mass_kg=0.2,
     )
