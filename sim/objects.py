@@ -385,15 +385,15 @@ def train() -> Shape:
 @shape("carriage")
 def carriage() -> Shape:
     """Returns a fairy-tale carriage: a round coach body with a door window and a crown, on four big wheels."""
-    coach = MeshBuilder().ellipsoid((0.11, 0.07, 0.085), pos=(0, 0, 0.155), slices=8, stacks=4)
+    coach = MeshBuilder().ellipsoid((0.125, 0.074, 0.095), pos=(0, 0, 0.145), slices=8, stacks=4)
     coach.prism(0.02, 0.012, pos=(0, 0, 0.25), sides=4, radius_top=0.03)
     glass = MeshBuilder().box((0.035, 0.071, 0.03), pos=(0, 0, 0.175))
-    dark = _wheels(MeshBuilder(), (-0.09, 0.09), 0.078, 0.062, 0.006, sides=7)
+    dark = _wheels(MeshBuilder(), (-0.085, 0.085), 0.08, 0.062, 0.006, sides=7)
     return Shape(
         "carriage",
         parts=(Part(coach.build()), Part(glass.build(), "glass"), Part(dark.build(), "dark")),
         colliders=(
-            Collider("ellipsoid", (0.11, 0.07, 0.085), pos=(0, 0, 0.155)),
+            Collider("ellipsoid", (0.125, 0.074, 0.095), pos=(0, 0, 0.145)),
             Collider("box", (0.15, 0.09, 0.04), pos=(0.0, 0, 0.04)),
         ),
         mass_kg=0.4,
