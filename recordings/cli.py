@@ -49,12 +49,23 @@ def register_cli(sub: argparse._SubParsersAction, bench: argparse._SubParsersAct
     bench_parser.set_defaults(handler=_bench)
 
 
+def _no_dir(path: str) -> bool:
+    from pathlib import Path
+
+    if Path(path).is_dir():
+        return False
+    print(f"{path}: not a directory; pass a session directory or a directory of sessions", file=sys.stderr)
+    return True
+
+
 def _check(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from recordings.check import check_session
     from recordings.reader import iter_sessions
 
+    if _no_dir(args.dir):
+        return 2
     sessions = list(iter_sessions(Path(args.dir)))
     if not sessions:
         print(
@@ -77,6 +88,8 @@ def _repair(args: argparse.Namespace) -> int:
     from recordings.check import repair_session
     from recordings.reader import iter_sessions
 
+    if _no_dir(args.dir):
+        return 2
     sessions = list(iter_sessions(Path(args.dir)))
     if not sessions:
         print(f"{args.dir}: no session found", file=sys.stderr)
@@ -99,8 +112,15 @@ def _repair(args: argparse.Namespace) -> int:
 def _export_rrd(args: argparse.Namespace) -> int:
     from recordings.export_rrd import export_rrd
     from recordings.reader import SessionReader
+    from recordings.schema import FormatError
 
-    episode = SessionReader(args.dir).episode(args.episode)
+    if _no_dir(args.dir):
+        return 2
+    try:
+        episode = SessionReader(args.dir).episode(args.episode)
+    except (KeyError, FormatError) as exc:
+        print(f"{args.dir}: {exc}", file=sys.stderr)
+        return 1
     export_rrd(episode, args.out)
     print(f"wrote {args.out}")
     return 0
@@ -110,12 +130,18 @@ def _export_lerobot(args: argparse.Namespace) -> int:
     from recordings.export_lerobot import LeRobotExportConfig, export_lerobot
     from recordings.reader import iter_sessions
 
+    if _no_dir(args.dir):
+        return 2
     episodes = []
     for session in iter_sessions(args.dir):
         episodes.extend(session)
         for problem in session.problems:
             print(f"skipped: {problem}", file=sys.stderr)
-    export_lerobot(episodes, args.out, LeRobotExportConfig(role=args.role, fps=args.fps))
+    try:
+        export_lerobot(episodes, args.out, LeRobotExportConfig(role=args.role, fps=args.fps))
+    except (FileExistsError, ValueError) as exc:
+        print(exc, file=sys.stderr)
+        return 1
     print(f"wrote {len(episodes)} episodes to {args.out}")
     return 0
 

@@ -72,3 +72,13 @@ def test_export_lerobot_writes_a_v3_dataset(tmp_path, capsys):
     assert main(["export", "lerobot", str(tmp_path / "s"), "--out", str(out), "--role", "setter"]) == 0
     assert "wrote 2 episodes" in capsys.readouterr().out
     assert json.loads((out / "meta" / "info.json").read_text())["codebase_version"] == "v3.0"
+
+
+def test_missing_directory_and_episode_get_clear_errors(tmp_path, capsys):
+    assert main(["recordings", "check", str(tmp_path / "nope")]) == 2
+    assert "not a directory" in capsys.readouterr().err
+    _session(tmp_path / "s")
+    assert (
+        main(["export", "rrd", str(tmp_path / "s"), "--episode", "7", "--out", str(tmp_path / "x.rrd")]) == 1
+    )
+    assert "episode_id: 7" in capsys.readouterr().err
