@@ -586,6 +586,8 @@ def rubber_duck() -> Shape:
             Collider("ellipsoid", (0.10, 0.08, 0.065), pos=(0, 0, 0.065)),
             Collider("sphere", (0.055,), pos=(0.06, 0, 0.15)),
             Collider("box", (0.03, 0.025, 0.01), pos=(0.125, 0, 0.145)),
+            # A flat base under the round body: it settles at once instead of rocking.
+            Collider("box", (0.07, 0.05, 0.01), pos=(0, 0, 0.01)),
         ),
         mass_kg=0.2,
     )
