@@ -36,46 +36,75 @@ def random_actions(rng: np.random.Generator, steps: int) -> list[dict[str, Avata
     return out
 
 
-def _time_env(world: Playroom, actions) -> float:
+_FULL = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def _time_env(world: Playroom, actions, trace: list | None = None) -> float:
+    data = world.data
     start = time.perf_counter()
     for a in actions:
         world.step(a)
+        if trace is not None:  # what the world handed MuJoCo this step (a few microseconds)
+            trace.append(
+                (data.ctrl.copy(), data.mocap_pos.copy(), data.mocap_quat.copy(), data.eq_active.copy())
+            )
     return time.perf_counter() - start
 
 
-def _time_bare(world: Playroom, steps: int) -> tuple[float, float]:
-    """Returns (seconds for physics + both renders, seconds for physics alone) over `steps` steps.
+class _Bare:
+    """MuJoCo's own calls on a world's compiled model, scene, context and cameras, without the world.
 
-    Bare means MuJoCo's own calls on the world's compiled model, scene, context and cameras:
-    `mj_step` x substeps, then per view `mjv_updateScene`, `mjr_render` and `mjr_readPixels`.
+    Per step: `mj_step` x substeps, then per view `mjv_updateScene`, `mjr_render`, `mjr_readPixels`.
     """
-    model, data, renderer = world.model, world.data, world._renderer  # noqa: SLF001 - same model and cameras
-    width, height = world.config.view_size
-    rect = mujoco.MjrRect(0, 0, width, height)
-    pixels = np.empty((height, width, 3), dtype=np.uint8)
-    views = []
-    for role in ROLES:
-        option = mujoco.MjvOption()
-        groups = world._view_groups[role]  # noqa: SLF001
-        option.geomgroup[:] = [1 if g in groups else 0 for g in range(len(option.geomgroup))]
-        camera = mujoco.MjvCamera()
-        camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
-        camera.fixedcamid = world._cam[role]  # noqa: SLF001
-        views.append((option, camera))
-    scene, context, perturb = renderer._scene, renderer._context, mujoco.MjvPerturb()  # noqa: SLF001
-    substeps, cat = world.config.substeps, mujoco.mjtCatBit.mjCAT_ALL
-    start = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data, nstep=substeps)
-        for option, camera in views:
-            mujoco.mjv_updateScene(model, data, option, perturb, camera, cat, scene)
-            mujoco.mjr_render(rect, scene, context)
-            mujoco.mjr_readPixels(pixels, None, rect, context)
-    both = time.perf_counter() - start
-    start = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data, nstep=substeps)
-    return both, time.perf_counter() - start
+
+    def __init__(self, world: Playroom) -> None:
+        self.model, self.data = world.model, world.data
+        renderer = world._renderer  # noqa: SLF001 - the very same scene and GL context
+        self.scene, self.context = renderer._scene, renderer._context  # noqa: SLF001
+        width, height = world.config.view_size
+        self.rect = mujoco.MjrRect(0, 0, width, height)
+        self.pixels = np.empty((height, width, 3), dtype=np.uint8)
+        self.perturb = mujoco.MjvPerturb()
+        self.substeps = world.config.substeps
+        self.views = []
+        for role in ROLES:
+            option = mujoco.MjvOption()
+            groups = world._view_groups[role]  # noqa: SLF001
+            option.geomgroup[:] = [1 if g in groups else 0 for g in range(len(option.geomgroup))]
+            camera = mujoco.MjvCamera()
+            camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+            camera.fixedcamid = world._cam[role]  # noqa: SLF001
+            self.views.append((option, camera))
+
+    def snapshot(self) -> np.ndarray:
+        """Returns the full integration state, for replaying a stretch of the world's steps."""
+        state = np.empty(mujoco.mj_stateSize(self.model, _FULL))
+        mujoco.mj_getState(self.model, self.data, state, _FULL)
+        return state
+
+    def time_steps(self, steps: int, render: bool = True, replay=None) -> float:
+        """Returns the seconds `steps` bare steps take.
+
+        With `replay` (a state snapshot and per-step (ctrl, mocap_pos, mocap_quat, eq_active) recorded from
+        the world), the bare steps redo exactly the world's physics, so the ratio measures only what the
+        world adds around MuJoCo.
+        """
+        model, data, scene, context, rect = self.model, self.data, self.scene, self.context, self.rect
+        cat = mujoco.mjtCatBit.mjCAT_ALL
+        if replay is not None:
+            mujoco.mj_setState(model, data, replay[0], _FULL)
+            trace = replay[1]
+        start = time.perf_counter()
+        for k in range(steps):
+            if replay is not None:
+                data.ctrl[:], data.mocap_pos[:], data.mocap_quat[:], data.eq_active[:] = trace[k]
+            mujoco.mj_step(model, data, nstep=self.substeps)
+            if render:
+                for option, camera in self.views:
+                    mujoco.mjv_updateScene(model, data, option, self.perturb, camera, cat, scene)
+                    mujoco.mjr_render(rect, scene, context)
+                    mujoco.mjr_readPixels(self.pixels, None, rect, context)
+        return time.perf_counter() - start
 
 
 def run(quick: bool = False, seeds: range = range(10)) -> dict:
@@ -89,19 +118,28 @@ def run(quick: bool = False, seeds: range = range(10)) -> dict:
     both.reset(sample_room(seeds[0]))  # includes creating the process's GL context
     first_room_ms = (time.perf_counter() - start) * 1e3
     new_room, env_both, env_one, bare_both, physics = [], [], [], [], []
+    chunk = 20  # env and bare steps alternate in chunks, so machine noise hits both alike
     for seed in seeds:
         start = time.perf_counter()
         spec = sample_room(seed)
         both.reset(spec)
         new_room.append((time.perf_counter() - start) * 1e3)
         actions = random_actions(rng, steps)
-        env_both.append(_time_env(both, actions) / steps)
+        warmup = random_actions(rng, 10)  # a new render context draws its first frames slowly
+        _time_env(both, warmup)
+        bare = _Bare(both)
+        bare.time_steps(5)
+        t_env = t_bare = 0.0
+        for k in range(0, steps, chunk):
+            snapshot, trace = bare.snapshot(), []
+            t_env += _time_env(both, actions[k : k + chunk], trace)
+            t_bare += bare.time_steps(len(trace), replay=(snapshot, trace))
+        env_both.append(t_env / steps)
+        bare_both.append(t_bare / steps)
+        physics.append(bare.time_steps(steps, render=False) / steps)
         one.reset(spec)
+        _time_env(one, warmup)
         env_one.append(_time_env(one, actions) / steps)
-        both.reset(spec)
-        b, p = _time_bare(both, steps)
-        bare_both.append(b / steps)
-        physics.append(p / steps)
     substeps = both.config.substeps
     result = {
         "steps_per_s_both_views": 1.0 / float(np.mean(env_both)),

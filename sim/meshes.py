@@ -168,7 +168,7 @@ class MeshBuilder:
         polygons = [front, back] + [
             [front[i], front[(i + 1) % 3], back[(i + 1) % 3], back[i]] for i in range(3)
         ]
-        centroid = np.zeros(3)
+        centroid = np.mean(front + back, axis=0)
         vertices, faces = [], []
         for polygon in polygons:
             # Wind every face counter-clockwise seen from outside (its normal points away from the centroid).

@@ -16,17 +16,30 @@ _GL_CONTEXT = None
 
 
 def gl_context():
-    """Returns the process-wide OpenGL context, made current (created on first use)."""
+    """Returns the process-wide OpenGL context, made current (created on first use).
+
+    The backend follows MUJOCO_GL (default "egl"), chosen here rather than when `mujoco` was imported, so
+    a program that imported mujoco before setting MUJOCO_GL still renders headless.
+    """
     global _GL_CONTEXT
     if _GL_CONTEXT is None:
-        from mujoco.rendering.classic import gl_context as gl
-
-        if gl.GLContext is None:
+        backend = os.environ.get("MUJOCO_GL", "egl").lower().strip() or "egl"
+        try:
+            if backend == "egl":
+                from mujoco.egl import GLContext
+            elif backend == "osmesa":
+                from mujoco.osmesa import GLContext
+            elif backend == "glfw":
+                from mujoco.glfw import GLContext
+            else:
+                raise ValueError(f"MUJOCO_GL={backend!r}; allowed for Playroom: egl (default), osmesa, glfw")
+            # MuJoCo renders into its own offscreen framebuffer; the context's surface size is unused.
+            _GL_CONTEXT = GLContext(64, 64)
+        except (ImportError, RuntimeError, OSError) as exc:
             raise RuntimeError(
-                f"no OpenGL backend for MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}; install Mesa's EGL "
+                f"no OpenGL for MUJOCO_GL={backend!r} ({exc}); install Mesa's EGL "
                 "(Debian: libegl1 libgl1-mesa-dri) or set MUJOCO_GL=osmesa"
-            )
-        _GL_CONTEXT = gl.GLContext(64, 64)  # MuJoCo renders into its own framebuffer; the size is unused
+            ) from exc
     _GL_CONTEXT.make_current()
     return _GL_CONTEXT
 
@@ -44,7 +57,7 @@ class RoomRenderer:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._perturb = mujoco.MjvPerturb()
         self._options: dict[tuple[int, ...], mujoco.MjvOption] = {}
-        self._buffers: dict[tuple[int, int], np.ndarray] = {}
+        self._buffers: dict[tuple[int, int], tuple[mujoco.MjrRect, np.ndarray]] = {}
 
     def render(
         self,
@@ -74,11 +87,12 @@ class RoomRenderer:
         # Several rooms may live in one process: bind this room's framebuffer before drawing. (The
         # process-wide GL context was made current when the renderer was created.)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
-        rect = mujoco.MjrRect(0, 0, width, height)
+        cached = self._buffers.get((width, height))
+        if cached is None:
+            cached = (mujoco.MjrRect(0, 0, width, height), np.empty((height, width, 3), dtype=np.uint8))
+            self._buffers[(width, height)] = cached
+        rect, buffer = cached
         mujoco.mjr_render(rect, self._scene, self._context)
-        buffer = self._buffers.get((width, height))
-        if buffer is None:
-            buffer = self._buffers[(width, height)] = np.empty((height, width, 3), dtype=np.uint8)
         mujoco.mjr_readPixels(buffer, None, rect, self._context)
         # OpenGL's rows run bottom-up.
         if out is None:

@@ -206,6 +206,8 @@ def _validate(spec: RoomSpec) -> None:
         raise ValueError(f"RoomSpec.size_m: {spec.size_m}; both walls must be 6-10 m")
     if not (0.0 < nw <= w - 4.0 and 0.0 < nd <= d - 4.0):
         raise ValueError(f"RoomSpec.notch_m: {spec.notch_m}; need 0 < notch and W-nw, D-nd >= 4 m")
+    if w - nw > d or d - nd > w:
+        raise ValueError(f"RoomSpec.notch_m: {spec.notch_m}; the outer walls must stay the longest (W-nw <= D, D-nd <= W)")
     if not (2.0 <= spec.height_m <= 5.0):
         raise ValueError(f"RoomSpec.height_m: {spec.height_m}; allowed 2-5 m")
     for name in ("wall_colour", "ceiling_colour"):

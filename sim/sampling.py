@@ -98,7 +98,8 @@ def furniture_footprint(
 
 def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
     w, d = (float(v) for v in rng.uniform(6.0, 10.0, size=2))
-    notch = (float(rng.uniform(1.5, w - 4.0)), float(rng.uniform(1.5, d - 4.0)))
+    # The outer walls W and D must stay the two longest: W >= D - nd and D >= W - nw.
+    notch = (float(rng.uniform(max(1.5, w - d), w - 4.0)), float(rng.uniform(max(1.5, d - w), d - 4.0)))
     walls = wall_segments((w, d), notch)
     lengths = [math.dist(a, b) for a, b in walls]
     wall_colour, ceiling_colour = (str(c) for c in rng.choice(WALL_COLOURS, size=2))

@@ -201,13 +201,13 @@ class Playroom:
 
     def pose(self, role: str) -> AvatarPose:
         """Returns an avatar's pose."""
-        q, d = self._qadr[role], self.data
-        cam = self._cam[role]
+        q, qpos = self._qadr[role], self.data.qpos
+        x0, y0 = self._base0[role]
         return AvatarPose(
-            (float(d.qpos[q["x"]] + self._base0[role][0]), float(d.qpos[q["y"]] + self._base0[role][1])),
-            float(d.qpos[q["yaw"]]),
-            float(d.qpos[q["pitch"]]),
-            tuple(float(v) for v in d.cam_xpos[cam]),
+            (float(qpos[q["x"]]) + x0, float(qpos[q["y"]]) + y0),
+            float(qpos[q["yaw"]]),
+            float(qpos[q["pitch"]]),
+            tuple(self.data.cam_xpos[self._cam[role]].tolist()),
         )
 
     def object_position(self, i: int) -> np.ndarray:
@@ -266,6 +266,8 @@ class Playroom:
         self._geom_body = np.append(m.geom_bodyid, m.nbody).astype(np.int32)
         self._body_to_object = np.append(self._body_to_object, -1)
         self._body_to_furniture = np.append(self._body_to_furniture, -1)
+        self._body_to_object_list = self._body_to_object.tolist()  # list indexing beats NumPy scalars
+        self._body_to_furniture_list = self._body_to_furniture.tolist()
         # Local bounding boxes (8 corners) and centres of each object, at its size.
         corners, centres, heights = [], [], []
         for o in spec.objects:
@@ -293,47 +295,26 @@ class Playroom:
             [[*f.pos_m, get_shape(f.type).height_m * 0.5] for f in spec.furniture], dtype=np.float64
         ).reshape(-1, 3)
         cfg = self.config
-        # Grasp rays: the reticle centre and a ring of 8 around it, in camera axes (x right, y up, -z ahead).
+        # Grasp rays: the reticle centre and 4 around it, in camera axes (x right, y up, -z ahead).
         cone = math.tan(math.radians(cfg.grasp_cone_deg))
-        ring = [(0.0, 0.0)] + [(cone * math.cos(a), cone * math.sin(a)) for a in np.arange(8) * math.pi / 4]
+        ring = [(0.0, 0.0), (cone, 0.0), (-cone, 0.0), (0.0, cone), (0.0, -cone)]
         self._grasp_rays_cam = np.array([[x, y, -1.0] for x, y in ring], dtype=np.float64)
         self._grasp_rays_cam /= np.linalg.norm(self._grasp_rays_cam, axis=1, keepdims=True)
         self._fovy = {role: float(m.cam_fovy[self._cam[role]]) for role in ROLES}
-        self._ray_geomid = np.zeros(max(2 * n + len(spec.furniture), 9), dtype=np.int32)
-        self._ray_dist = np.zeros(max(2 * n + len(spec.furniture), 9), dtype=np.float64)
+        # Both first-person cameras share one field of view (sim.mjcf.CAMERA_FOVY_DEG).
+        self._tan_half_fovy_y = math.tan(math.radians(self._fovy["solver"]) / 2)
+        self._tan_half_fovy_x = self._tan_half_fovy_y * cfg.view_size[0] / cfg.view_size[1]
+        self._cam_ids = np.array([self._cam[role] for role in ROLES])
+        self._ray_geomid = np.zeros(9 + 2 * n + len(spec.furniture), dtype=np.int32)
+        self._ray_dist = np.zeros(9 + 2 * n + len(spec.furniture), dtype=np.float64)
 
     def _camera_axes(self, role: str) -> tuple[np.ndarray, np.ndarray]:
         cam = self._cam[role]
         return self.data.cam_xpos[cam], self.data.cam_xmat[cam].reshape(3, 3)
 
     def _grasp_target(self, role: str) -> tuple[int, float]:
-        if self._held[role] >= 0:
-            return -1, 0.0
-        pos, mat = self._camera_axes(role)
-        rays = self._grasp_rays_cam @ mat.T  # (9, 3) world directions
-        geomid, dist = self._ray_geomid[:9], self._ray_dist[:9]
-        mujoco.mj_multiRay(
-            self.model,
-            self.data,
-            pos,
-            rays.ravel(),
-            _RAY_GROUPS,
-            1,
-            self._base_body[role],
-            geomid,
-            dist,
-            None,
-            9,
-            self.config.reach_m,
-        )
-        other_held = {h for r, h in self._held.items() if r != role}
-        for k in range(9):  # the centre ray first, then the ring
-            if geomid[k] < 0 or dist[k] > self.config.reach_m:
-                continue
-            obj = int(self._body_to_object[self.model.geom_bodyid[geomid[k]]])
-            if obj >= 0 and obj not in other_held:
-                return obj, float(dist[k])
-        return -1, 0.0
+        """Returns (object index or -1, distance) of what `grab` would take now."""
+        return self._perceive()[role][0]
 
     def _toggle_grab(self, role: str) -> None:
         held = self._held[role]
@@ -396,55 +377,77 @@ class Playroom:
         self.data.mocap_pos[hand] = centre - rot.reshape(3, 3) @ self._object_centres[i]
         self.data.mocap_quat[hand] = quat
 
-    def _sight_points(self) -> np.ndarray:
-        """Returns the points visibility is tested at: object centres, object tops, furniture centres."""
-        bodies = self._object_bodies
-        xpos = self.data.xpos[bodies]
-        offsets = np.matmul(self.data.xmat[bodies].reshape(-1, 3, 3), self._object_centres[:, :, None])[
-            :, :, 0
-        ]
-        return np.concatenate([xpos + offsets, xpos + 1.9 * offsets, self._furniture_centres])
+    def _perceive(self) -> dict[str, tuple[tuple[int, float], tuple[int, ...], tuple[int, ...]]]:
+        """Returns per role ((grasp target, distance), visible objects, visible furniture).
 
-    def _visible(self, role: str, points: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        Sight lines go from each camera to every object's centre and top and every furniture centre in
+        its frame; an item is visible when a line reaches it first. The grasp rays (the reticle and a ring
+        around it) start at the same camera, so one `mj_multiRay` per role answers both: its cost is
+        almost all per call (~15 us), hardly per ray. Both roles share one vectorised NumPy pass.
+        """
         n = len(self._object_bodies)
-        pos, mat = self._camera_axes(role)
-        width, height = self.config.view_size
-        uv, in_front = project(points, pos, mat, self._fovy[role], width, height)
-        candidates = np.flatnonzero(
-            in_front & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
-        )
-        k = len(candidates)
-        if k == 0:
-            return (), ()
-        vec = points[candidates] - pos
-        vec /= np.linalg.norm(vec, axis=1, keepdims=True)
-        geomid, hit = self._ray_geomid[:k], self._ray_dist[:k]
-        mujoco.mj_multiRay(
-            self.model,
-            self.data,
-            pos,
-            vec.ravel(),
-            _RAY_GROUPS,
-            1,
-            self._base_body[role],
-            geomid,
-            hit,
-            None,
-            k,
-            30.0,
-        )
-        body = self._geom_body[geomid]  # geomid -1 maps to the sentinel entry: no body
-        objects = {
-            int(c % n)
-            for c, o in zip(candidates, self._body_to_object[body], strict=True)
-            if c < 2 * n and o == c % n
-        }
-        furniture = {
-            int(c - 2 * n)
-            for c, f in zip(candidates, self._body_to_furniture[body], strict=True)
-            if c >= 2 * n and f == c - 2 * n
-        }
-        return tuple(sorted(objects)), tuple(sorted(furniture))
+        data = self.data
+        bodies = self._object_bodies
+        xpos = data.xpos[bodies]
+        centre = np.matmul(data.xmat[bodies].reshape(-1, 3, 3), self._object_centres[:, :, None])[:, :, 0]
+        points = np.concatenate([xpos + centre, xpos + 1.9 * centre, self._furniture_centres])  # (2n + F, 3)
+        cams = self._cam_ids
+        pos = data.cam_xpos[cams]  # (2, 3)
+        mats = data.cam_xmat[cams].reshape(2, 3, 3)  # columns: right, up, back
+        offset = points[None] - pos[:, None]  # (2, P, 3)
+        rel = np.matmul(offset, mats)  # (2, P, 3) in camera axes
+        depth = -rel[..., 2]
+        in_frame = (depth > 1e-3) & (np.abs(rel[..., 1]) < depth * self._tan_half_fovy_y)
+        in_frame &= np.abs(rel[..., 0]) < depth * self._tan_half_fovy_x
+        offset /= np.sqrt((offset * offset).sum(axis=2))[..., None]
+        grasp_rays = np.matmul(mats, self._grasp_rays_cam.T).transpose(0, 2, 1)  # (2, G, 3)
+        g = len(self._grasp_rays_cam)
+        to_object, to_furniture = self._body_to_object_list, self._body_to_furniture_list
+        out = {}
+        for r, role in enumerate(ROLES):
+            candidates = np.flatnonzero(in_frame[r])
+            grasping = self._held[role] < 0
+            rays = (
+                np.concatenate([grasp_rays[r], offset[r, candidates]]) if grasping else offset[r, candidates]
+            )
+            k = len(rays)
+            geomid, dist = self._ray_geomid[:k], self._ray_dist[:k]
+            if k:
+                mujoco.mj_multiRay(
+                    self.model,
+                    data,
+                    pos[r],
+                    rays.ravel(),
+                    _RAY_GROUPS,
+                    1,
+                    self._base_body[role],
+                    geomid,
+                    dist,
+                    None,
+                    k,
+                    30.0,
+                )
+            owner = self._geom_body[geomid].tolist()  # a ray that hit nothing (-1) lands on the sentinel body
+            target = (-1, 0.0)
+            if grasping:
+                reach, other = self.config.reach_m, self._held[ROLES[1 - r]]
+                for body, d in zip(
+                    owner[:g], dist[:g].tolist(), strict=True
+                ):  # the centre ray wins, then the ring
+                    obj = to_object[body]
+                    if obj >= 0 and d <= reach and obj != other:
+                        target = (obj, d)
+                        break
+                owner = owner[g:]
+            seen, seen_f = set(), []
+            for c, body in zip(candidates.tolist(), owner, strict=True):
+                if c < 2 * n:
+                    if to_object[body] == c % n:
+                        seen.add(c % n)
+                elif to_furniture[body] == c - 2 * n:
+                    seen_f.append(c - 2 * n)
+            out[role] = (target, tuple(sorted(seen)), tuple(seen_f))
+        return out
 
     def _outline(self, role: str, target: int, image: np.ndarray) -> None:
         body = self._object_bodies[target]
@@ -461,9 +464,9 @@ class Playroom:
     def _observe(self) -> dict[str, AvatarObservation]:
         out = {}
         width, height = self.config.view_size
-        points = self._sight_points()
+        perception = self._perceive()
         for role in ROLES:
-            target, _ = self._grasp_target(role)
+            (target, _), visible, visible_furniture = perception[role]
             rgb = None
             if role in self.config.rendered_roles:
                 rgb = self._renderer.render(
@@ -471,7 +474,6 @@ class Playroom:
                 )
                 if target >= 0:
                     self._outline(role, target, rgb)
-            visible, visible_furniture = self._visible(role, points)
             out[role] = AvatarObservation(
                 rgb=rgb,
                 heard=self._heard[role],

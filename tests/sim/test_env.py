@@ -12,7 +12,7 @@ from sim.env import SayOnce
 
 
 def test_check_env_passes():
-    env = PlayroomEnv(render_mode="rgb_array")
+    env = gym.make("Playroom-v0", render_mode="rgb_array").unwrapped  # made through the registry: has a spec
     check_env(env, skip_render_check=False)
     env.close()
 
