@@ -53,10 +53,14 @@ def _die_with_parent(parent_pid: int) -> None:
 
 def main(parent_pid: int) -> None:
     """Serves chunk jobs until stdin closes."""
+    import av  # noqa: F401 - imported now, so the first chunk does not wait for it
+
     from recordings.writer import encode_chunk_table
 
     _die_with_parent(parent_pid)
     stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
+    stdout.write(b"ready\n")
+    stdout.flush()
     while (control_bytes := read_frame(stdin)) is not None:
         table_bytes = read_frame(stdin)
         if table_bytes is None:

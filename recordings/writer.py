@@ -9,6 +9,7 @@ still queued for encoding (`max_pending_chunks`). An episode is finished by writ
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import io
 import json
@@ -48,10 +49,11 @@ ENCODERS = ("process", "thread", "inline")
 class WriterConfig:
     """How a session is written."""
 
-    chunk_steps: int = 30
-    """Steps per durable chunk; a crash loses at most this many steps (about 1 s at 30 steps/s)."""
-    max_chunk_s: float = 1.0
-    """A chunk is also flushed once its first step is this many wall-clock seconds old."""
+    chunk_steps: int = 15
+    """Steps per durable chunk (0.5 s at the 30 Hz recording rate). A crash loses the chunk being filled and
+    the one being encoded: at most 2 x 15 steps, the last second."""
+    max_chunk_s: float = 0.5
+    """A chunk is also flushed once its first step is this many wall-clock seconds old (slow or paused sims)."""
     codec: CodecConfig = field(default_factory=CodecConfig)
     """How camera frames are compressed."""
     encoder: str = "process"
@@ -126,6 +128,9 @@ class _EncoderProcess:
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
         )
+        # Wait out the child's imports here, not in the first add_step that flushes a chunk.
+        if self._process.stdout.readline() != b"ready\n":
+            raise RuntimeError(f"the encoder process failed to start (exit code {self._process.wait()})")
 
     @property
     def pid(self) -> int:
@@ -249,16 +254,13 @@ class EpisodeWriter:
         if self._done:
             raise RuntimeError(f"episode {self.start.episode_id}: add_step after end()")
         self._validate(step)
-        # Copy: the caller (the simulator) may reuse its arrays for the next step.
-        step = Step(
-            episode_id=step.episode_id,
-            step=step.step,
-            sim_time_s=step.sim_time_s,
-            qpos=step.qpos.copy(),
-            qvel=step.qvel.copy(),
-            avatars=step.avatars,
-            task_check=step.task_check,
-            frames={camera: step.frames[camera].copy() for camera in self.start.cameras},
+        # Copy: the caller (the simulator) may reuse its arrays for the next step. The step was validated
+        # when it was built and by _validate, so the copy skips Step's checks.
+        step = copy.copy(step)
+        object.__setattr__(step, "qpos", step.qpos.copy())
+        object.__setattr__(step, "qvel", step.qvel.copy())
+        object.__setattr__(
+            step, "frames", {camera: step.frames[camera].copy() for camera in self.start.cameras}
         )
         if not self._buffer:
             self._buffer_t0 = time.monotonic()
