@@ -108,10 +108,10 @@ def build_mjcf(spec: RoomSpec, options: BuildOptions) -> str:
         world.append(_avatar(role, spec.avatars[role].pos_m))
         world.append(f'<body name="{role}_hold" mocap="true"/>')
     cx, cy = spec.size_m[0] / 2, spec.size_m[1] / 2
-    extent = max(spec.size_m)
+    # A top-down orthographic map; fovy is the visible height in metres for orthographic cameras.
     world.append(
-        f'<camera name="overhead" pos="{vec((cx, cy, 2.0 * extent))}" quat="1 0 0 0" '
-        f'fovy="{f(2 * math.degrees(math.atan(0.55 * extent / (2.0 * extent))))}"/>'
+        f'<camera name="overhead" pos="{vec((cx, cy, spec.height_m + 5.0))}" quat="1 0 0 0" '
+        f'projection="orthographic" fovy="{f(max(spec.size_m) + 0.6)}"/>'
     )
     welds = "".join(
         f'<weld name="{hold_weld(role, i)}" body1="{role}_hold" body2="{object_body(i)}" '
@@ -152,11 +152,16 @@ def build_mjcf(spec: RoomSpec, options: BuildOptions) -> str:
 
 def _shell(spec: RoomSpec) -> list[str]:
     w, d = spec.size_m
+    nw, nd = spec.notch_m
     h = spec.height_m
     wall_rgb = rgba(rgb_of(spec.wall_colour))
     out = [
-        f'<geom name="floor" type="box" size="{vec((w / 2 + 0.2, d / 2 + 0.2, 0.05))}" '
-        f'pos="{vec((w / 2, d / 2, -0.05))}" rgba="{rgba(FLOOR_RGB)}" contype="8" conaffinity="0" '
+        # The floor is the L itself (two boxes), so the map shows the notch as outside.
+        f'<geom name="floor" type="box" size="{vec((w / 2, (d - nd) / 2, 0.05))}" '
+        f'pos="{vec((w / 2, (d - nd) / 2, -0.05))}" rgba="{rgba(FLOOR_RGB)}" contype="8" conaffinity="0" '
+        f'group="{GROUP_SHELL}"/>',
+        f'<geom name="floor_arm" type="box" size="{vec(((w - nw) / 2, nd / 2, 0.05))}" '
+        f'pos="{vec(((w - nw) / 2, d - nd / 2, -0.05))}" rgba="{rgba(FLOOR_RGB)}" contype="8" conaffinity="0" '
         f'group="{GROUP_SHELL}"/>',
         f'<geom name="ceiling" type="box" size="{vec((w / 2 + 0.2, d / 2 + 0.2, 0.05))}" '
         f'pos="{vec((w / 2, d / 2, h + 0.05))}" rgba="{rgba(rgb_of(spec.ceiling_colour))}" contype="0" '
