@@ -94,15 +94,20 @@ def build_mjcf(spec: RoomSpec, options: BuildOptions) -> str:
         shape, scale = get_shape(item.type), FURNITURE_SIZE_SCALE[item.size]
         pos = (*item.pos_m, 0.0)
         geoms = shape_geoms(shape, scale, item.colour, assets, collide="1 0", mass=False)
+        sight = _sight_site(f"{furniture_body(i)}_centre", shape.height_m * scale * 0.5)
         world.append(
-            f'<body name="{furniture_body(i)}" pos="{vec(pos)}" quat="{vec(yaw_quat(item.yaw_rad))}">{geoms}</body>'
+            f'<body name="{furniture_body(i)}" pos="{vec(pos)}" quat="{vec(yaw_quat(item.yaw_rad))}">{geoms}{sight}</body>'
         )
     for i, item in enumerate(spec.objects):
         shape, scale = get_shape(item.type), SIZE_SCALE[item.size]
         geoms = shape_geoms(shape, scale, item.colour, assets, collide="2 15", mass=True)
+        height = shape.height_m * scale
+        sights = _sight_site(f"{object_body(i)}_centre", 0.5 * height) + _sight_site(
+            f"{object_body(i)}_top", 0.95 * height
+        )
         world.append(
             f'<body name="{object_body(i)}" pos="{vec(item.pos_m)}" quat="{vec(yaw_quat(item.yaw_rad))}">'
-            f'<joint name="{object_body(i)}" type="free" damping="0.002"/>{geoms}</body>'
+            f'<joint name="{object_body(i)}" type="free" damping="0.002"/>{geoms}{sights}</body>'
         )
     for role in ROLES:
         world.append(_avatar(role, spec.avatars[role].pos_m))
@@ -242,6 +247,11 @@ def _mesh_text(name: str, part: int) -> tuple[str, str]:
 
 def _mesh_name(name: str, part: int, scale: float) -> str:
     return f"{name.replace(' ', '_')}_{part}_{scale:g}"
+
+
+def _sight_site(name: str, z_m: float) -> str:
+    # Points the world casts sight lines to (objects in view); group 5 sites are never drawn.
+    return f'<site name="{name}" pos="0 0 {f(z_m)}" size="0.01" group="5"/>'
 
 
 def shape_geoms(

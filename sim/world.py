@@ -291,9 +291,6 @@ class Playroom:
                 for o in spec.objects
             ]
         )
-        self._furniture_centres = np.array(
-            [[*f.pos_m, get_shape(f.type).height_m * 0.5] for f in spec.furniture], dtype=np.float64
-        ).reshape(-1, 3)
         cfg = self.config
         # Grasp rays: the reticle centre and 4 around it, in camera axes (x right, y up, -z ahead).
         cone = math.tan(math.radians(cfg.grasp_cone_deg))
@@ -302,11 +299,20 @@ class Playroom:
         self._grasp_rays_cam /= np.linalg.norm(self._grasp_rays_cam, axis=1, keepdims=True)
         self._fovy = {role: float(m.cam_fovy[self._cam[role]]) for role in ROLES}
         # Both first-person cameras share one field of view (sim.mjcf.CAMERA_FOVY_DEG).
-        self._tan_half_fovy_y = math.tan(math.radians(self._fovy["solver"]) / 2)
-        self._tan_half_fovy_x = self._tan_half_fovy_y * cfg.view_size[0] / cfg.view_size[1]
+        tan_y = math.tan(math.radians(self._fovy["solver"]) / 2)
+        self._tan_half_fov_xy = np.array([tan_y * cfg.view_size[0] / cfg.view_size[1], tan_y])
         self._cam_ids = np.array([self._cam[role] for role in ROLES])
-        self._ray_geomid = np.zeros(9 + 2 * n + len(spec.furniture), dtype=np.int32)
-        self._ray_dist = np.zeros(9 + 2 * n + len(spec.furniture), dtype=np.float64)
+        # Sight sites in a fixed order, and which item each belongs to: (is_object, index).
+        site = mujoco.mjtObj.mjOBJ_SITE
+        names = [f"{object_body(i)}_centre" for i in range(n)] + [f"{object_body(i)}_top" for i in range(n)]
+        names += [f"{furniture_body(i)}_centre" for i in range(len(spec.furniture))]
+        self._sight_sites = np.array([name(m, site, s) for s in names], dtype=np.int32)
+        self._sight_owner = [(True, i) for i in range(n)] * 2 + [
+            (False, i) for i in range(len(spec.furniture))
+        ]
+        rays = len(self._grasp_rays_cam) + len(names)
+        self._ray_geomid = np.zeros((2, rays), dtype=np.int32)
+        self._ray_dist = np.zeros((2, rays), dtype=np.float64)
 
     def _camera_axes(self, role: str) -> tuple[np.ndarray, np.ndarray]:
         cam = self._cam[role]
@@ -381,71 +387,62 @@ class Playroom:
         """Returns per role ((grasp target, distance), visible objects, visible furniture).
 
         Sight lines go from each camera to every object's centre and top and every furniture centre in
-        its frame; an item is visible when a line reaches it first. The grasp rays (the reticle and a ring
-        around it) start at the same camera, so one `mj_multiRay` per role answers both: its cost is
-        almost all per call (~15 us), hardly per ray. Both roles share one vectorised NumPy pass.
+        its frame (sites MuJoCo keeps up to date); an item is visible when a line reaches it first. The
+        grasp rays (the reticle and a ring around it) start at the same camera, so one `mj_multiRay` per
+        role answers both (a call costs ~15 us before its first ray). This runs every step and NumPy pays
+        per call, so both roles share one vectorised pass with as few calls as possible.
         """
-        n = len(self._object_bodies)
         data = self.data
-        bodies = self._object_bodies
-        xpos = data.xpos[bodies]
-        centre = np.matmul(data.xmat[bodies].reshape(-1, 3, 3), self._object_centres[:, :, None])[:, :, 0]
-        points = np.concatenate([xpos + centre, xpos + 1.9 * centre, self._furniture_centres])  # (2n + F, 3)
-        cams = self._cam_ids
-        pos = data.cam_xpos[cams]  # (2, 3)
-        mats = data.cam_xmat[cams].reshape(2, 3, 3)  # columns: right, up, back
+        points = data.site_xpos[self._sight_sites]  # (P, 3): object centres, object tops, furniture centres
+        pos = data.cam_xpos[self._cam_ids]  # (2, 3)
+        mats = data.cam_xmat[self._cam_ids].reshape(2, 3, 3)  # columns: right, up, back
         offset = points[None] - pos[:, None]  # (2, P, 3)
         rel = np.matmul(offset, mats)  # (2, P, 3) in camera axes
-        depth = -rel[..., 2]
-        in_frame = (depth > 1e-3) & (np.abs(rel[..., 1]) < depth * self._tan_half_fovy_y)
-        in_frame &= np.abs(rel[..., 0]) < depth * self._tan_half_fovy_x
-        offset /= np.sqrt((offset * offset).sum(axis=2))[..., None]
+        depth = -rel[..., 2:]
+        in_frame = (np.abs(rel[..., :2]) < depth * self._tan_half_fov_xy).all(axis=2) & (depth[..., 0] > 1e-3)
+        offset /= np.sqrt((offset * offset).sum(axis=2, keepdims=True))
         grasp_rays = np.matmul(mats, self._grasp_rays_cam.T).transpose(0, 2, 1)  # (2, G, 3)
         g = len(self._grasp_rays_cam)
         to_object, to_furniture = self._body_to_object_list, self._body_to_furniture_list
+        owner_of, reach = self._sight_owner, self.config.reach_m
         out = {}
         for r, role in enumerate(ROLES):
-            candidates = np.flatnonzero(in_frame[r])
-            grasping = self._held[role] < 0
-            rays = (
-                np.concatenate([grasp_rays[r], offset[r, candidates]]) if grasping else offset[r, candidates]
-            )
+            candidates = np.flatnonzero(in_frame[r])  # rays cost in the loop: cast only what is in frame
+            rays = np.concatenate([grasp_rays[r], offset[r, candidates]])
             k = len(rays)
-            geomid, dist = self._ray_geomid[:k], self._ray_dist[:k]
-            if k:
-                mujoco.mj_multiRay(
-                    self.model,
-                    data,
-                    pos[r],
-                    rays.ravel(),
-                    _RAY_GROUPS,
-                    1,
-                    self._base_body[role],
-                    geomid,
-                    dist,
-                    None,
-                    k,
-                    30.0,
-                )
-            owner = self._geom_body[geomid].tolist()  # a ray that hit nothing (-1) lands on the sentinel body
+            geomid, dist = self._ray_geomid[r, :k], self._ray_dist[r, :k]
+            mujoco.mj_multiRay(
+                self.model,
+                data,
+                pos[r],
+                rays.ravel(),
+                _RAY_GROUPS,
+                1,
+                self._base_body[role],
+                geomid,
+                dist,
+                None,
+                k,
+                30.0,
+            )
+            hit = self._geom_body[geomid].tolist()  # a ray that hit nothing (-1) lands on the sentinel body
             target = (-1, 0.0)
-            if grasping:
-                reach, other = self.config.reach_m, self._held[ROLES[1 - r]]
-                for body, d in zip(
-                    owner[:g], dist[:g].tolist(), strict=True
-                ):  # the centre ray wins, then the ring
+            if self._held[role] < 0:
+                other = self._held[ROLES[1 - r]]
+                # The centre ray first, then the ring.
+                for body, d in zip(hit[:g], dist[:g].tolist(), strict=True):
                     obj = to_object[body]
                     if obj >= 0 and d <= reach and obj != other:
                         target = (obj, d)
                         break
-                owner = owner[g:]
             seen, seen_f = set(), []
-            for c, body in zip(candidates.tolist(), owner, strict=True):
-                if c < 2 * n:
-                    if to_object[body] == c % n:
-                        seen.add(c % n)
-                elif to_furniture[body] == c - 2 * n:
-                    seen_f.append(c - 2 * n)
+            for c, body in zip(candidates.tolist(), hit[g:], strict=True):
+                is_object, index = owner_of[c]
+                if is_object:
+                    if to_object[body] == index:
+                        seen.add(index)
+                elif to_furniture[body] == index:
+                    seen_f.append(index)
             out[role] = (target, tuple(sorted(seen)), tuple(seen_f))
         return out
 
