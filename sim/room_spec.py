@@ -178,6 +178,17 @@ class RoomSpec:
             raise ValueError(f"RoomSpec JSON: {exc}") from exc
 
 
+def feature_centre(spec: RoomSpec, feature: WallFeature) -> tuple[float, float, float]:
+    """Returns the centre of a door, window (on the wall surface) or shelf board (its middle)."""
+    (ax, ay), (bx, by) = spec.walls()[feature.wall]
+    length = math.hypot(bx - ax, by - ay)
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    nx, ny = -uy, ux  # interior normal
+    out = feature.depth_m / 2
+    z = feature.bottom_m - feature.height_m / 2 if feature.kind == "shelf" else feature.bottom_m + feature.height_m / 2
+    return (ax + ux * feature.offset_m + nx * out, ay + uy * feature.offset_m + ny * out, z)
+
+
 def wall_segments(size_m, notch_m) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
     """Returns the six walls of an L-shaped floor plan as (start, end) points, counter-clockwise."""
     w, d = size_m

@@ -96,6 +96,21 @@ def furniture_footprint(
     return Rect(cx - ex, cy - ey, cx + ex, cy + ey), (cx, cy), math.atan2(ny, nx)
 
 
+def furniture_surfaces(item: FurnitureSpec) -> list[tuple[Rect, float, float, bool]]:
+    """Returns each resting area of a furniture item in the world: (area, height, clearance, container)."""
+    shape, scale = get_shape(item.type), FURNITURE_SIZE_SCALE[item.size]
+    c, s = math.cos(item.yaw_rad), math.sin(item.yaw_rad)
+    out = []
+    for surf in shape.surfaces:
+        sx, sy = surf.center_xy[0] * scale, surf.center_xy[1] * scale
+        cx, cy = item.pos_m[0] + c * sx - s * sy, item.pos_m[1] + s * sx + c * sy
+        hx, hy = surf.half_xy[0] * scale, surf.half_xy[1] * scale
+        ex, ey = abs(c) * hx + abs(s) * hy, abs(s) * hx + abs(c) * hy
+        area = Rect(cx - ex, cy - ey, cx + ex, cy + ey)
+        out.append((area, surf.z_m * scale, surf.clearance_m * scale, surf.container))
+    return out
+
+
 def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
     w, d = (float(v) for v in rng.uniform(6.0, 10.0, size=2))
     # The outer walls W and D must stay the two longest: W >= D - nd and D >= W - nw.
@@ -224,15 +239,8 @@ def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
     # Supports: furniture surfaces and shelves, as world rectangles with a height.
     supports: list[tuple[str, Rect, float, float]] = []  # (name, area, height, clearance)
     for i, f in enumerate(furniture):
-        shape, scale = get_shape(f.type), FURNITURE_SIZE_SCALE[f.size]
-        c, s = math.cos(f.yaw_rad), math.sin(f.yaw_rad)
-        for surf in shape.surfaces:
-            sx, sy = surf.center_xy[0] * scale, surf.center_xy[1] * scale
-            cx, cy = f.pos_m[0] + c * sx - s * sy, f.pos_m[1] + s * sx + c * sy
-            hx, hy = surf.half_xy[0] * scale, surf.half_xy[1] * scale
-            ex, ey = abs(c) * hx + abs(s) * hy, abs(s) * hx + abs(c) * hy
-            area = Rect(cx - ex, cy - ey, cx + ex, cy + ey)
-            supports.append((f"furniture:{i}", area, surf.z_m * scale, surf.clearance_m * scale))
+        for area, z, clearance, _ in furniture_surfaces(f):
+            supports.append((f"furniture:{i}", area, z, clearance))
     for i, sh in enumerate(shelves):
         rect, _, _ = _wall_box(walls[sh.wall], sh.offset_m, sh.depth_m, sh.width_m - 0.1, inset=0.04)
         supports.append((f"shelf:{i}", rect, sh.bottom_m, 0.45))

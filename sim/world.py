@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from sim.actions import MOVE_DIRECTIONS, AvatarAction
-from sim.catalogue import SIZE_SCALE
+from sim.catalogue import CONTAINERS, FURNITURE_SIZE_SCALE, SIZE_SCALE
 from sim.config import SimConfig
 from sim.mjcf import (
     CAMERA_FORWARD_M,
@@ -36,8 +36,9 @@ from sim.mjcf import (
     object_body,
 )
 from sim.render import RoomRenderer, draw_box_outline, project
-from sim.room_spec import ROLES, RoomSpec
-from sim.sampling import AVATAR_RADIUS_M, sample_room
+from sim.room_spec import ROLES, RoomSpec, feature_centre
+from sim.sampling import AVATAR_RADIUS_M, furniture_surfaces, sample_room
+from sim.scene import Landmark, SceneAvatar, SceneFurniture, SceneObject, SceneState, aabb_of
 from sim.shapes import get_shape
 
 _RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
@@ -210,6 +211,64 @@ class Playroom:
             tuple(self.data.cam_xpos[self._cam[role]].tolist()),
         )
 
+    def scene(self, observations: Mapping[str, AvatarObservation] | None = None) -> SceneState:
+        """Returns a plain-data snapshot of the room now (pass the step's observations to include what each
+        avatar sees)."""
+        if self.model is None:
+            raise RuntimeError("scene before reset: call reset(spec or seed) first")
+        data, spec = self.data, self.spec
+        held_by = {i: role for role, i in self._held.items() if i >= 0}
+        objects = []
+        for i, o in enumerate(spec.objects):
+            body = self._object_bodies[i]
+            corners = data.xpos[body] + self._object_corners[i] @ data.xmat[body].reshape(3, 3).T
+            lo, hi = aabb_of(corners)
+            objects.append(
+                SceneObject(
+                    i,
+                    o.type,
+                    o.colour,
+                    o.size,
+                    tuple(data.xpos[body].tolist()),
+                    tuple(data.site_xpos[self._sight_sites[i]].tolist()),
+                    lo,
+                    hi,
+                    held_by.get(i),
+                )
+            )
+        avatars = {}
+        for role in ROLES:
+            pose = self.pose(role)
+            seen = observations[role] if observations is not None else None
+            avatars[role] = SceneAvatar(
+                role,
+                pose.pos_m,
+                pose.yaw_rad,
+                pose.pitch_rad,
+                pose.camera_pos_m,
+                self._held[role],
+                seen.visible if seen else (),
+                seen.visible_furniture if seen else (),
+            )
+        contacts = set()
+        keys = self._geom_key
+        for c in data.contact[: data.ncon]:
+            a, b = keys[c.geom1], keys[c.geom2]
+            if a != b:
+                contacts.add((a, b) if a < b else (b, a))
+        return SceneState(
+            step=self.step_count,
+            time_s=self.time_s,
+            room_size_m=spec.size_m,
+            notch_m=spec.notch_m,
+            objects=tuple(objects),
+            furniture=self._scene_furniture,
+            landmarks=self._landmarks,
+            avatars=avatars,
+            contacts=frozenset(contacts),
+            transcript=tuple(self.transcript),
+        )
+
     def object_position(self, i: int) -> np.ndarray:
         """Returns the world position of small object `i`'s origin (the centre of its base)."""
         return self.data.xpos[self._object_bodies[i]].copy()
@@ -267,6 +326,7 @@ class Playroom:
         self._body_to_object = np.append(self._body_to_object, -1)
         self._body_to_furniture = np.append(self._body_to_furniture, -1)
         self._body_to_object_list = self._body_to_object.tolist()  # list indexing beats NumPy scalars
+        self._index_scene()
         self._body_to_furniture_list = self._body_to_furniture.tolist()
         # Local bounding boxes (8 corners) and centres of each object, at its size.
         corners, centres, heights = [], [], []
@@ -313,6 +373,56 @@ class Playroom:
         rays = len(self._grasp_rays_cam) + len(names)
         self._ray_geomid = np.zeros((2, rays), dtype=np.int32)
         self._ray_dist = np.zeros((2, rays), dtype=np.float64)
+
+    def _index_scene(self) -> None:
+        """Precomputes what `scene()` reports that never moves: furniture, landmarks, geom -> entity key."""
+        m, spec = self.model, self.spec
+        furniture = []
+        for i, f in enumerate(spec.furniture):
+            shape, scale = get_shape(f.type), FURNITURE_SIZE_SCALE[f.size]
+            hx, hy, h = (float(v) for v in shape.half_extents * scale)
+            c, s = abs(math.cos(f.yaw_rad)), abs(math.sin(f.yaw_rad))
+            ex, ey = c * hx + s * hy, s * hx + c * hy
+            surfaces = tuple(((r.x0, r.y0, r.x1, r.y1), z) for r, z, _, _ in furniture_surfaces(f))
+            furniture.append(
+                SceneFurniture(
+                    i,
+                    f.type,
+                    f.colour,
+                    f.size,
+                    f.pos_m,
+                    f.yaw_rad,
+                    (f.pos_m[0] - ex, f.pos_m[1] - ey, 0.0),
+                    (f.pos_m[0] + ex, f.pos_m[1] + ey, float(h)),
+                    surfaces,
+                    f.type in CONTAINERS,
+                )
+            )
+        self._scene_furniture = tuple(furniture)
+        counts: dict[str, int] = {}
+        landmarks = []
+        for feature in spec.features:
+            k = counts.get(feature.kind, 0)
+            counts[feature.kind] = k + 1
+            landmarks.append(Landmark(feature.kind, k, feature_centre(spec, feature), feature.wall))
+        self._landmarks = tuple(landmarks)
+        keys = []
+        for g in range(m.ngeom):
+            body = int(m.geom_bodyid[g])
+            geom_name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            if self._body_to_object[body] >= 0:
+                keys.append(f"object:{self._body_to_object[body]}")
+            elif self._body_to_furniture[body] >= 0:
+                keys.append(f"furniture:{self._body_to_furniture[body]}")
+            elif body in self._base_body.values():
+                keys.append("setter" if body == self._base_body["setter"] else "solver")
+            elif geom_name.startswith("floor"):
+                keys.append("floor")
+            elif geom_name.startswith("shelf_"):
+                keys.append(f"shelf:{geom_name.split('_')[1]}")
+            else:
+                keys.append("wall")
+        self._geom_key = keys
 
     def _camera_axes(self, role: str) -> tuple[np.ndarray, np.ndarray]:
         cam = self._cam[role]

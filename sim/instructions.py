@@ -1,0 +1,94 @@
+"""`Instruction`: what a setter asks for, in structured form.
+
+One structure serves three parties: the task that judges an episode (its ground truth), the scripted
+setter (which renders it into words through templates) and the scripted solver (which parses words back
+into it). Text rendering and parsing live in `sim.phrasing`; judging lives in `sim.tasks`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+INSTRUCTION_KINDS = (
+    # The paper's six scripted probe tasks (appendix "Scripted Probe Tasks").
+    "go",
+    "lift",
+    "position",
+    "colour",
+    "existence",
+    "count",
+    # Further language games a program can judge.
+    "bring",
+    "put_on",
+    "put_under",
+    "touch",
+    "row",
+    "position_yourself",
+)
+"""Every kind of instruction the scripted players and tasks understand."""
+
+QUESTION_KINDS = frozenset({"colour", "existence", "count"})
+"""Kinds answered in words: the episode ends on the solver's first utterance."""
+
+REF_CATEGORIES = ("object", "furniture", "landmark")
+RELATIONS = ("near", "in_front_of", "behind", "left_of", "right_of")
+"""Spatial relations for "position yourself" (relative to the setter) and "go" (near only)."""
+
+
+ANCHOR_RELATIONS = ("on", "in", "under", "near")
+"""How a reference may be located by another ("the duck on the table", "the ball near the door")."""
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A reference to things in the room ("the red duck", "a chair", "the door", "the ball on the bed")."""
+
+    category: str
+    """One of REF_CATEGORIES."""
+    type: str | None = None
+    """Catalogue type ("rubber duck", "chair") or landmark kind ("door", "window", "shelf"); None = any."""
+    colour: str | None = None
+    """Catalogue colour, or None when not mentioned."""
+    not_colour: str | None = None
+    """A colour it is not ("the duck that is not red"), or None."""
+    anchor_relation: str | None = None
+    """One of ANCHOR_RELATIONS when the reference is located by `anchor`."""
+    anchor: Ref | None = None
+    """The thing it is on, in, under or near."""
+
+    def __post_init__(self) -> None:
+        if self.category not in REF_CATEGORIES:
+            raise ValueError(f"Ref.category: {self.category!r}; allowed: {REF_CATEGORIES}")
+        if (self.anchor is None) != (self.anchor_relation is None):
+            raise ValueError("Ref: anchor and anchor_relation go together")
+        if self.anchor_relation is not None and self.anchor_relation not in ANCHOR_RELATIONS:
+            raise ValueError(f"Ref.anchor_relation: {self.anchor_relation!r}; allowed: {ANCHOR_RELATIONS}")
+
+
+@dataclass(frozen=True)
+class Instruction:
+    """A structured instruction; fields a kind does not use stay None/empty."""
+
+    kind: str
+    """One of INSTRUCTION_KINDS."""
+    target: Ref | None = None
+    """X: what to go to, lift, move, ask about, bring, put, touch."""
+    reference: Ref | None = None
+    """Y: where X goes (position, put_on, put_under, touch)."""
+    relation: str | None = None
+    """For position_yourself: one of RELATIONS, relative to the setter."""
+    members: tuple[Ref, ...] = ()
+    """For row: the objects to line up (3 or more)."""
+    text: str = ""
+    """The words the setter said (empty for a structure not yet rendered)."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in INSTRUCTION_KINDS:
+            raise ValueError(f"Instruction.kind: {self.kind!r}; allowed: {INSTRUCTION_KINDS}")
+        if self.relation is not None and self.relation not in RELATIONS:
+            raise ValueError(f"Instruction.relation: {self.relation!r}; allowed: {RELATIONS}")
+
+    @property
+    def is_question(self) -> bool:
+        """Returns whether the solver must answer in words."""
+        return self.kind in QUESTION_KINDS
