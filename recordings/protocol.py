@@ -40,7 +40,18 @@ ROLES = ("setter", "solver")
 # Who played a role.
 ROLE_KINDS = ("human", "scripted", "policy")
 # Discrete move actions, by index: 0 is the no-op.
-MOVES = ("none", "forward", "back", "left", "right", "fwd-left", "fwd-right", "back-left", "back-right")
+# The same names, in the same order, as `sim.actions.MOVES` (recordings may not import sim).
+MOVES = (
+    "none",
+    "forward",
+    "back",
+    "left",
+    "right",
+    "forward_left",
+    "forward_right",
+    "back_left",
+    "back_right",
+)
 # Why an episode ended.
 END_REASONS = ("success", "failure", "timeout", "abort", "crashed")
 

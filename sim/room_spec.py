@@ -185,7 +185,11 @@ def feature_centre(spec: RoomSpec, feature: WallFeature) -> tuple[float, float, 
     ux, uy = (bx - ax) / length, (by - ay) / length
     nx, ny = -uy, ux  # interior normal
     out = feature.depth_m / 2
-    z = feature.bottom_m - feature.height_m / 2 if feature.kind == "shelf" else feature.bottom_m + feature.height_m / 2
+    z = (
+        feature.bottom_m - feature.height_m / 2
+        if feature.kind == "shelf"
+        else feature.bottom_m + feature.height_m / 2
+    )
     return (ax + ux * feature.offset_m + nx * out, ay + uy * feature.offset_m + ny * out, z)
 
 
@@ -218,7 +222,9 @@ def _validate(spec: RoomSpec) -> None:
     if not (0.0 < nw <= w - 4.0 and 0.0 < nd <= d - 4.0):
         raise ValueError(f"RoomSpec.notch_m: {spec.notch_m}; need 0 < notch and W-nw, D-nd >= 4 m")
     if w - nw > d or d - nd > w:
-        raise ValueError(f"RoomSpec.notch_m: {spec.notch_m}; the outer walls must stay the longest (W-nw <= D, D-nd <= W)")
+        raise ValueError(
+            f"RoomSpec.notch_m: {spec.notch_m}; the outer walls must stay the longest (W-nw <= D, D-nd <= W)"
+        )
     if not (2.0 <= spec.height_m <= 5.0):
         raise ValueError(f"RoomSpec.height_m: {spec.height_m}; allowed 2-5 m")
     for name in ("wall_colour", "ceiling_colour"):

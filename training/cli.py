@@ -1,0 +1,92 @@
+"""`playroom generate`, `playroom eval probes` and `playroom bench generate`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def register_cli(sub, bench) -> None:
+    """Adds the data-generation and evaluation subcommands to the `playroom` parser."""
+    gen = sub.add_parser("generate", help="play scripted language games and record them as demonstrations")
+    gen.add_argument("--episodes", type=int, required=True)
+    gen.add_argument("--out", required=True, help="directory for the sessions (re-running resumes)")
+    gen.add_argument("--prompts", nargs="*", default=None, help="restrict to these prompts (e.g. lift go)")
+    gen.add_argument("--workers", type=int, default=1)
+    gen.add_argument("--seed", type=int, default=0)
+    gen.add_argument("--max-seconds", type=float, default=120.0, help="episode limit (paper: 120 s)")
+    gen.set_defaults(handler=_generate)
+
+    ev = sub.add_parser("eval", help="evaluate agents")
+    ev_sub = ev.add_subparsers(dest="eval_command", metavar="WHAT")
+    ev.set_defaults(handler=lambda args: ev.print_help() or 2)
+    probes = ev_sub.add_parser("probes", help="the paper's six scripted probe tasks")
+    probes.add_argument(
+        "--solver", default="scripted", help="scripted, random, default, or a checkpoint path"
+    )
+    probes.add_argument("--episodes", type=int, default=20, help="episodes per task")
+    probes.add_argument("--seed", type=int, default=0)
+    probes.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    probes.add_argument(
+        "--tasks", nargs="*", default=None, help="subset of colour existence count go lift position"
+    )
+    probes.add_argument("--json", action="store_true", help="print one JSON object only")
+    probes.set_defaults(handler=_eval_probes)
+
+    b = bench.add_parser("generate", help="demonstration generation throughput")
+    b.add_argument("--quick", action="store_true")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(handler=_bench)
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from training.generate import GenerateConfig, generate
+
+    config = GenerateConfig(
+        out=args.out,
+        episodes=args.episodes,
+        seed=args.seed,
+        prompts=tuple(args.prompts) if args.prompts else None,
+        workers=args.workers,
+        max_seconds=args.max_seconds,
+    )
+    results = generate(config)
+    wins = sum(bool(r["success"]) for r in results)
+    print(
+        f"played {len(results)} episodes into {args.out} ({wins} judged successful); finished ones were skipped"
+    )
+    return 0
+
+
+def _eval_probes(args: argparse.Namespace) -> int:
+    from training.probe_eval import PROBE_KINDS, markdown_table, run_probes, summarise
+
+    kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
+    try:
+        results = run_probes(
+            args.solver, args.episodes, args.seed, args.workers, kinds, progress=not args.json
+        )
+    except ValueError as exc:
+        print(f"playroom eval probes: {exc}", file=sys.stderr)
+        return 2
+    summary = summarise(results, args.solver)
+    if args.json:
+        json.dump(summary["tasks"] | {"solver": args.solver, "seed": args.seed}, sys.stdout)
+        print()
+    else:
+        print(markdown_table(summary))
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from training.generate import bench
+
+    result = bench(quick=args.quick)
+    if args.json:
+        json.dump(result, sys.stdout)
+        print()
+    else:
+        for key, value in result.items():
+            print(f"{key:28s} {value}")
+    return 0

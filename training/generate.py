@@ -1,0 +1,220 @@
+"""`playroom generate`: scripted setter + scripted solver language games, written as recordings.
+
+The paper trained on human-human language games; here scripted experts stand in for people. Episode `i`
+of a run with seed `S` is a pure function of (S, i): its prompt, room, and both players' noise come from
+`np.random.SeedSequence([S, i])`. Episodes are grouped into sessions of `SESSION_EPISODES`
+(`DIR/session-0000/`, ...) so that workers never share a session writer; re-running skips every finished
+episode, so an interrupted run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+SESSION_EPISODES = 25
+"""Episodes per session directory (fixed, so resuming with another worker count finds the same layout)."""
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """What `playroom generate` plays and writes."""
+
+    out: str
+    """Directory that receives the sessions."""
+    episodes: int
+    """Number of episodes (ids 0 .. episodes-1)."""
+    seed: int = 0
+    """Run seed; episode i uses SeedSequence([seed, i])."""
+    prompts: tuple[str, ...] | None = None
+    """Restrict to these prompts (sampled with the paper's weights among them); None = every judgeable prompt."""
+    workers: int = 1
+    """Processes; each takes whole sessions."""
+    max_seconds: float = 120.0
+    """Episode limit (paper: 2 minutes)."""
+    codec: str = "h264"
+    """Frame codec of the recordings (see `recordings.codec`)."""
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise ValueError(f"GenerateConfig.episodes: {self.episodes}; need at least 1")
+        if self.workers < 1:
+            raise ValueError(f"GenerateConfig.workers: {self.workers}; need at least 1")
+        if self.prompts is not None:
+            from sim.prompts import PROMPTS, judgeable
+
+            for p in self.prompts:
+                if p not in PROMPTS:
+                    raise ValueError(f"--prompts: {p!r} is not a prompt; allowed: {list(PROMPTS)}")
+                if not judgeable(p):
+                    raise ValueError(
+                        f"--prompts: {p!r} cannot be judged by a program yet; pick a judgeable prompt"
+                    )
+
+
+def session_of(episode_id: int) -> str:
+    """Returns the session id that holds an episode."""
+    return f"session-{episode_id // SESSION_EPISODES:04d}"
+
+
+def finished_episodes(session_dir: Path) -> set[int]:
+    """Returns the ids of episodes already finished in a session directory."""
+    from recordings import schema
+
+    index = session_dir / schema.SESSION_INDEX
+    if not index.exists():
+        return set()
+    return {int(e["episode_id"]) for e in schema.load_json(index, schema.SESSION_FORMAT)["episodes"]}
+
+
+def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: float, session=None) -> dict:
+    """Plays one scripted language game (recording it into `session` if given); returns a summary."""
+    from recordings import protocol
+    from sim.prompts import sample_prompt
+    from sim.sampling import sample_room
+    from sim.scripted import ScriptedSetter, ScriptedSolver
+    from training.rollout import role_info, run_episode, start_message
+
+    seq = np.random.SeedSequence([seed, episode_id])
+    prompt_rng, room_rng, setter_rng, solver_rng = (np.random.default_rng(s) for s in seq.spawn(4))
+    choice = sample_prompt(prompt_rng, judgeable_only=True, prompts=prompts)
+    room_seed = int(room_rng.integers(2**31 - 1))
+    observations = world.reset(sample_room(room_seed))
+    setter, solver = ScriptedSetter(setter_rng), ScriptedSolver(solver_rng)
+    setter.reset(choice)
+    solver.reset()
+    episode = None
+    if session is not None:
+        start = start_message(
+            world,
+            session.session_id,
+            episode_id,
+            {"setter": role_info(setter), "solver": role_info(solver)},
+            prompt=choice.prompt,
+            modifier=choice.modifier,
+            seeds={"run": seed, "room": room_seed},
+        )
+        episode = session.start_episode(start)
+
+    def judge(scene):
+        verdict = setter.verdict(scene)
+        if verdict is None:
+            return False, None, "waiting"
+        return verdict.done, verdict.success, verdict.reason
+
+    max_steps = int(max_seconds * world.config.control_hz)
+    outcome = run_episode(
+        world, {"setter": setter, "solver": solver}, max_steps, judge, episode, episode_id, observations
+    )
+    if episode is not None:
+        episode.end(
+            protocol.EpisodeEnd(
+                episode_id=episode_id,
+                num_steps=outcome.steps,
+                reason=outcome.reason,
+                end_time_unix_s=time.time(),
+                verdict=outcome.success,
+                success_step=outcome.success_step,
+                task_success=outcome.success,
+            )
+        )
+    return {
+        "episode_id": episode_id,
+        "prompt": choice.prompt,
+        "steps": outcome.steps,
+        "success": outcome.success,
+    }
+
+
+def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]:
+    config, session_id, episode_ids = args
+    from recordings.codec import CodecConfig
+    from recordings.writer import SessionWriter, WriterConfig
+    from sim import Playroom, SimConfig
+
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+    root = Path(config.out) / session_id
+    done = finished_episodes(root)
+    todo = [i for i in episode_ids if i not in done]
+    if not todo:
+        return []
+    from recordings import schema
+
+    for i in todo:  # an unfinished leftover of a crash: the episode is deterministic, so play it again
+        leftover = root / (schema.episode_dir_name(i) + schema.PARTIAL_SUFFIX)
+        if leftover.exists():
+            shutil.rmtree(leftover)
+    world = Playroom(SimConfig())
+    out = []
+    with SessionWriter(root, session_id, WriterConfig(codec=CodecConfig(config.codec))) as session:
+        for i in todo:
+            out.append(play_language_game(world, i, config.seed, config.prompts, config.max_seconds, session))
+    world.close()
+    return out
+
+
+def generate(config: GenerateConfig, progress: bool = True) -> list[dict]:
+    """Plays and records every unfinished episode of the run; returns summaries of those played now."""
+    from tqdm import tqdm
+
+    shards: dict[str, list[int]] = {}
+    for i in range(config.episodes):
+        shards.setdefault(session_of(i), []).append(i)
+    Path(config.out).mkdir(parents=True, exist_ok=True)
+    remaining = sum(
+        len([i for i in ids if i not in finished_episodes(Path(config.out) / sid)])
+        for sid, ids in shards.items()
+    )
+    jobs = [(config, sid, ids) for sid, ids in shards.items()]
+    results: list[dict] = []
+    with tqdm(total=remaining, desc="episodes", unit="ep", disable=not progress, dynamic_ncols=True) as bar:
+        if config.workers == 1 or len(jobs) == 1:
+            for job in jobs:
+                for r in _generate_session(job):
+                    results.append(r)
+                    bar.update()
+        else:
+            import multiprocessing as mp
+
+            with mp.get_context("spawn").Pool(min(config.workers, len(jobs))) as pool:
+                for rs in pool.imap_unordered(_generate_session, jobs):
+                    results.extend(rs)
+                    bar.update(len(rs))
+    return sorted(results, key=lambda r: r["episode_id"])
+
+
+def bench(quick: bool = False, seed: int = 0, prompts: Sequence[str] | None = None) -> dict:
+    """Returns `playroom bench generate` numbers: episodes per minute per core, steps per second."""
+    import tempfile
+
+    episodes = 4 if quick else 16
+    with tempfile.TemporaryDirectory() as tmp:
+        start, t0 = time.perf_counter(), os.times()
+        results = generate(
+            GenerateConfig(out=tmp, episodes=episodes, seed=seed, prompts=prompts), progress=False
+        )
+        wall, t1 = time.perf_counter() - start, os.times()
+        # CPU of this process and of its (finished) encoder children: the honest "per core" denominator.
+        cpu = (t1.user - t0.user) + (t1.system - t0.system)
+        cpu_children = (t1.children_user - t0.children_user) + (t1.children_system - t0.children_system)
+        size = sum(f.stat().st_size for f in Path(tmp).rglob("*") if f.is_file())
+    steps = sum(r["steps"] for r in results)
+    return {
+        "episodes": len(results),
+        "episodes_per_min_per_core": len(results) / ((cpu + cpu_children) / 60.0),
+        "episodes_per_min_wall": len(results) / (wall / 60.0),
+        "steps_per_s": steps / wall,
+        "mean_steps_per_episode": steps / max(len(results), 1),
+        "success_rate": float(np.mean([bool(r["success"]) for r in results])) if results else 0.0,
+        "main_process_cpu_s": cpu,
+        "encoder_cpu_s": cpu_children,
+        "wall_s": wall,
+        "bytes_per_step": size / max(steps, 1),
+        "note": "one worker; per core = episodes per CPU-minute of the simulator and its encoder child together",
+    }
