@@ -28,8 +28,10 @@ class BenchConfig:
     """Episodes written."""
     steps: int = 600
     """Steps per episode."""
-    codec: str = "h264"
-    """Frame codec benchmarked ("h264" or "png")."""
+    codec: str = "png"
+    """Frame codec benchmarked ("png" or "h264")."""
+    frames_from: str = "rendered"
+    """"rendered" (real simulator renders, package data) or "synthetic" (procedural, with texture noise)."""
     seed: int = 0
     """Seed of the synthetic room frames and actions."""
 
@@ -51,11 +53,18 @@ def _busy_wait(seconds: float) -> None:
 def run_benchmark(config: BenchConfig) -> dict:
     """Returns the benchmark results as a JSON-ready dict."""
     episodes = [
-        synthetic_episode("bench", e, config.steps, seed=config.seed + e, nq=60, nv=54)
+        synthetic_episode(
+            "bench", e, config.steps, seed=config.seed + e, nq=60, nv=54, frames_from=config.frames_from
+        )
         for e in range(config.episodes)
     ]
     codec = CodecConfig(config.codec)
-    result: dict = {"codec": config.codec, "frame_shape": [72, 96, 3], "cameras": 2}
+    result: dict = {
+        "codec": config.codec,
+        "frames": config.frames_from,
+        "frame_shape": [72, 96, 3],
+        "cameras": 2,
+    }
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "paced"
         # 1. The live case: a background writer while the caller's core runs the (assumed) sim step.

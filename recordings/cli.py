@@ -45,7 +45,13 @@ def register_cli(sub: argparse._SubParsersAction, bench: argparse._SubParsersAct
     )
     bench_parser.add_argument("--json", action="store_true", help="print one JSON object only")
     bench_parser.add_argument("--quick", action="store_true", help="a short run (< 30 s)")
-    bench_parser.add_argument("--codec", default="h264", choices=("h264", "png"), help="frame codec")
+    bench_parser.add_argument("--codec", default="png", choices=("png", "h264"), help="frame codec")
+    bench_parser.add_argument(
+        "--frames",
+        default="rendered",
+        choices=("rendered", "synthetic"),
+        help="real renders or procedural frames",
+    )
     bench_parser.set_defaults(handler=_bench)
 
 
@@ -151,7 +157,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     from recordings.bench import QUICK, BenchConfig, run_benchmark
 
-    config = replace(QUICK if args.quick else BenchConfig(), codec=args.codec)
+    config = replace(QUICK if args.quick else BenchConfig(), codec=args.codec, frames_from=args.frames)
     result = run_benchmark(config)
     print(json.dumps(result) if args.json else json.dumps(result, indent=2))
     return 0

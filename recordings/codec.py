@@ -20,8 +20,9 @@ CODECS = ("h264", "png")
 class CodecConfig:
     """How camera frames are compressed."""
 
-    name: str = "h264"
-    """"h264" (libx264 via PyAV, YUV 4:4:4, visually lossless) or "png" (OpenCV, lossless)."""
+    name: str = "png"
+    """"png" (OpenCV, lossless; ~1 KB per rendered 96x72 frame, the default chosen by `playroom bench
+    recordings` on real renders) or "h264" (libx264 via PyAV, YUV 4:4:4, visually lossless, ~0.8 KB)."""
     crf: int = 10
     """H.264 constant rate factor: 0 is near-lossless, 10 keeps PSNR above 40 dB on room frames."""
     preset: str = "veryfast"

@@ -65,6 +65,21 @@ def room_frames(
     return frames
 
 
+def rendered_frames(n_frames: int, rng: np.random.Generator, camera: str = "solver") -> np.ndarray:
+    """Returns n_frames real simulator renders (from package data), from a random start, ping-ponging.
+
+    `recordings` may not import the simulator; tools/make_bench_frames.py regenerates the file. Returns
+    uint8 (n_frames, 72, 96, 3).
+    """
+    from importlib import resources
+
+    with resources.files("recordings").joinpath("data/sim_frames.npz").open("rb") as f:
+        source = np.load(f)[camera]
+    cycle = np.concatenate([source, source[::-1]])
+    start = int(rng.integers(len(cycle)))
+    return cycle[(start + np.arange(n_frames)) % len(cycle)]
+
+
 def _smooth_noise(rng: np.random.Generator, height: int, width: int, scale: int) -> np.ndarray:
     """Returns zero-mean noise (height, width) smoothed over about `scale` pixels."""
     coarse = rng.standard_normal((height // scale + 2, width // scale + 2)).astype(np.float32)
@@ -84,8 +99,15 @@ def synthetic_episode(
     cameras: tuple[str, ...] = ("setter", "solver"),
     nq: int = 23,
     nv: int = 21,
+    frames_from: str = "synthetic",
 ) -> tuple[EpisodeStart, list[Step], EpisodeEnd]:
-    """Returns a seeded episode of room frames, random actions with no-op runs, and two utterances."""
+    """Returns a seeded episode of room frames, random actions with no-op runs, and two utterances.
+
+    `frames_from`: "synthetic" (procedural room-like frames with texture noise) or "rendered" (real
+    simulator renders shipped as package data).
+    """
+    if frames_from not in ("synthetic", "rendered"):
+        raise ValueError(f"frames_from: {frames_from!r}; allowed: synthetic, rendered")
     rng = np.random.default_rng(seed)
     roles = {
         "setter": RoleInfo(kind="scripted", name="synthetic-setter"),
@@ -105,7 +127,10 @@ def synthetic_episode(
         start_time_unix_s=1.7e9 + episode_id,
         seeds={"scripted": seed + 1},
     )
-    frames = {camera: room_frames(num_steps, rng) for camera in cameras}
+    if frames_from == "rendered":
+        frames = {camera: rendered_frames(num_steps, rng, camera) for camera in cameras}
+    else:
+        frames = {camera: room_frames(num_steps, rng) for camera in cameras}
     sayings = {1: ("setter", "lift the yellow duck"), num_steps // 2: ("solver", "ok")}
     steps = []
     for t in range(num_steps):

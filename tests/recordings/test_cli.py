@@ -63,7 +63,8 @@ def test_bench_quick_prints_one_json_object(tmp_path, capsys, monkeypatch):
         "sim_step_ms_assumed",
     ):
         assert key in result, key
-    assert result["lossless"] is False and result["psnr_db"] >= 40
+    # The default codec (PNG) is lossless; H.264 is checked for >= 40 dB in test_writer_reader.
+    assert result["lossless"] is True and result["codec"] == "png" and result["frames"] == "rendered"
 
 
 def test_export_lerobot_writes_a_v3_dataset(tmp_path, capsys):
