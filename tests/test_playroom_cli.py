@@ -50,3 +50,16 @@ def test_bench_sim_reports_every_number(monkeypatch):
     ):
         assert result[key] > 0, key
     json.dumps(result)
+
+
+def test_building_the_parser_imports_no_heavy_library():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, playroom_cli.main as m; m.build_parser(); "
+        "print(' '.join(k for k in ('mujoco', 'torch', 'numpy', 'pyarrow', 'gymnasium') if k in sys.modules))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == ""  # `playroom play` must start fast and light
