@@ -42,6 +42,7 @@ from sim.scene import Landmark, SceneAvatar, SceneFurniture, SceneObject, SceneS
 from sim.shapes import get_shape
 
 _RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
+_SHELL_GROUP = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # walls, floor, shelves, doors and windows
 BOX_RGB = (255, 255, 255)
 """Colour of the grasp-target outline drawn into observations."""
 
@@ -162,6 +163,8 @@ class Playroom:
             data.ctrl[act["pitch"]] = pitch
             forward, left = MOVE_DIRECTIONS[action.move] * cfg.move_speed_m_s
             c, s = math.cos(yaw), math.sin(yaw)
+            if self._held[role] >= 0 and forward > 0:
+                forward = self._blocked_forward(role, c, s, forward)
             data.ctrl[act["vx"]] = c * forward - s * left
             data.ctrl[act["vy"]] = s * forward + c * left
             if self._held[role] >= 0:
@@ -327,6 +330,7 @@ class Playroom:
         self._body_to_furniture = np.append(self._body_to_furniture, -1)
         self._body_to_object_list = self._body_to_object.tolist()  # list indexing beats NumPy scalars
         self._index_scene()
+        self._shell_hit = np.zeros(1, dtype=np.int32)
         self._body_to_furniture_list = self._body_to_furniture.tolist()
         # Local bounding boxes (8 corners) and centres of each object, at its size.
         corners, centres, heights = [], [], []
@@ -461,6 +465,27 @@ class Playroom:
         )
         self.data.eq_active[self._weld[role][target]] = 1
 
+    def _blocked_forward(self, role: str, c: float, s: float, forward: float) -> float:
+        """Returns the forward speed allowed while holding: what is carried in front stops at walls.
+
+        The held object hangs on a kinematic hand, so its contact with a wall cannot push the avatar back;
+        instead the avatar may not walk closer to the shell than the object needs in front of it.
+        """
+        q = self._qadr[role]
+        i = self._held[role]
+        origin = np.array(
+            [
+                self.data.qpos[q["x"]] + self._base0[role][0],
+                self.data.qpos[q["y"]] + self._base0[role][1],
+                min(max(float(self.data.site_xpos[self._sight_sites[i]][2]), 0.05), 2.5),
+            ]
+        )
+        wall = mujoco.mj_ray(
+            self.model, self.data, origin, np.array([c, s, 0.0]), _SHELL_GROUP, 1, -1, self._shell_hit
+        )
+        need = AVATAR_RADIUS_M + 2 * self._object_radius[i] + 0.08
+        return forward if wall < 0 or wall > need else 0.0
+
     def _place_hand(self, role: str, yaw: float, pitch: float) -> None:
         """Moves the role's mocap hand so the held object's centre sits on the commanded view axis."""
         distance, q_rel = self._hold[role]
@@ -477,7 +502,13 @@ class Playroom:
         eye = base + np.array(
             [cy * cp * CAMERA_FORWARD_M, sy * cp * CAMERA_FORWARD_M, EYE_HEIGHT_M + sp * CAMERA_FORWARD_M]
         )
-        centre = eye + distance * np.array([cy * cp, sy * cp, sp])
+        view = np.array([cy * cp, sy * cp, sp])
+        # Never through a wall: a soft weld pulling the object into the room's shell could push it out of
+        # the room, so the hold point stops short of the first wall, floor or shelf on the view axis.
+        wall = mujoco.mj_ray(self.model, self.data, eye, view, _SHELL_GROUP, 1, -1, self._shell_hit)
+        if wall >= 0:
+            distance = max(0.3, min(distance, wall - self._object_radius[i] - 0.03))
+        centre = eye + distance * view
         # Never inside the holder's own body: keep the centre out of its cylinder.
         horizontal = math.hypot(centre[0] - base[0], centre[1] - base[1])
         min_h = AVATAR_RADIUS_M + self._object_radius[i] + 0.05

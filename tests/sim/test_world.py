@@ -9,6 +9,7 @@ from sim_rooms import hand_room, one_object_room
 from sim import AvatarAction, Playroom, SimConfig, sample_room
 from sim.bench import random_actions
 from sim.catalogue import SMALL_OBJECTS
+from sim.room_spec import ObjectSpec
 
 
 @pytest.fixture(scope="module")
@@ -160,3 +161,24 @@ def test_viewer_size_renders_larger_views():
     with pytest.raises(ValueError, match="view"):
         world.render_view("ceiling")
     world.close()
+
+
+@pytest.mark.parametrize("type_", ["rubber duck", "plane", "basketball"])
+def test_a_carried_object_walked_into_a_wall_stays_inside_the_room(world, type_):
+    spec = hand_room(
+        objects=(ObjectSpec(type_, "red", "large", (6.9, 3.0, 0.001), 0.0, "floor"),),
+        solver=((6.0, 3.0), 0.0),
+    )
+    obs = world.reset(spec)
+    for _ in range(45):
+        obs = world.step({"solver": AvatarAction(look=(0.0, -0.5))})
+        if obs["solver"].grasp_target == 0:
+            break
+    world.step({"solver": AvatarAction(grab=True)})
+    for _ in range(30):
+        world.step({"solver": AvatarAction(look=(0.0, 0.6))})
+    for _ in range(90):  # walk into the east wall (x = 8) and keep pushing
+        obs = world.step({"solver": AvatarAction(move=1)})
+    assert obs["solver"].held == 0
+    aabb_max_x = world.scene().objects[0].aabb_max_m[0]
+    assert aabb_max_x < 8.0 + 0.02, aabb_max_x
