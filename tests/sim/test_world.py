@@ -180,5 +180,8 @@ def test_a_carried_object_walked_into_a_wall_stays_inside_the_room(world, type_)
     for _ in range(90):  # walk into the east wall (x = 8) and keep pushing
         obs = world.step({"solver": AvatarAction(move=1)})
     assert obs["solver"].held == 0
-    aabb_max_x = world.scene().objects[0].aabb_max_m[0]
-    assert aabb_max_x < 8.0 + 0.02, aabb_max_x
+    assert world.scene().objects[0].centre_m[0] < 8.0 - 0.05  # in front of the wall, not in it
+    walls = {g for g in range(world.model.ngeom) if (world.model.geom(g).name or "").startswith("wall_")}
+    for c in world.data.contact[: world.data.ncon]:
+        if c.geom1 in walls or c.geom2 in walls:
+            assert c.dist > -0.01, c.dist  # touching at most, never pushed through
