@@ -20,7 +20,9 @@ Entity = SceneObject | SceneFurniture
 
 
 def entity(scene: SceneState, key: str):
-    """Returns the object, furniture or landmark a key names ("object:3", "furniture:0", "door:1")."""
+    """Returns the object, furniture, landmark or avatar a key names ("object:3", "door:1", "setter")."""
+    if key in scene.avatars:
+        return scene.avatars[key]
     kind, _, index = key.partition(":")
     i = int(index)
     if kind == "object":
@@ -46,6 +48,18 @@ def distance_to(scene: SceneState, x: float, y: float, key: str) -> float:
     if isinstance(e, SceneObject | SceneFurniture):
         return horizontal_distance_to_box(x, y, e.aabb_min_m, e.aabb_max_m)
     return math.hypot(x - e.pos_m[0], y - e.pos_m[1])
+
+
+def xy_of(e) -> tuple[float, float]:
+    """Returns where an entity stands on the floor plane (an object's centre, else its position)."""
+    if isinstance(e, SceneObject):
+        return e.centre_m[0], e.centre_m[1]
+    return e.pos_m[0], e.pos_m[1]
+
+
+def is_near(scene: SceneState, key: str, other: str, radius_m: float = NEAR_M) -> bool:
+    """Returns whether an entity (its centre) is within `radius_m` of another's footprint, on the floor plane."""
+    return key != other and distance_to(scene, *xy_of(entity(scene, key)), other) <= radius_m
 
 
 def rests_on(obj: SceneObject, furniture: SceneFurniture) -> bool:
