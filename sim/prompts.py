@@ -1,0 +1,125 @@
+"""The setter's cues: 18 prompts and 10 modifiers, drawn with the paper's episode counts as weights.
+
+Paper, appendix "Detailed Instructions": each episode's cue is a prompt ("Ask the other player to lift
+something") and, in a subset of episodes, a modifier ("Try to refer to objects by colour"); the table "Numbers
+of human demonstration episodes recorded for each combination of prompt and modifier" gives how often each
+combination was played, which we use as sampling weights.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+
+
+def _rows(name: str) -> list[list[str]]:
+    text = resources.files("sim").joinpath(f"data/{name}").read_text(encoding="utf-8")
+    return [line.split("\t") for line in text.split("\n")[1:] if line]
+
+
+PROMPTS: dict[str, str] = {name: text for name, text in _rows("prompts.tsv")}
+"""Prompt name -> full text the setter reads, in the paper's table order (18)."""
+MODIFIERS: dict[str, str] = {name: text for name, text in _rows("modifiers.tsv")}
+"""Modifier name -> full text (10)."""
+EPISODES: tuple[tuple[str, str | None, int], ...] = tuple(
+    (prompt, modifier or None, int(count))
+    for prompt, modifier, count in _rows("prompt_modifier_episodes.tsv")
+)
+"""(prompt, modifier or None, human episodes recorded): the 49 combinations the paper played."""
+
+PROMPT_KINDS: dict[str, str | None] = {
+    "go": "go",
+    "lift": "lift",
+    "position object": "position",
+    "position yourself": "position_yourself",
+    "bring me": "bring",
+    "touch": "touch",
+    "push object": None,
+    "make a row": "row",
+    "arrange": None,
+    "put on top": "put_on",
+    "put underneath": "put_under",
+    "freestyle activity": None,
+    "say what you see": None,
+    "question about colour": "colour",
+    "question about existence": "existence",
+    "describe location": None,
+    "count": "count",
+    "do two things in a row": None,
+}
+"""Prompt -> the `Instruction` kind a program can judge, or None where none can (yet)."""
+
+assert set(PROMPT_KINDS) == set(PROMPTS) and len(PROMPTS) == 18 and len(MODIFIERS) == 10
+assert all(p in PROMPTS and (m is None or m in MODIFIERS) for p, m, _ in EPISODES)
+
+
+@dataclass(frozen=True)
+class PromptChoice:
+    """A setter's cue: a prompt, an optional modifier and the text shown."""
+
+    prompt: str
+    """One of PROMPTS."""
+    modifier: str | None
+    """One of MODIFIERS, or None when the cue has none."""
+    text: str
+    """What the setter reads: "Ask the other player to lift something. Try to refer to objects by colour."."""
+
+    def __post_init__(self) -> None:
+        if self.prompt not in PROMPTS:
+            raise ValueError(f"PromptChoice.prompt: {self.prompt!r}; allowed: {list(PROMPTS)}")
+        if self.modifier is not None and self.modifier not in MODIFIERS:
+            raise ValueError(f"PromptChoice.modifier: {self.modifier!r}; allowed: None or {list(MODIFIERS)}")
+
+    @property
+    def kind(self) -> str | None:
+        """Returns the Instruction kind of the prompt, or None if no program judges it."""
+        return PROMPT_KINDS[self.prompt]
+
+
+def judgeable(prompt: str) -> bool:
+    """Returns whether a program can judge episodes of a prompt."""
+    if prompt not in PROMPTS:
+        raise ValueError(f"prompt: {prompt!r}; allowed: {list(PROMPTS)}")
+    return PROMPT_KINDS[prompt] is not None
+
+
+def cue(prompt: str, modifier: str | None = None) -> PromptChoice:
+    """Returns the cue for a prompt and modifier, with the full text the setter reads."""
+    if prompt not in PROMPTS:
+        raise ValueError(f"prompt: {prompt!r}; allowed: {list(PROMPTS)}")
+    if modifier is not None and modifier not in MODIFIERS:
+        raise ValueError(f"modifier: {modifier!r}; allowed: None or {list(MODIFIERS)}")
+    text = PROMPTS[prompt] + "."
+    if modifier is not None:
+        text += " " + MODIFIERS[modifier] + "."
+    return PromptChoice(prompt, modifier, text)
+
+
+def combinations(judgeable_only: bool = False) -> tuple[tuple[str, str | None, int], ...]:
+    """Returns the (prompt, modifier, episodes) combinations, optionally only the judgeable ones."""
+    return tuple(c for c in EPISODES if not judgeable_only or PROMPT_KINDS[c[0]] is not None)
+
+
+def sample_prompt(
+    rng: np.random.Generator, judgeable_only: bool = True, prompts: tuple[str, ...] | None = None
+) -> PromptChoice:
+    """Returns a cue drawn with the paper's episode counts as weights (renormalised over what is allowed)."""
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng: {type(rng).__name__}; expected a numpy.random.Generator")
+    if prompts is not None:
+        unknown = [p for p in prompts if p not in PROMPTS]
+        if unknown:
+            raise ValueError(f"prompts: {unknown} unknown; allowed: {list(PROMPTS)}")
+    pool = [c for c in combinations(judgeable_only) if prompts is None or c[0] in prompts]
+    if not pool:
+        raise ValueError(f"prompts: {prompts!r} has no judgeable prompt; judgeable: {judgeable_prompts()}")
+    weights = np.array([c[2] for c in pool], dtype=np.float64)
+    prompt, modifier, _ = pool[int(rng.choice(len(pool), p=weights / weights.sum()))]
+    return cue(prompt, modifier)
+
+
+def judgeable_prompts() -> tuple[str, ...]:
+    """Returns the prompts a program can judge, in table order."""
+    return tuple(p for p, kind in PROMPT_KINDS.items() if kind is not None)

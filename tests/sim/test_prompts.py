@@ -1,0 +1,61 @@
+"""Tests for the setter's cues (`sim.prompts`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim import prompts
+from sim.instructions import INSTRUCTION_KINDS
+
+
+def test_tables_match_the_paper():
+    assert len(prompts.PROMPTS) == 18 and len(prompts.MODIFIERS) == 10
+    assert len(prompts.EPISODES) == 49
+    assert (
+        sum(c for _, _, c in prompts.EPISODES) == 589_629
+    )  # the table sums to this; the paper trains on a 548K-episode subset
+    assert prompts.PROMPTS["lift"] == "Ask the other player to lift something"
+    assert ("lift", None, 49263) in prompts.EPISODES
+
+
+def test_judgeable_prompts_map_onto_instruction_kinds():
+    kinds = {k for k in prompts.PROMPT_KINDS.values() if k is not None}
+    assert kinds == set(INSTRUCTION_KINDS)
+    assert prompts.judgeable("lift") and not prompts.judgeable("arrange")
+    with pytest.raises(ValueError, match="prompt"):
+        prompts.judgeable("dance")
+
+
+def test_cue_text():
+    choice = prompts.cue("lift", "refer to objects by colour")
+    assert choice.text == "Ask the other player to lift something. Try to refer to objects by colour."
+    assert choice.kind == "lift"
+    assert prompts.cue("go").text == "Ask the other player to go somewhere."
+    with pytest.raises(ValueError, match="modifier"):
+        prompts.cue("go", "sing")
+    with pytest.raises(ValueError, match="PromptChoice.prompt"):
+        prompts.PromptChoice("sing", None, "")
+
+
+def test_sampling_is_seeded_and_follows_the_weights():
+    draws = [prompts.sample_prompt(np.random.default_rng(1)) for _ in range(2)]
+    assert draws[0] == draws[1]
+    rng = np.random.default_rng(0)
+    sample = [prompts.sample_prompt(rng) for _ in range(4000)]
+    assert all(prompts.judgeable(c.prompt) for c in sample)
+    pool = prompts.combinations(judgeable_only=True)
+    total = sum(c for _, _, c in pool)
+    lift_alone = sum(c.prompt == "lift" and c.modifier is None for c in sample) / len(sample)
+    assert abs(lift_alone - 49263 / total) < 0.02
+    everything = {(c.prompt, c.modifier) for c in (prompts.sample_prompt(rng, False) for _ in range(4000))}
+    assert ("arrange", None) in everything
+
+
+def test_sampling_a_subset_of_prompts():
+    rng = np.random.default_rng(0)
+    assert {prompts.sample_prompt(rng, prompts=("count",)).prompt for _ in range(50)} == {"count"}
+    with pytest.raises(ValueError, match="prompts"):
+        prompts.sample_prompt(rng, prompts=("arrange",))
+    with pytest.raises(ValueError, match="rng"):
+        prompts.sample_prompt(0)
