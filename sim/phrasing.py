@@ -11,12 +11,13 @@ corrected first and every rendered instruction parses back. Noun phrases follow 
 When a text parses several ways, the reading whose first noun phrase is longest wins ("put the duck on the
 bed on the table": the duck on the bed goes on the table). `render` therefore writes anchors of a second noun
 phrase as relative clauses ("...on the table that is near the door") so that they cannot be read as the top
-relation. Catalogue names and their synonyms live in `sim.lexicon`.
+relation. Catalogue names and their synonyms live in `sim.lexicon`, the templates in `sim.templates`.
 """
 
 from __future__ import annotations
 
-import difflib
+__all__ = ["ANSWER_KINDS", "TEMPLATES", "answer_text", "matched_template", "parse", "parse_answer", "render"]
+
 import re
 from dataclasses import replace
 from functools import cache
@@ -24,6 +25,7 @@ from functools import cache
 import numpy as np
 
 from sim import language
+from sim.answer_words import ANSWER_KINDS, answer_text, parse_answer
 from sim.catalogue import CONTAINERS
 from sim.instructions import Instruction, Ref
 from sim.lexicon import (
@@ -33,152 +35,16 @@ from sim.lexicon import (
     IGNORED_ADJECTIVES,
     NEGATIONS,
     NOUNS,
-    NUMBER_WORDS,
     POSITION_PHRASES,
     RELATION_PHRASES,
     RELATION_PHRASES_PARSED,
     name_options,
     shape_words,
 )
+from sim.templates import MODIFIER_TEMPLATES, PARSE_ONLY_TEMPLATES, TEMPLATES
 
 FORBIDDEN_BY_MODIFIER = {"not bed, door, or window": frozenset({"bed", "door", "window"})}
 """Words a modifier forbids the setter to use (paper, table "Modifiers used in language games")."""
-
-# Templates per kind. {X} is the target, {Y} the reference, {L} the row members, {P} a position phrase.
-# The first template of each kind is the probe task's own phrasing (paper, "Scripted Probe Tasks").
-TEMPLATES: dict[str, tuple[str, ...]] = {
-    "go": (
-        "go near {X}",
-        "go to {X}",
-        "walk to {X}",
-        "walk over to {X}",
-        "move to {X}",
-        "go over to {X}",
-        "run to {X}",
-        "go towards {X}",
-        "find {X} and go to it",
-    ),
-    "lift": (
-        "lift {X}",
-        "pick up {X}",
-        "pick {X} up",
-        "lift up {X}",
-        "grab {X} and lift it",
-        "raise {X}",
-        "hold {X} up in the air",
-    ),
-    "position": (
-        "put {X} near {Y}",
-        "place {X} near {Y}",
-        "move {X} near {Y}",
-        "put {X} next to {Y}",
-        "position {X} near {Y}",
-        "take {X} to {Y}",
-        "put {X} close to {Y}",
-        "place {X} beside {Y}",
-    ),
-    "put_on": (
-        "put {X} on {Y}",
-        "put {X} on top of {Y}",
-        "place {X} on {Y}",
-        "place {X} onto {Y}",
-        "put {X} onto {Y}",
-        "set {X} on top of {Y}",
-        "move {X} onto {Y}",
-        "put {X} in {Y}",
-        "put {X} inside {Y}",
-    ),
-    "put_under": (
-        "put {X} under {Y}",
-        "put {X} underneath {Y}",
-        "place {X} beneath {Y}",
-        "put {X} below {Y}",
-        "hide {X} under {Y}",
-        "move {X} underneath {Y}",
-    ),
-    "touch": (
-        "touch {Y} with {X}",
-        "touch {Y} using {X}",
-        "use {X} to touch {Y}",
-        "take {X} and touch {Y} with it",
-        "pick up {X} and touch {Y} with it",
-        "hit {Y} with {X}",
-    ),
-    "bring": (
-        "bring me {X}",
-        "bring {X} to me",
-        "get me {X}",
-        "give me {X}",
-        "bring {X} here",
-        "bring {X} over to me",
-        "come here with {X}",
-    ),
-    "row": (
-        "put {L} in a row",
-        "make a row with {L}",
-        "line up {L}",
-        "place {L} in a line",
-        "arrange {L} in a row",
-        "put {L} in a straight line",
-        "make a line with {L}",
-    ),
-    "position_yourself": (
-        "stand {P}",
-        "go stand {P}",
-        "position yourself {P}",
-        "come and stand {P}",
-        "go {P}",
-    ),
-    "colour": (
-        "what colour is {X}",
-        "what is the colour of {X}",
-        "tell me the colour of {X}",
-        "which colour is {X}",
-        "what colour does {X} have",
-        "can you tell me what colour {X} is",
-    ),
-    "existence": (
-        "is there {X} in the room",
-        "is there {X} anywhere",
-        "is there {X} here",
-        "does the room have {X}",
-        "are there any {X} in the room",
-        "is there {X} somewhere in the room",
-    ),
-    "count": (
-        "how many {X} are there in the room",
-        "how many {X} are there",
-        "how many {X} are in the room",
-        "count the {X}",
-        "tell me how many {X} there are",
-        "what is the number of {X} in the room",
-        "count how many {X} are in the room",
-    ),
-}
-PARSE_ONLY_TEMPLATES: dict[str, tuple[str, ...]] = {
-    "go": ("go {X}", "walk {X}", "stand near {X}", "go close to {X}", "go next to {X}", "get close to {X}"),
-    "lift": ("hold up {X}", "pick {X}", "grab {X}", "elevate {X}", "carry {X}"),
-    "position": ("bring {X} near {Y}", "put {X} beside {Y}", "move {X} next to {Y}", "move {X} close to {Y}"),
-    "put_on": (
-        "put {X} in {Y}",
-        "put {X} inside {Y}",
-        "put {X} into {Y}",
-        "place {X} in {Y}",
-        "set {X} on {Y}",
-    ),
-    "touch": ("touch {Y} with {X}",),
-    "bring": ("give {X} to me", "bring {X}"),
-    "count": ("count {X}", "how many {X} can you count", "how many {X}"),
-    "existence": ("is there {X}", "are there {X}", "do you see {X} in the room"),
-    "colour": ("color of {X}", "what color {X}"),
-}
-MODIFIER_TEMPLATES: dict[tuple[str, str], tuple[str, ...]] = {
-    ("go", "use proximity words"): ("go near {X}", "go close to {X}", "go next to {X}", "stand near {X}"),
-    ("position", "use proximity words"): ("put {X} near {Y}", "put {X} next to {Y}", "put {X} close to {Y}"),
-    ("put_on", "use vertical position words"): ("put {X} on top of {Y}", "set {X} on top of {Y}"),
-    ("put_under", "use vertical position words"): ("put {X} underneath {Y}", "place {X} beneath {Y}"),
-}
-"""Templates a modifier prefers; kinds and modifiers not listed use `TEMPLATES`."""
 
 _CONTAINER_TEMPLATES = ("put {X} in {Y}", "put {X} inside {Y}")
 """put_on templates that only fit a container (storage box, chest)."""
@@ -532,73 +398,3 @@ def _anchors(ref: Ref, words, i, depth):
             if words[start : start + len(phrase)] == phrase:
                 for anchor, end in _noun_phrases(words, start + len(phrase), depth + 1):
                     yield replace(ref, anchor_relation=relation, anchor=anchor), end
-
-
-# ----------------------------------------------------------------------------------------------- answers
-
-ANSWER_KINDS = ("colour", "existence", "count")
-_YES = frozenset({"yes", "yeah", "yep", "yup", "yea", "sure", "correct"})
-_NO = frozenset({"no", "nope", "nah", "not", "isnt", "arent", "none"})
-_NONE = frozenset({"none", "no", "nothing", "nil"})
-_ANSWER_WORDS = sorted(set(COLOUR_WORDS) | _YES | _NO | set(NUMBER_WORDS))
-_NOT_TYPOS = frozenset({"for", "read", "thee", "tree", "there", "then", "the"})
-ANSWER_TYPO_CUTOFF = 0.85
-"""`difflib` ratio at which an unknown word counts as an answer word in `parse_answer`."""
-
-
-def answer_text(kind: str, value, rng: np.random.Generator) -> str:
-    """Returns a solver's answer in words: a colour name, "yes"/"no", or a number word (canonical form)."""
-    if kind == "colour":
-        if value not in COLOUR_WORDS.values():
-            raise ValueError(f"value: {value!r}; a colour answer needs a catalogue colour")
-        return _choice(rng, ("{}", "{}", "it is {}", "its {}")).format(value)
-    if kind == "existence":
-        if not isinstance(value, bool | np.bool_):
-            raise ValueError(f"value: {value!r}; an existence answer needs a bool")
-        return _choice(rng, ("yes", "yes", "yes there is") if value else ("no", "no", "no there isnt"))
-    if kind == "count":
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int | np.integer)
-            or not 0 <= value < len(NUMBER_WORDS)
-        ):
-            raise ValueError(f"value: {value!r}; a count answer needs an int in 0..{len(NUMBER_WORDS) - 1}")
-        word = NUMBER_WORDS[int(value)]
-        return _choice(rng, ("{}", "{}", "there are {}" if value != 1 else "there is {}")).format(word)
-    raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
-
-
-def parse_answer(kind: str, text: str) -> str | bool | int | None:
-    """Returns the colour, bool or int a text answers (the first answer word wins), or None (never raises
-    on any text; a bad kind is a ValueError). Digits count as numbers ("3" = "three")."""
-    if kind not in ANSWER_KINDS:
-        raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
-    if not isinstance(text, str):
-        return None
-    saw_none = False
-    for raw in text.lower().split()[: language.MAX_TOKENS]:
-        word = language.strip_punctuation(raw)
-        if not word:
-            continue
-        # Known answer words first, then the paper's corrections without difflib (which reads "read" as red).
-        candidates = (word,) if word in _YES | _NO | _NONE or word.isdigit() else _corrected(word)
-        for w in candidates:
-            if kind == "colour" and w in COLOUR_WORDS:
-                return COLOUR_WORDS[w]
-            if kind == "existence" and w in _YES | _NO:
-                return w in _YES
-            if kind == "count":
-                if w.isascii() and w.isdigit() and len(w) <= 3:
-                    return int(w)
-                if w in NUMBER_WORDS:
-                    return NUMBER_WORDS.index(w)
-                saw_none = saw_none or w in _NONE
-    return 0 if saw_none else None
-
-
-def _corrected(word: str) -> tuple[str, ...]:
-    corrected = language.correct_word(word, fuzzy=False)
-    if corrected != (language.UNK,) or len(word) < 3 or word in _NOT_TYPOS:
-        return corrected
-    # A small typo of an answer word ("thre", "yelow") counts; a loose match ("read" -> red) does not.
-    return tuple(difflib.get_close_matches(word, _ANSWER_WORDS, n=1, cutoff=ANSWER_TYPO_CUTOFF))
