@@ -74,6 +74,7 @@ class Task:
     """Observation steps per second, to turn `time_limit_s` into steps."""
 
     name: ClassVar[str] = "task"
+    """The task's name in results ("go", "lift", ...): its instruction kind."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.instruction, Instruction):

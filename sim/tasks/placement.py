@@ -45,7 +45,8 @@ def _wall_box(wall, offset_m: float, depth_m: float, width_m: float, inset: floa
     return Rect(cx - ex, cy - ey, cx + ex, cy + ey)
 
 
-def _furniture_rect(spec: RoomSpec, i: int) -> Rect:
+def furniture_rect(spec: RoomSpec, i: int) -> Rect:
+    """Returns the floor footprint of furniture item `i`."""
     f = spec.furniture[i]
     hx, hy = (float(v) * FURNITURE_SIZE_SCALE[f.size] for v in get_shape(f.type).half_extents[:2])
     c, s = abs(math.cos(f.yaw_rad)), abs(math.sin(f.yaw_rad))
@@ -56,7 +57,7 @@ def _furniture_rect(spec: RoomSpec, i: int) -> Rect:
 def _occupancy(spec: RoomSpec, skip: int | None):
     """Returns (blocked floor rects, floor discs, supports, discs per support), leaving object `skip` out."""
     walls = spec.walls()
-    blocked = [_furniture_rect(spec, i) for i in range(len(spec.furniture))]
+    blocked = [furniture_rect(spec, i) for i in range(len(spec.furniture))]
     for f in spec.features:
         if f.kind == "door":  # the sampler's ~0.6 m apron in front of doors
             blocked.append(furniture_footprint("storage box", "medium", *walls[f.wall], f.offset_m)[0])

@@ -347,3 +347,24 @@ def test_probe_rooms_compile_and_nothing_interpenetrates():
             for a, b in zip(live.objects, scene_of_room(room).objects, strict=True):
                 assert math.dist(a.centre_m, b.centre_m) < 0.01, (kind, seed, a.type)
     world.close()
+
+
+def test_added_and_moved_objects_keep_clear_of_everything_over_50_seeds():
+    from sim.tasks.placement import furniture_rect, radius_of
+
+    cases = [("count", None), ("position", None), ("colour", HELD_OUT), ("lift", HELD_OUT), ("go", HELD_OUT)]
+    for kind, held_out in cases:
+        for room, _ in probes(kind, held_out=held_out):
+            rects = [furniture_rect(room, i) for i in range(len(room.furniture))]
+            discs = [(*a.pos_m, 0.25) for a in room.avatars.values()]
+            raised: dict[str, list] = {}
+            for o in room.objects:
+                x, y, r = o.pos_m[0], o.pos_m[1], radius_of(o.type, o.size)
+                others = discs if o.support == "floor" else raised.setdefault(o.support, [])
+                assert all(math.hypot(x - ox, y - oy) >= r + orad for ox, oy, orad in others), (kind, o)
+                if o.support == "floor":
+                    assert room.contains(x, y, margin=r)
+                    assert not any(
+                        r0.x0 < x + r and x - r < r0.x1 and r0.y0 < y + r and y - r < r0.y1 for r0 in rects
+                    )
+                others.append((x, y, r))
