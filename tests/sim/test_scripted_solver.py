@@ -1,0 +1,192 @@
+"""The scripted solver: path planning, every instruction kind on hand-built rooms, determinism, bad words."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sim_rooms import hand_room
+
+from sim import Playroom, SimConfig
+from sim.instructions import Instruction, Ref
+from sim.relations import distance_to, is_under, rests_on
+from sim.room_spec import FurnitureSpec, ObjectSpec
+from sim.scene import SceneState
+from sim.scripted import ScriptedSolver, SolverConfig
+from sim.scripted.navigation import Goal, OccupancyGrid, plan_path
+
+DUCK = ObjectSpec("rubber duck", "red", "medium", (6.5, 3.0, 0.001), 0.3, "floor")
+BALL = ObjectSpec("football", "blue", "medium", (1.0, 6.5, 0.001), 0.3, "floor")
+DUCK2 = ObjectSpec("rubber duck", "yellow", "medium", (3.0, 5.0, 0.001), 0.0, "floor")
+CONFIGS = {"perfect": SolverConfig.perfect(), "default": SolverConfig()}
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = Playroom(SimConfig(rendered_roles=()))
+    yield w
+    w.close()
+
+
+def _run(world, spec, instruction, config, seed=0, max_steps=1800):
+    """Plays the solver alone on a structured instruction; returns (final scene, actions, solver)."""
+    obs = world.reset(spec)
+    solver = ScriptedSolver(np.random.default_rng(seed), config)
+    solver.instruct(instruction)
+    actions = []
+    for _ in range(max_steps):
+        action = solver.act(obs["solver"], world.scene(obs))
+        actions.append(action)
+        obs = world.step({"solver": action})
+        if not solver.busy:
+            break
+    return world.scene(obs), actions, solver
+
+
+def _solver_xy(scene: SceneState):
+    return scene.avatars["solver"].pos_m
+
+
+def _near(scene, index, key, radius=1.0):
+    o = scene.objects[index]
+    return distance_to(scene, o.centre_m[0], o.centre_m[1], key) <= radius
+
+
+CASES = {
+    "go": (
+        Instruction("go", target=Ref("object", "rubber duck")),
+        lambda s: distance_to(s, *_solver_xy(s), "object:0") <= 1.0,
+    ),
+    "go_furniture": (
+        Instruction("go", target=Ref("furniture", "storage box")),
+        lambda s: distance_to(s, *_solver_xy(s), "furniture:1") <= 1.0,
+    ),
+    "lift": (
+        Instruction("lift", target=Ref("object", "rubber duck")),
+        lambda s: s.avatars["solver"].held == 0 and s.objects[0].centre_m[2] > 1.0,
+    ),
+    "position": (
+        Instruction("position", target=Ref("object", "rubber duck"), reference=Ref("object", "football")),
+        lambda s: _near(s, 0, "object:1"),
+    ),
+    "put_on": (
+        Instruction(
+            "put_on", target=Ref("object", "rubber duck"), reference=Ref("furniture", "dining table")
+        ),
+        lambda s: rests_on(s.objects[0], s.furniture[0]),
+    ),
+    "put_under": (
+        Instruction(
+            "put_under", target=Ref("object", "rubber duck"), reference=Ref("furniture", "dining table")
+        ),
+        lambda s: is_under(s.objects[0], s.furniture[0]),
+    ),
+    "bring": (
+        Instruction("bring", target=Ref("object", "football")),
+        lambda s: math.dist(s.objects[1].centre_m[:2], s.avatars["setter"].pos_m) <= 1.0,
+    ),
+    "touch": (
+        Instruction("touch", target=Ref("object", "rubber duck"), reference=Ref("furniture", "storage box")),
+        lambda s: s.touching("object:0", "furniture:1") or s.avatars["solver"].held == 0,
+    ),
+}
+
+
+@pytest.mark.parametrize("config", sorted(CONFIGS))
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_solver_carries_out_each_instruction_kind(world, case, config):
+    instruction, done = CASES[case]
+    scene, actions, _ = _run(world, hand_room(objects=(DUCK, BALL)), instruction, CONFIGS[config], seed=3)
+    assert done(scene), f"{case} ({config}) not done after {len(actions)} steps"
+
+
+def test_lift_takes_the_named_colour_not_the_nearer_distractor(world):
+    spec = hand_room(objects=(DUCK, BALL, DUCK2))  # the yellow duck is nearer the solver
+    scene, _, _ = _run(
+        world, spec, Instruction("lift", target=Ref("object", "rubber duck", "red")), SolverConfig()
+    )
+    assert scene.avatars["solver"].held == 0 and scene.objects[0].centre_m[2] > 1.0
+
+
+@pytest.mark.parametrize(
+    ("instruction", "answers"),
+    [
+        (Instruction("colour", target=Ref("object", "football")), {"blue"}),
+        (Instruction("existence", target=Ref("object", "football")), {"yes"}),
+        (Instruction("existence", target=Ref("object", "rocket")), {"no"}),
+        (Instruction("count", target=Ref("object", "rubber duck")), {"two", "2"}),
+    ],
+)
+def test_questions_are_answered_in_words(world, instruction, answers):
+    spec = hand_room(objects=(DUCK, BALL, DUCK2))
+    for config in CONFIGS.values():
+        obs = world.reset(spec)
+        solver = ScriptedSolver(np.random.default_rng(1), config)
+        solver.instruct(instruction)
+        said = ""
+        for _ in range(200):
+            action = solver.act(obs["solver"], world.scene(obs))
+            obs = world.step({"solver": action})
+            if action.say:
+                said = action.say
+                break
+        assert set(said.split()) & answers, (instruction.kind, said)
+
+
+def test_path_goes_around_a_table_between_solver_and_target(world):
+    table = FurnitureSpec("dining table", "blue", "large", 0, (4.0, 3.0), 0.0)  # free-standing, 1.0 x 1.54 m
+    obs = world.reset(hand_room(objects=(DUCK,), furniture=(table,)))
+    scene = world.scene(obs)
+    grid = OccupancyGrid(scene)
+    path = plan_path(grid, (2.0, 3.0), Goal.point(6.0, 3.0, 0.2), grid.soft_costs(scene, "solver"))
+    lo, hi = scene.furniture[0].aabb_min_m, scene.furniture[0].aabb_max_m
+    for a, b in zip(path, path[1:], strict=False):
+        assert grid.line_free(a, b) or a == path[0]
+        for t in np.linspace(0, 1, 20):
+            x, y = a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t
+            assert not (lo[0] - 0.25 < x < hi[0] + 0.25 and lo[1] - 0.25 < y < hi[1] + 0.25), (x, y)
+    assert math.dist(path[-1], (6.0, 3.0)) <= 0.3
+    scene, actions, _ = _run(
+        world, hand_room(objects=(DUCK,), furniture=(table,)), CASES["go"][0], SolverConfig()
+    )
+    assert distance_to(scene, *_solver_xy(scene), "object:0") <= 1.0
+    assert len(actions) < 400
+
+
+def test_same_seeds_give_the_same_actions(world):
+    spec = hand_room(objects=(DUCK, BALL))
+    instruction = CASES["position"][0]
+    _, a, _ = _run(world, spec, instruction, SolverConfig(), seed=7, max_steps=300)
+    _, b, _ = _run(world, spec, instruction, SolverConfig(), seed=7, max_steps=300)
+    _, c, _ = _run(world, spec, instruction, SolverConfig(), seed=8, max_steps=300)
+    assert a == b
+    assert a != c
+
+
+GARBLED = [
+    "",
+    "   ",
+    "liftt teh dcuk",
+    "xyzzy plugh",
+    "a" * 10_000,
+    "🦆🦆 lift 🦆",
+    "\x00\n\t",
+    "lift the " * 2000,
+]
+
+
+def test_garbled_words_never_raise(world):
+    obs = world.reset(hand_room(objects=(DUCK, BALL)))
+    solver = ScriptedSolver(np.random.default_rng(0), SolverConfig())
+    for text in GARBLED:
+        obs = world.step({"setter": {"say": text}, "solver": solver.act(obs["solver"], world.scene(obs))})
+        for _ in range(3):
+            obs = world.step({"solver": solver.act(obs["solver"], world.scene(obs))})
+
+
+def test_bad_config_values_name_the_field():
+    with pytest.raises(ValueError, match="noise_probability"):
+        SolverConfig(noise_probability=1.5)
+    with pytest.raises(ValueError, match="reaction_delay_steps"):
+        SolverConfig(reaction_delay_steps=(5, 2))
