@@ -162,7 +162,16 @@ def test_existence_answers(text, answer):
 
 @pytest.mark.parametrize(
     "text, n",
-    [("3", 3), ("three", 3), ("there are thre ducks", 3), ("none", 0), ("zero", 0), ("5", 5), ("two", 2)],
+    [
+        ("3", 3),
+        ("three", 3),
+        ("there are tow ducks", 2),
+        ("foue", 4),
+        ("none", 0),
+        ("zero", 0),
+        ("5", 5),
+        ("two", 2),
+    ],
 )
 def test_count_answers(text, n):
     assert question("count", answer=n).check(said(text)).success is True
