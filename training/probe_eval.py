@@ -102,8 +102,7 @@ def play_probe(job: ProbeJob) -> ProbeResult:
     observations = world.reset(spec)
     setter = SayAt(text, task.delay_steps)
     solver = make_solver(job.solver, rng)
-    hz = world.config.control_hz
-    max_steps = task.delay_steps + int(math.ceil(task.time_limit_s * hz)) + 2
+    max_steps = task.deadline_step + 2  # the task itself declares the episode lost at its deadline
 
     def judge(scene):
         verdict = task.check(scene)
