@@ -87,7 +87,7 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
     room_seed = int(room_rng.integers(2**31 - 1))
     observations = world.reset(sample_room(room_seed))
     setter, solver = ScriptedSetter(setter_rng), ScriptedSolver(solver_rng)
-    setter.reset(choice)
+    setter.reset(choice.prompt, choice.modifier or None)
     solver.reset()
     episode = None
     if session is not None:
@@ -96,8 +96,8 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
             session.session_id,
             episode_id,
             {"setter": role_info(setter), "solver": role_info(solver)},
-            prompt=choice.prompt,
-            modifier=choice.modifier,
+            prompt=choice.text,  # what the setter read, prompt and modifier together
+            modifier=choice.modifier or "",
             seeds={"run": seed, "room": room_seed},
         )
         episode = session.start_episode(start)

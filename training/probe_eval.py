@@ -174,9 +174,9 @@ def summarise(results: list[ProbeResult], solver: str) -> dict:
         wins = sum(r.success for r in rows)
         low, high = wilson_interval(wins, len(rows))
         out["tasks"][kind] = {
-            "success": wins / len(rows),
-            "ci95_low": low,
-            "ci95_high": high,
+            "success": round(wins / len(rows), 4),
+            "ci95_low": round(low, 4),
+            "ci95_high": round(high, 4),
             "episodes": len(rows),
             "mean_steps": float(np.mean([r.steps for r in rows])),
         }
