@@ -31,6 +31,12 @@ def register_cli(sub, bench) -> None:
     probes.add_argument(
         "--tasks", nargs="*", default=None, help="subset of colour existence count go lift position"
     )
+    probes.add_argument(
+        "--held-out",
+        default=None,
+        metavar="COLOUR:TYPE",
+        help="colour-object generalisation variant, e.g. 'orange:rubber duck' (lift, colour, position, go)",
+    )
     probes.add_argument("--json", action="store_true", help="print one JSON object only")
     probes.set_defaults(handler=_eval_probes)
 
@@ -63,16 +69,33 @@ def _eval_probes(args: argparse.Namespace) -> int:
     from training.probe_eval import PROBE_KINDS, markdown_table, run_probes, summarise
 
     kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
+    held_out = None
+    if args.held_out:
+        colour, sep, type_ = args.held_out.partition(":")
+        if not sep:
+            print(
+                "playroom eval probes: --held-out takes COLOUR:TYPE, e.g. 'orange:rubber duck'",
+                file=sys.stderr,
+            )
+            return 2
+        held_out = (colour.strip(), type_.strip())
     try:
         results = run_probes(
-            args.solver, args.episodes, args.seed, args.workers, kinds, progress=not args.json
+            args.solver,
+            args.episodes,
+            args.seed,
+            args.workers,
+            kinds,
+            progress=not args.json,
+            held_out=held_out,
         )
     except ValueError as exc:
         print(f"playroom eval probes: {exc}", file=sys.stderr)
         return 2
     summary = summarise(results, args.solver)
     if args.json:
-        json.dump(summary["tasks"] | {"solver": args.solver, "seed": args.seed}, sys.stdout)
+        extra = {"solver": args.solver, "seed": args.seed, "held_out": list(held_out) if held_out else None}
+        json.dump(summary["tasks"] | extra, sys.stdout)
         print()
     else:
         print(markdown_table(summary))

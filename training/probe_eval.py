@@ -32,6 +32,8 @@ class ProbeJob:
     """The run's seed; the episode's generator is seeded with (seed, kind, index)."""
     solver: str
     """Solver name or checkpoint path."""
+    held_out: tuple[str, str] | None = None
+    """(colour, type) of the paper's colour-object generalisation variant, e.g. ("orange", "rubber duck")."""
 
 
 @dataclass(frozen=True)
@@ -96,7 +98,7 @@ def play_probe(job: ProbeJob) -> ProbeResult:
     from training.rollout import SayAt, run_episode
 
     rng = np.random.default_rng([job.seed, PROBE_KINDS.index(job.kind), job.index])
-    spec, task = make_probe(job.kind, rng)
+    spec, task = make_probe(job.kind, rng, held_out=job.held_out)
     text = render(task.instruction, rng)
     world = _world()
     observations = world.reset(spec)
@@ -124,16 +126,23 @@ def run_probes(
     workers: int | None = None,
     kinds: Iterable[str] = PROBE_KINDS,
     progress=True,
+    held_out: tuple[str, str] | None = None,
 ) -> list[ProbeResult]:
     """Plays `episodes` episodes of each probe kind over `workers` processes and returns the results."""
     kinds = tuple(kinds)
     for kind in kinds:
         if kind not in PROBE_KINDS:
             raise ValueError(f"probe kind {kind!r}; allowed: {PROBE_KINDS}")
+    if held_out is not None:
+        from sim.tasks import HELD_OUT_KINDS
+
+        kinds = tuple(k for k in kinds if k in HELD_OUT_KINDS)
+        if not kinds:
+            raise ValueError(f"--held-out applies to {sorted(HELD_OUT_KINDS)}; none of those were asked for")
     if episodes < 1:
         raise ValueError(f"--episodes {episodes}; need at least 1")
     make_solver(solver, np.random.default_rng(0))  # fail fast, before any process starts
-    jobs = [ProbeJob(kind, i, seed, solver) for i in range(episodes) for kind in kinds]
+    jobs = [ProbeJob(kind, i, seed, solver, held_out) for i in range(episodes) for kind in kinds]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     bar = _progress(len(jobs), progress)
     results = []
