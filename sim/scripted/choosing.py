@@ -37,8 +37,10 @@ PROMPT_KINDS = {
 }
 """Instruction kind per prompt (None: any kind)."""
 ANY_KINDS = ("go", "lift", "position", "bring", "put_on", "touch", "colour", "existence", "count")
-UNDER_FURNITURE = ("dining table",)
-"""Furniture an object can be put under and still be judged under it (open space below the top)."""
+UNDER_FURNITURE = {"dining table": 0.5}
+"""Furniture with open space below its top, and the tallest object that fits under it (metres). Chairs and
+beds are left out: the solver gets objects under them about half the time (the legs and the low frame
+catch them)."""
 FORBIDDEN_BY_MODIFIER = {"not bed, door, or window": frozenset({"bed", "door", "window"})}
 
 
@@ -102,13 +104,16 @@ def choose(
         x, f = pairs[int(rng.integers(len(pairs)))]
         return Instruction("put_on", target=ref(x, "object"), reference=ref(f, "furniture"))
     if kind == "put_under":
-        tables = [f for f in furniture if f.type in UNDER_FURNITURE]
-        low = [o for o in objects if o.aabb_max_m[2] - o.aabb_min_m[2] < 0.5]
-        if not tables or not low:
+        pairs = [
+            (o, f)
+            for f in furniture
+            for o in objects
+            if o.aabb_max_m[2] - o.aabb_min_m[2] < UNDER_FURNITURE.get(f.type, 0.0)
+        ]
+        if not pairs:
             return None
-        return Instruction(
-            "put_under", target=ref(pick(low), "object"), reference=ref(pick(tables), "furniture")
-        )
+        o, f = pairs[int(rng.integers(len(pairs)))]
+        return Instruction("put_under", target=ref(o, "object"), reference=ref(f, "furniture"))
     if kind == "row":
         if len(objects) < 3:
             return None

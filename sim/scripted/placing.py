@@ -20,6 +20,7 @@ APPROACH_BACK_M = 0.5
 """How far behind the stand point the object is brought to the target's height."""
 NEAR_GAP_M = 0.35
 """Gap between a "near" target point and the reference's footprint."""
+_SIDEWAYS = ((0.0, 0.0), (math.pi / 4, 1.0), (-math.pi / 4, 1.0), (math.pi / 2, 2.0), (-math.pi / 2, 2.0))
 _DIRECTIONS = tuple((math.cos(k * math.pi / 8), math.sin(k * math.pi / 8)) for k in range(16))
 
 Target = tuple[tuple[float, float, float], tuple[float, float]]  # (point, unit vector toward the stand)
@@ -38,16 +39,21 @@ def stand_points(
     me = scene.avatars[role].pos_m
     others = [a.pos_m for r, a in scene.avatars.items() if r != role]
     out = []
-    for point, (ux, uy) in targets:
+    for point, (u0, v0) in targets:
         pitch = pitch_for_height(point[2], reach, pitch_limit_rad * 0.95)
         h = reach * math.cos(pitch)
-        stand = (point[0] + ux * h, point[1] + uy * h)
-        approach = (stand[0] + ux * APPROACH_BACK_M, stand[1] + uy * APPROACH_BACK_M)
-        if not (grid.free(*stand) and grid.free(*approach) and grid.line_free(approach, stand)):
-            continue
-        if any(math.dist(stand, o) < 0.7 or math.dist(approach, o) < 0.6 for o in others):
-            continue
-        out.append((math.dist(me, approach), point, stand, approach))
+        # Straight on first; from the side when that floor is taken (the cost keeps straight-on preferred).
+        for turn, penalty in _SIDEWAYS:
+            c, s = math.cos(turn), math.sin(turn)
+            ux, uy = c * u0 - s * v0, s * u0 + c * v0
+            stand = (point[0] + ux * h, point[1] + uy * h)
+            approach = (stand[0] + ux * APPROACH_BACK_M, stand[1] + uy * APPROACH_BACK_M)
+            if not (grid.free(*stand) and grid.free(*approach) and grid.line_free(approach, stand)):
+                continue
+            if any(math.dist(stand, o) < 0.7 or math.dist(approach, o) < 0.6 for o in others):
+                continue
+            out.append((math.dist(me, approach) + penalty, point, stand, approach))
+            break
     out.sort(key=lambda t: t[0])
     return [(p, s, a) for _, p, s, a in out]
 
@@ -86,11 +92,12 @@ def near_targets(scene: SceneState, key: str, held: SceneObject) -> list[Target]
     cx, cy = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2
     z = _half_height(held) + 0.04
     out = []
-    for u in _DIRECTIONS:
-        t = _exit(lo, hi, u) + NEAR_GAP_M
-        x, y = cx + u[0] * t, cy + u[1] * t
-        if floor_free(scene, x, y, 0.2):
-            out.append(((x, y, z), u))
+    for gap in (NEAR_GAP_M, 2 * NEAR_GAP_M):
+        for u in _DIRECTIONS:
+            t = _exit(lo, hi, u) + gap
+            x, y = cx + u[0] * t, cy + u[1] * t
+            if floor_free(scene, x, y, 0.2):
+                out.append(((x, y, z), u))
     return out
 
 

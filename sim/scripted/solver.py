@@ -270,10 +270,11 @@ class ScriptedSolver:
     def _touch(self, ins: Instruction):
         body = self._body
         xs, y = self._pair(ins)
-        for key in xs[: self.config.max_attempts]:
-            index = int(key.split(":")[1])
+        for attempt in range(self.config.max_attempts if xs else 0):
+            index = int(xs[attempt % 2 % len(xs)].split(":")[1])  # the nearest X, or the next one
             if not (yield from skills.fetch(body, index)):
                 continue
+            # Targets from where Y is now: a pushed Y has moved since the last try.
             targets = placing.touch_targets(body.scene, y, body.scene.objects[index])
             stands = placing.stand_points(
                 body.grid(), body.scene, self.role, targets, body.hold_m, self.motor.pitch_limit_rad
