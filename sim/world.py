@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from sim.actions import MOVE_DIRECTIONS, AvatarAction
-from sim.catalogue import CONTAINERS, FURNITURE_SIZE_SCALE, SIZE_SCALE
+from sim.catalogue import SIZE_SCALE
 from sim.config import SimConfig
 from sim.mjcf import (
     CAMERA_FORWARD_M,
@@ -36,9 +36,10 @@ from sim.mjcf import (
     object_body,
 )
 from sim.render import RoomRenderer, draw_box_outline, project
-from sim.room_spec import ROLES, RoomSpec, feature_centre
-from sim.sampling import AVATAR_RADIUS_M, furniture_surfaces, sample_room
-from sim.scene import Landmark, SceneAvatar, SceneFurniture, SceneObject, SceneState, aabb_of
+from sim.room_scene import furniture_of, landmarks_of
+from sim.room_spec import ROLES, RoomSpec
+from sim.sampling import AVATAR_RADIUS_M, sample_room
+from sim.scene import SceneAvatar, SceneObject, SceneState, aabb_of
 from sim.shapes import get_shape
 
 _RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
@@ -381,35 +382,7 @@ class Playroom:
     def _index_scene(self) -> None:
         """Precomputes what `scene()` reports that never moves: furniture, landmarks, geom -> entity key."""
         m, spec = self.model, self.spec
-        furniture = []
-        for i, f in enumerate(spec.furniture):
-            shape, scale = get_shape(f.type), FURNITURE_SIZE_SCALE[f.size]
-            hx, hy, h = (float(v) for v in shape.half_extents * scale)
-            c, s = abs(math.cos(f.yaw_rad)), abs(math.sin(f.yaw_rad))
-            ex, ey = c * hx + s * hy, s * hx + c * hy
-            surfaces = tuple(((r.x0, r.y0, r.x1, r.y1), z) for r, z, _, _ in furniture_surfaces(f))
-            furniture.append(
-                SceneFurniture(
-                    i,
-                    f.type,
-                    f.colour,
-                    f.size,
-                    f.pos_m,
-                    f.yaw_rad,
-                    (f.pos_m[0] - ex, f.pos_m[1] - ey, 0.0),
-                    (f.pos_m[0] + ex, f.pos_m[1] + ey, float(h)),
-                    surfaces,
-                    f.type in CONTAINERS,
-                )
-            )
-        self._scene_furniture = tuple(furniture)
-        counts: dict[str, int] = {}
-        landmarks = []
-        for feature in spec.features:
-            k = counts.get(feature.kind, 0)
-            counts[feature.kind] = k + 1
-            landmarks.append(Landmark(feature.kind, k, feature_centre(spec, feature), feature.wall))
-        self._landmarks = tuple(landmarks)
+        self._scene_furniture, self._landmarks = furniture_of(spec), landmarks_of(spec)
         keys = []
         for g in range(m.ngeom):
             body = int(m.geom_bodyid[g])

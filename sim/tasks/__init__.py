@@ -4,6 +4,7 @@
 of any instruction; `task.check(scene)` returns a `Verdict` each step.
 """
 
+from sim.room_scene import scene_of_room
 from sim.tasks.answers import parse_answer
 from sim.tasks.base import (
     GO_TIME_LIMIT_S,
@@ -17,7 +18,6 @@ from sim.tasks.builder import task_for
 from sim.tasks.games import Bring, PositionYourself, PutOn, PutUnder, Row, Touch
 from sim.tasks.probe_setup import HELD_OUT_KINDS, PROBE_KINDS, make_probe
 from sim.tasks.probes import Colour, Count, Existence, Go, Lift, Position, Question
-from sim.tasks.room_scene import scene_of_room
 
 __all__ = [
     "GO_TIME_LIMIT_S",

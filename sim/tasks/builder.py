@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from sim.instructions import Instruction, Ref
 from sim.relations import entity, matches
+from sim.room_scene import scene_of_room
 from sim.room_spec import RoomSpec
 from sim.scene import SceneState
 from sim.tasks.base import CONTROL_HZ, GO_TIME_LIMIT_S, TIME_LIMIT_S, Task
 from sim.tasks.games import Bring, PositionYourself, PutOn, PutUnder, Row, Touch
 from sim.tasks.probes import Colour, Count, Existence, Go, Lift, Position
-from sim.tasks.room_scene import scene_of_room
 
 TIME_LIMITS_S = {"go": GO_TIME_LIMIT_S}
 """Time limit per instruction kind; every other kind gets `TIME_LIMIT_S` (2 min)."""

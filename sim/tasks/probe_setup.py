@@ -17,12 +17,12 @@ import numpy as np
 from sim.catalogue import FURNITURE, OBJECT_COLOURS, SMALL_OBJECTS
 from sim.instructions import Instruction, Ref
 from sim.relations import NEAR_M, distance_to, matches
+from sim.room_scene import scene_of_room
 from sim.room_spec import RoomSpec
 from sim.sampling import sample_room_from
 from sim.tasks.base import CONTROL_HZ, MAX_DELAY_S, Task
 from sim.tasks.builder import task_for
 from sim.tasks.placement import add_object, move_object, recolour_object, remove_objects
-from sim.tasks.room_scene import scene_of_room
 
 PROBE_KINDS = ("colour", "existence", "count", "go", "lift", "position")
 """The paper's six probes, in its table's column order."""

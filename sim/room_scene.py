@@ -38,33 +38,7 @@ def scene_of_room(spec: RoomSpec) -> SceneState:
                 (x + ex, y + ey, z + h),
             )
         )
-    furniture = []
-    for i, f in enumerate(spec.furniture):
-        half = get_shape(f.type).half_extents * FURNITURE_SIZE_SCALE[f.size]
-        hx, hy, h = float(half[0]), float(half[1]), float(half[2])
-        c, s = abs(math.cos(f.yaw_rad)), abs(math.sin(f.yaw_rad))
-        ex, ey = c * hx + s * hy, s * hx + c * hy
-        surfaces = tuple(((r.x0, r.y0, r.x1, r.y1), z) for r, z, _, _ in furniture_surfaces(f))
-        furniture.append(
-            SceneFurniture(
-                i,
-                f.type,
-                f.colour,
-                f.size,
-                f.pos_m,
-                f.yaw_rad,
-                (f.pos_m[0] - ex, f.pos_m[1] - ey, 0.0),
-                (f.pos_m[0] + ex, f.pos_m[1] + ey, h),
-                surfaces,
-                f.type in CONTAINERS,
-            )
-        )
-    counts: dict[str, int] = {}
-    landmarks = []
-    for feature in spec.features:
-        k = counts.get(feature.kind, 0)
-        counts[feature.kind] = k + 1
-        landmarks.append(Landmark(feature.kind, k, feature_centre(spec, feature), feature.wall))
+    furniture, landmarks = furniture_of(spec), landmarks_of(spec)
     avatars = {
         role: SceneAvatar(role, a.pos_m, a.yaw_rad, 0.0, (a.pos_m[0], a.pos_m[1], EYE_HEIGHT_M))
         for role, a in spec.avatars.items()
@@ -75,7 +49,36 @@ def scene_of_room(spec: RoomSpec) -> SceneState:
         room_size_m=spec.size_m,
         notch_m=spec.notch_m,
         objects=tuple(objects),
-        furniture=tuple(furniture),
-        landmarks=tuple(landmarks),
+        furniture=furniture,
+        landmarks=landmarks,
         avatars=avatars,
     )
+
+
+def furniture_of(spec: RoomSpec) -> tuple[SceneFurniture, ...]:
+    """Returns the furniture of a room as scene entities (they never move, so reset and live agree)."""
+    furniture = []
+    for i, f in enumerate(spec.furniture):
+        half = get_shape(f.type).half_extents * FURNITURE_SIZE_SCALE[f.size]
+        hx, hy, h = float(half[0]), float(half[1]), float(half[2])
+        c, s = abs(math.cos(f.yaw_rad)), abs(math.sin(f.yaw_rad))
+        ex, ey = c * hx + s * hy, s * hx + c * hy
+        surfaces = tuple(((r.x0, r.y0, r.x1, r.y1), z) for r, z, _, _ in furniture_surfaces(f))
+        lo, hi = (f.pos_m[0] - ex, f.pos_m[1] - ey, 0.0), (f.pos_m[0] + ex, f.pos_m[1] + ey, h)
+        furniture.append(
+            SceneFurniture(
+                i, f.type, f.colour, f.size, f.pos_m, f.yaw_rad, lo, hi, surfaces, f.type in CONTAINERS
+            )
+        )
+    return tuple(furniture)
+
+
+def landmarks_of(spec: RoomSpec) -> tuple[Landmark, ...]:
+    """Returns the doors, windows and wall shelves of a room, numbered per kind in spec order."""
+    counts: dict[str, int] = {}
+    landmarks = []
+    for feature in spec.features:
+        k = counts.get(feature.kind, 0)
+        counts[feature.kind] = k + 1
+        landmarks.append(Landmark(feature.kind, k, feature_centre(spec, feature), feature.wall))
+    return tuple(landmarks)
