@@ -1,0 +1,81 @@
+"""`ServerConfig`: how an agent server listens, what it runs and where it records."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+POLICIES = ("scripted", "random", "idle")
+"""Solver policies the server can run until trained checkpoints are bundled."""
+LOOPBACK_PREFIXES = ("tcp/127.", "tcp/localhost:", "tcp/[::1]:", "udp/127.", "unixsock-stream/")
+
+
+def is_loopback(endpoint: str) -> bool:
+    """Returns whether a Zenoh endpoint only accepts connections from this machine."""
+    return endpoint.startswith(LOOPBACK_PREFIXES)
+
+
+@dataclass(frozen=True)
+class ServerConfig:
+    """Settings of one agent server (one Zenoh session hosting up to `max_sessions` live sessions)."""
+
+    listen: str = "tcp/127.0.0.1:7447"
+    """Zenoh endpoint to listen on; loopback by default (see `allow_remote`)."""
+    allow_remote: bool = False
+    """Must be True to listen on a non-loopback endpoint (`--allow-remote`), so a typo never exposes a server."""
+    zenoh_config: str = ""
+    """Optional Zenoh JSON5 config file (TLS, user/password); its listen endpoints are replaced by `listen`."""
+    policy: str = "scripted"
+    """The solver (or, when the human solves, setter) policy: one of `POLICIES`."""
+    max_sessions: int = 4
+    """Concurrent live sessions; further `OpenSession` requests get a "server full" error reply."""
+    record_dir: str = "out/sessions"
+    """Each session is recorded to `record_dir/<session id>/`; empty disables recording."""
+    control_hz: int = 30
+    """Simulation steps per second of wall-clock time (the paper's 30 Hz)."""
+    viewer_size: tuple[int, int] = (320, 240)
+    """(width, height) of the JPEG frames published for viewers."""
+    jpeg_quality: int = 80
+    """JPEG quality of the viewer frames, 1-100."""
+    grace_s: float = 30.0
+    """How long a session without clients lives on (a reconnect resumes it) before its episode is saved."""
+    episode_limit_s: float = 300.0
+    """An episode nobody ends is saved with reason "timeout" after this long, and the next one starts."""
+    seed: int = 0
+    """Base seed: session k draws its room and policy seeds from `(seed, k)`; every seed is recorded."""
+    server_id: str = ""
+    """The server's id in keys and session ids; empty picks a random one."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.listen, str) or "/" not in self.listen:
+            raise ValueError(
+                f"ServerConfig.listen: {self.listen!r}; need a Zenoh endpoint like tcp/127.0.0.1:7447"
+            )
+        if not is_loopback(self.listen) and not self.allow_remote:
+            raise ValueError(
+                f"ServerConfig.listen: {self.listen} accepts other machines; pass --allow-remote "
+                "(and a --zenoh-config with TLS or user/password) to listen off loopback"
+            )
+        if self.policy not in POLICIES:
+            raise ValueError(f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)}")
+        for name in ("max_sessions", "control_hz"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 240:
+                raise ValueError(f"ServerConfig.{name}: {value!r}; need an int in 1..240")
+        w, h = self.viewer_size
+        if not (isinstance(w, int) and isinstance(h, int) and 64 <= w <= 1920 and 48 <= h <= 1080):
+            raise ValueError(
+                f"ServerConfig.viewer_size: {self.viewer_size!r}; need (w, h) within 64x48..1920x1080"
+            )
+        if not 1 <= self.jpeg_quality <= 100:
+            raise ValueError(f"ServerConfig.jpeg_quality: {self.jpeg_quality!r}; need 1..100")
+        if not self.grace_s >= 0 or not self.episode_limit_s > 0:
+            raise ValueError("ServerConfig.grace_s must be >= 0 and episode_limit_s > 0 (seconds)")
+        if self.server_id and not (
+            len(self.server_id) <= 24 and all(c.isascii() and c.isalnum() for c in self.server_id)
+        ):
+            raise ValueError(f"ServerConfig.server_id: {self.server_id!r}; need 1-24 ASCII letters or digits")
+
+    @property
+    def period_s(self) -> float:
+        """Returns the wall-clock duration of one step."""
+        return 1.0 / self.control_hz

@@ -1,0 +1,326 @@
+"""`LiveSession`: one Playroom stepping in real time, a policy in one role, humans in the others.
+
+Every method that touches the simulator runs on the `Stepper` thread (`tick`, and the control jobs the
+server hands it through `Stepper.call`); `say` and `teleop` only queue inputs under a lock, from any
+thread, for the next tick.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from agent_server.config import ServerConfig
+from agent_server.players import HUMAN, draw_prompt, make_player, player_info
+from recordings import live, protocol
+from recordings.writer import SessionWriter
+from sim.actions import NOOP, AvatarAction
+from sim.config import SimConfig
+from sim.phrasing import parse
+from sim.room_spec import ROLES, RoomSpec
+from sim.tasks import task_for
+from sim.world import Playroom
+from training.rollout import start_message, step_message
+
+log = logging.getLogger("agent_server")
+VIEWS = ("solver", "setter", "overhead")
+_REASONS = {True: "success", False: "failure", None: "abort"}
+
+
+class LiveSession:
+    """A live session: call `start()`, feed it inputs from any thread, `close()` saves the open episode."""
+
+    def __init__(
+        self, session_id: str, config: ServerConfig, publish: Callable[[str, bytes], None], index: int
+    ) -> None:
+        self.session_id, self.config, self._put = session_id, config, publish
+        self.sim_config = SimConfig(viewer_size=config.viewer_size, control_hz=config.control_hz)
+        self.world = Playroom(self.sim_config)
+        self._seeds = np.random.default_rng([config.seed, index])
+        self.writer = (
+            SessionWriter(Path(config.record_dir) / session_id, session_id) if config.record_dir else None
+        )
+        self.human_roles: set[str] = {"setter"}
+        self.clients: set[str] = set()
+        self.orphaned_since: float | None = time.monotonic()
+        self.paused = False
+        self.episode_id = -1
+        self.tick_times: collections.deque[float] = collections.deque(maxlen=100_000)
+        self._lock = threading.Lock()
+        self._said: dict[str, list[str]] = {r: [] for r in ROLES}
+        self._teleop: dict[str, tuple[AvatarAction, int]] = {}
+        self._idle = 0
+        self._episode = None
+        self._players: dict[str, object] = {}
+        self._obs = None
+        self._recorded = 0
+        self._task = None
+        self._task_state, self._task_reason, self._task_success = "", "", None
+        self._prompt, self._modifier = "", ""
+        self._started_at = time.monotonic()
+
+    # ------------------------------------------------------------------------------- lifecycle
+    def start(self, seed: int | None, prompt: str, human_role: str) -> dict[str, str]:
+        """Starts the first episode (on the stepper thread)."""
+        self.human_roles = {human_role}
+        return self._start_episode(seed, prompt, "", "")
+
+    def close(self) -> None:
+        """Ends the open episode (reason "abort"), closes the recording and the simulator (stepper thread)."""
+        try:
+            self._end_episode(None, None, reason="abort")
+        finally:
+            if self.writer is not None:
+                self.writer.close()
+            self.world.close()
+
+    # ------------------------------------------------------------------------------- inputs
+    def say(self, role: str, text: str) -> int:
+        """Queues an utterance for the next step; returns the step whose action carries it."""
+        with self._lock:
+            self._said[role].append(text)
+            return self.world.step_count
+
+    def teleop(self, role: str, action: AvatarAction, steps: int) -> int:
+        """Holds `action` (its grab only on the first step) for `steps` steps; returns the first step."""
+        with self._lock:
+            self._teleop[role] = (action, steps)
+            return self.world.step_count
+
+    # ------------------------------------------------------------------------------- control jobs
+    def new_episode(self, request: live.NewEpisode) -> dict[str, str]:
+        """Ends the current episode (abort) and starts another (on the session thread)."""
+        self._end_episode(None, None, reason="abort")
+        if request.human_role:
+            self.human_roles = {request.human_role}
+        prompt, modifier = request.prompt, ""
+        if request.draw_prompt:
+            prompt, modifier = draw_prompt(self._seeds)
+        return self._start_episode(request.seed, prompt, modifier, request.roomspec_json)
+
+    def end_episode(self, request: live.EndEpisode) -> dict[str, str]:
+        """Ends the episode with the human's verdict and starts the next room (on the session thread)."""
+        success_step = request.success_step
+        if request.verdict and success_step is None:
+            success_step = self.world.step_count
+        ended = self._end_episode(request.verdict, success_step)
+        detail = self._start_episode(None, "", "", "")
+        return {**ended, **{f"next_{k}": v for k, v in detail.items()}}
+
+    def draw_prompt(self) -> dict[str, str]:
+        """Draws a prompt (and modifier) for the human setter; it is shown in the viewer and recorded."""
+        prompt, modifier = draw_prompt(self._seeds)
+        self._prompt, self._modifier = prompt, modifier
+        return {"prompt": prompt, "modifier": modifier}
+
+    def set_paused(self, paused: bool) -> dict[str, str]:
+        """Pauses or resumes stepping."""
+        self.paused = paused
+        return {"paused": str(paused).lower()}
+
+    # ------------------------------------------------------------------------------- episodes
+    def _start_episode(
+        self, seed: int | None, prompt: str, modifier: str, roomspec_json: str
+    ) -> dict[str, str]:
+        if roomspec_json:
+            try:
+                spec = RoomSpec.from_json(roomspec_json)
+            except (ValueError, KeyError, TypeError) as exc:
+                raise ValueError(f"NewEpisode.roomspec_json: not a valid RoomSpec ({exc})") from exc
+            self._obs = self.world.reset(spec)
+        else:
+            seed = int(self._seeds.integers(2**31)) if seed is None else seed
+            self._obs = self.world.reset(seed=seed)
+        self.episode_id += 1
+        policy_seed = int(self._seeds.integers(2**31))
+        rng = np.random.default_rng(policy_seed)
+        self._players = {
+            role: make_player(self.config.policy, role, rng, self.sim_config)
+            for role in ROLES
+            if role not in self.human_roles
+        }
+        roles = {
+            role: HUMAN if role in self.human_roles else player_info(self._players[role], self.config.policy)
+            for role in ROLES
+        }
+        self._prompt, self._modifier = prompt, modifier
+        self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
+        self._recorded, self._started_at = 0, time.monotonic()
+        with self._lock:
+            self._said = {r: [] for r in ROLES}
+            self._teleop = {}
+        start = start_message(
+            self.world, self.session_id, self.episode_id, roles, prompt, modifier, {"policy": policy_seed}
+        )
+        if self.writer is not None:
+            self._episode = self.writer.start_episode(start)
+        self._publish(protocol.KEY_EPISODE_START, protocol.encode(start))
+        log.info("session %s: episode %d in room seed %s", self.session_id, self.episode_id, start.room_seed)
+        return {"episode_id": str(self.episode_id), "room_seed": str(start.room_seed), "prompt": prompt}
+
+    def _end_episode(
+        self, verdict: bool | None, success_step: int | None, reason: str | None = None
+    ) -> dict[str, str]:
+        if self._obs is None:
+            return {}
+        end = protocol.EpisodeEnd(
+            episode_id=self.episode_id,
+            num_steps=self._recorded,
+            reason=reason or _REASONS[verdict],
+            end_time_unix_s=time.time(),
+            verdict=verdict,
+            success_step=success_step,
+            task_success=self._task_success,
+        )
+        path = ""
+        if self._episode is not None:
+            path = str(self._episode.end(end))
+            self._episode = None
+        self._obs = None
+        self._publish(protocol.KEY_EPISODE_END, protocol.encode(end))
+        log.info(
+            "session %s: episode %d ended (%s) after %d steps",
+            self.session_id,
+            end.episode_id,
+            end.reason,
+            self._recorded,
+        )
+        return {"ended_episode": str(end.episode_id), "reason": end.reason, "saved": path}
+
+    # ------------------------------------------------------------------------------- loop
+    def tick(self) -> None:
+        """Plays one step (or, paused, republishes the view a few times a second); never raises."""
+        try:
+            if self._obs is not None and not self.paused:
+                self.tick_times.append(time.perf_counter())
+                self._step()
+            elif self._idle % max(1, self.config.control_hz // 4) == 0:
+                self._publish_view(None, paused=True)
+            self._idle += 1
+        except Exception:  # a bug in one step must not kill the session: log it, save, go on
+            log.exception(
+                "session %s: step failed; the episode is saved and a new one starts", self.session_id
+            )
+            self._end_episode(None, None, reason="crashed")
+            self._start_episode(None, "", "", "")
+
+    def _human_action(self, role: str) -> AvatarAction:
+        with self._lock:
+            said = " ".join(self._said[role])
+            self._said[role] = []
+            action, left = self._teleop.get(role, (NOOP, 0))
+            if left > 0:
+                self._teleop[role] = (AvatarAction(action.move, action.look), left - 1)
+            else:
+                action = NOOP
+        return AvatarAction(action.move, action.look, action.grab, said) if said else action
+
+    def _step(self) -> None:
+        world, obs = self.world, self._obs
+        scene = world.scene(obs)
+        self._check_task(scene)
+        actions = {}
+        for role in ROLES:
+            if role in self.human_roles:
+                actions[role] = self._human_action(role)
+            else:
+                actions[role] = AvatarAction.parse(self._players[role].act(obs[role], scene))
+        for role, action in actions.items():
+            if action.say and role == "setter" and self._task is None:
+                self._set_task(scene, action.say)
+        if self._episode is not None:
+            self._episode.add_step(
+                step_message(self.episode_id, world, obs, actions, self._task_state or None)
+            )
+            self._recorded += 1
+        self._obs = world.step(actions)
+        for role, action in actions.items():
+            if action.say:
+                said = protocol.Utterance(self.episode_id, world.step_count, role, action.say, time.time())
+                self._publish(protocol.KEY_UTTERANCE, protocol.encode(said))
+        self._publish_view(actions)
+        if time.monotonic() - self._started_at > self.config.episode_limit_s:
+            self._end_episode(None, None, reason="timeout")
+            self._start_episode(None, "", "", "")
+
+    def _set_task(self, scene, text: str) -> None:
+        instruction = parse(text)
+        if instruction is None:
+            return
+        try:
+            self._task = task_for(
+                scene, instruction, delay_steps=scene.step, control_hz=self.config.control_hz
+            )
+        except ValueError as exc:
+            self._task_state, self._task_reason = "", f"not checkable here: {exc}"
+            return
+        self._task_state, self._task_reason = "pending", "waiting for the instruction"
+
+    def _check_task(self, scene) -> None:
+        if self._task is None or self._task_success is not None:
+            return
+        verdict = self._task.check(scene)
+        state = "pending" if not verdict.done else ("success" if verdict.success else "failure")
+        self._task_reason = verdict.reason
+        if state != self._task_state:
+            self._task_state = state
+            if verdict.done:
+                self._task_success = bool(verdict.success)
+            check = protocol.TaskCheck(self.episode_id, scene.step, state, self._task_success)
+            self._publish(protocol.KEY_TASK_CHECK, protocol.encode(check))
+
+    def _publish(self, key: str, payload: bytes) -> None:
+        self._put(key.format(session=self.session_id), payload)
+
+    def loop_hz(self, window_s: float = 1.0) -> float:
+        """Returns the measured step rate over the last `window_s` seconds."""
+        times = self.tick_times
+        if len(times) < 2:
+            return 0.0
+        now, n = times[-1], 0
+        for t in reversed(times):
+            if now - t > window_s:
+                break
+            n += 1
+        span = now - times[-n] if n > 1 else 0.0
+        return (n - 1) / span if span > 0 else 0.0
+
+    def _publish_view(self, actions: dict[str, AvatarAction] | None, paused: bool = False) -> None:
+        world = self.world
+        if world.model is None or self._obs is None and not paused:
+            return
+        frames = {}
+        quality = [cv2.IMWRITE_JPEG_QUALITY, self.config.jpeg_quality]
+        for view in VIEWS:
+            ok, jpeg = cv2.imencode(".jpg", world.render_view(view)[:, :, ::-1], quality)
+            if ok:
+                frames[view] = jpeg.tobytes()
+        obs = self._obs or {}
+        prompt = " / ".join(p for p in (self._prompt, self._modifier) if p)
+        message = live.LiveStep(
+            session_id=self.session_id,
+            episode_id=max(self.episode_id, 0),
+            step=world.step_count,
+            sim_time_s=world.time_s,
+            sent_unix_s=time.time(),
+            paused=paused,
+            frames=frames,
+            heard={r: o.heard for r, o in obs.items()},
+            move={r: a.move for r, a in (actions or {}).items()},
+            look={r: tuple(a.look) for r, a in (actions or {}).items()},
+            grab={r: a.grab for r, a in (actions or {}).items()},
+            held={r: o.held for r, o in obs.items()},
+            task_state=self._task_state,
+            task_reason=self._task_reason[:200],
+            prompt=prompt,
+            human_roles=tuple(sorted(self.human_roles)),
+            loop_hz=round(self.loop_hz(), 3),
+        )
+        self._publish(live.KEY_VIEWER, live.encode(message))

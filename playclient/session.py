@@ -1,0 +1,264 @@
+"""`playclient.Session`: a live session driven from Python (the terminal client and the tests use it).
+
+    with Session.connect("tcp/127.0.0.1:7447") as s:
+        s.say("lift the red duck")
+        s.wait_for(lambda st: "lift" in st.heard.get("solver", ""), timeout=2)
+        s.end(verdict=True)
+
+Imports only `recordings` (and zenoh): no MuJoCo, no torch, no simulator.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import secrets
+import threading
+import time
+from collections.abc import Callable
+
+import zenoh
+
+from recordings import live, protocol
+
+
+class SessionError(RuntimeError):
+    """The server refused a request (its reason is the text) or did not answer."""
+
+
+def client_config(connect: str, config_file: str = "") -> zenoh.Config:
+    """Returns a client-mode Zenoh config that connects to `connect` only."""
+    config = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    config.insert_json5("mode", '"client"')
+    config.insert_json5("connect/endpoints", json.dumps([connect]))
+    config.insert_json5("scouting/multicast/enabled", "false")
+    return config
+
+
+class Session:
+    """One attached client of a live session; see the module docstring."""
+
+    def __init__(
+        self, z: zenoh.Session, server_id: str, reply: live.Reply, client_id: str, role: str
+    ) -> None:
+        self._z, self.server_id, self.client_id, self.role = z, server_id, client_id, role
+        self.session_id = reply.session_id
+        self.episode_id = reply.episode_id
+        self.latest: live.LiveStep | None = None
+        self.frames_received = 0
+        self.steps_missed = 0
+        self.latencies_ms: collections.deque[float] = collections.deque(maxlen=100_000)
+        self.utterances: list[protocol.Utterance] = []
+        self.task_checks: list[protocol.TaskCheck] = []
+        self.episodes_ended: list[protocol.EpisodeEnd] = []
+        self.episodes_started: list[protocol.EpisodeStart] = []
+        self.listeners: list[Callable[[str, object], None]] = []
+        self._cond = threading.Condition()
+        self._last_step: tuple[int, int] | None = None
+        sid = self.session_id
+        self._keep = [
+            z.declare_subscriber(live.KEY_VIEWER.format(session=sid), self._on_view),
+            z.declare_subscriber(protocol.KEY_UTTERANCE.format(session=sid), self._on_message),
+            z.declare_subscriber(protocol.KEY_TASK_CHECK.format(session=sid), self._on_message),
+            z.declare_subscriber(protocol.KEY_EPISODE_START.format(session=sid), self._on_message),
+            z.declare_subscriber(protocol.KEY_EPISODE_END.format(session=sid), self._on_message),
+            z.liveliness().declare_token(live.KEY_CLIENT_ALIVE.format(session=sid, client=client_id)),
+        ]
+        self.closed = False
+
+    # ------------------------------------------------------------------------------- connecting
+    @classmethod
+    def connect(
+        cls,
+        endpoint: str = "tcp/127.0.0.1:7447",
+        *,
+        human_role: str = "setter",
+        seed: int | None = None,
+        prompt: str = "",
+        join: str = "",
+        timeout: float = 15.0,
+        config_file: str = "",
+    ) -> Session:
+        """Connects to the server at `endpoint` and opens a session (or joins session `join` as `human_role`)."""
+        z = zenoh.open(client_config(endpoint, config_file))
+        try:
+            server_id = _find_server(z, timeout)
+            client_id = "c" + secrets.token_hex(4)
+            if join:
+                request = live.JoinSession(join, client_id, human_role)
+                reply = _request(z, live.KEY_CONTROL.format(session=join), request, timeout)
+            else:
+                request = live.OpenSession(client_id, human_role, seed, prompt)
+                reply = _request(z, live.KEY_SERVER_CONTROL.format(server=server_id), request, timeout)
+            return cls(z, server_id, reply, client_id, human_role)
+        except BaseException:
+            z.close()
+            raise
+
+    def close(self, end_session: bool = True) -> None:
+        """Leaves: with `end_session` the server saves the open episode and closes the session now."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            if end_session:
+                self.request(live.CloseSession(self.session_id, self.client_id), timeout=10.0)
+        finally:
+            for entity in self._keep:
+                try:
+                    entity.undeclare()
+                except Exception:
+                    pass
+            self._z.close()
+
+    def __enter__(self) -> Session:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------------------- requests
+    def request(self, message: live.LiveMessage, timeout: float = 10.0) -> live.Reply:
+        """Sends a session request and returns the server's reply; raises SessionError on refusal."""
+        return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), message, timeout)
+
+    def send_raw(self, payload: bytes, timeout: float = 5.0) -> live.Reply:
+        """Sends raw bytes as a session request (for fault tests) and returns the decoded reply."""
+        return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), payload, timeout)
+
+    def say(self, text: str) -> live.Reply:
+        """Says `text` as this client's role; the reply's `step` is the step whose action carries it."""
+        return self.request(live.Say(self.session_id, self.role, text))
+
+    def teleop(
+        self, move: int = 0, look: tuple[float, float] = (0.0, 0.0), grab: bool = False, steps: int = 1
+    ) -> live.Reply:
+        """Drives this client's avatar: `move`/`look` held for `steps` steps, `grab` toggled once."""
+        return self.request(
+            live.Teleop(self.session_id, self.role, move, (float(look[0]), float(look[1])), grab, steps)
+        )
+
+    def new_episode(
+        self,
+        seed: int | None = None,
+        prompt: str = "",
+        draw_prompt: bool = False,
+        roomspec_json: str = "",
+        human_role: str = "",
+    ) -> live.Reply:
+        """Starts a new episode (the current one is saved as "abort")."""
+        reply = self.request(
+            live.NewEpisode(self.session_id, seed, prompt, draw_prompt, roomspec_json, human_role)
+        )
+        self.episode_id = reply.episode_id
+        if human_role:
+            self.role = human_role
+        return reply
+
+    def end(self, verdict: bool | None, success_step: int | None = None) -> live.Reply:
+        """Ends the episode with the human's verdict (True: /done, False: /fail); the next one starts."""
+        reply = self.request(live.EndEpisode(self.session_id, verdict, success_step))
+        self.episode_id = reply.episode_id
+        return reply
+
+    def pause(self, paused: bool = True) -> live.Reply:
+        """Pauses (or resumes) the simulation."""
+        return self.request(live.Pause(self.session_id, paused))
+
+    def draw_prompt(self) -> live.Reply:
+        """Draws a language-game prompt for the human setter; it is in `reply.detail["prompt"]`."""
+        return self.request(live.DrawPrompt(self.session_id))
+
+    # ------------------------------------------------------------------------------- observing
+    def wait_for(self, predicate: Callable[[live.LiveStep], bool], timeout: float = 5.0) -> live.LiveStep:
+        """Returns the first step (from now on, or the latest) for which `predicate` holds; TimeoutError if none."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            seen = None
+            while True:
+                step = self.latest
+                if step is not None and step is not seen:
+                    seen = step
+                    if predicate(step):
+                        return step
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError(
+                        f"wait_for: condition not met within {timeout} s (last step {step and step.step})"
+                    )
+                self._cond.wait(left)
+
+    def frames(self) -> dict[str, bytes]:
+        """Returns the latest JPEG frame of each view ("solver", "setter", "overhead")."""
+        return dict(self.latest.frames) if self.latest is not None else {}
+
+    def _on_view(self, sample: zenoh.Sample) -> None:
+        received = time.time()
+        try:
+            step = live.decode(sample.payload.to_bytes())
+        except protocol.ProtocolError:
+            return
+        if not isinstance(step, live.LiveStep):
+            return
+        if not step.paused:
+            self.latencies_ms.append((received - step.sent_unix_s) * 1e3)
+            last = self._last_step
+            if last is not None and last[0] == step.episode_id and step.step > last[1] + 1:
+                self.steps_missed += step.step - last[1] - 1
+            self._last_step = (step.episode_id, step.step)
+            self.frames_received += 1
+        with self._cond:
+            self.latest = step
+            self._cond.notify_all()
+        self._notify("step", step)
+
+    def _on_message(self, sample: zenoh.Sample) -> None:
+        try:
+            message = protocol.decode(sample.payload.to_bytes())
+        except protocol.ProtocolError:
+            return
+        if isinstance(message, protocol.Utterance):
+            self.utterances.append(message)
+        elif isinstance(message, protocol.TaskCheck):
+            self.task_checks.append(message)
+        elif isinstance(message, protocol.EpisodeEnd):
+            self.episodes_ended.append(message)
+        elif isinstance(message, protocol.EpisodeStart):
+            self.episodes_started.append(message)
+            self.episode_id = message.episode_id
+        self._notify(type(message).__name__, message)
+
+    def _notify(self, kind: str, message: object) -> None:
+        for listener in list(self.listeners):
+            try:
+                listener(kind, message)
+            except Exception:  # a viewer's bug must not stop the subscriber
+                pass
+
+
+def _find_server(z: zenoh.Session, timeout: float) -> str:
+    deadline = time.monotonic() + timeout
+    while True:
+        for reply in z.liveliness().get(live.KEY_SERVER_ALIVE.format(server="*"), timeout=1.0):
+            if reply.ok is not None:
+                return str(reply.ok.key_expr).rsplit("/", 1)[-1]
+        if time.monotonic() > deadline:
+            raise SessionError(
+                f"no Playroom server answered within {timeout} s; is `playroom serve` running there?"
+            )
+        time.sleep(0.1)
+
+
+def _request(z: zenoh.Session, key: str, message: live.LiveMessage | bytes, timeout: float) -> live.Reply:
+    payload = message if isinstance(message, bytes) else live.encode(message)
+    for reply in z.get(key, payload=payload, timeout=timeout):
+        sample = reply.ok if reply.ok is not None else reply.err
+        try:
+            answer = live.decode(sample.payload.to_bytes())
+        except protocol.ProtocolError as exc:
+            raise SessionError(f"{key}: unreadable reply ({exc})") from exc
+        if isinstance(answer, live.Reply) and not answer.ok:
+            raise SessionError(answer.error)
+        if isinstance(answer, live.Reply):
+            return answer
+    raise SessionError(f"{key}: no reply within {timeout} s (unknown session, or the server is gone)")
