@@ -81,6 +81,10 @@ class AgentServer:
         finally:
             self.stop()
 
+    def request_stop(self) -> None:
+        """Asks `serve_forever` to return (safe from a signal handler)."""
+        self._stop.set()
+
     def reap(self) -> None:
         """Saves and closes sessions whose clients left more than `grace_s` ago."""
         now = time.monotonic()

@@ -80,7 +80,7 @@ class Session:
         config_file: str = "",
     ) -> Session:
         """Connects to the server at `endpoint` and opens a session (or joins session `join` as `human_role`)."""
-        z = zenoh.open(client_config(endpoint, config_file))
+        z = _open(endpoint, config_file, timeout)
         try:
             server_id = _find_server(z, timeout)
             client_id = "c" + secrets.token_hex(4)
@@ -234,6 +234,18 @@ class Session:
                 listener(kind, message)
             except Exception:  # a viewer's bug must not stop the subscriber
                 pass
+
+
+def _open(endpoint: str, config_file: str, timeout: float) -> zenoh.Session:
+    """Returns a Zenoh session connected to `endpoint`, retrying while a server starts up."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            return zenoh.open(client_config(endpoint, config_file))
+        except zenoh.ZError as exc:
+            if time.monotonic() > deadline:
+                raise SessionError(f"could not connect to {endpoint} within {timeout} s ({exc})") from None
+            time.sleep(0.2)
 
 
 def _find_server(z: zenoh.Session, timeout: float) -> str:

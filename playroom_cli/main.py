@@ -13,7 +13,7 @@ import importlib
 import sys
 
 # Packages whose `cli.register_cli` adds subcommands, in the order they appear in `--help`.
-_CLI_MODULES = ("sim.cli", "recordings.cli", "training.cli")
+_CLI_MODULES = ("sim.cli", "recordings.cli", "training.cli", "agent_server.cli", "playclient.cli")
 
 
 def build_parser() -> argparse.ArgumentParser:

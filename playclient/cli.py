@@ -1,0 +1,168 @@
+"""`playroom play`: type instructions in the terminal, watch the agent in a Rerun viewer (the main job).
+
+Without `--connect` it starts `playroom serve` on a free loopback port as a child process and stops it
+(SIGTERM: the server saves the open episode) on exit. Module-level imports are stdlib only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def register_cli(sub, bench) -> None:
+    """Adds `playroom play` to the `playroom` parser."""
+    play = sub.add_parser(
+        "play", help="play a live session: type instructions, watch in the Rerun web viewer"
+    )
+    play.add_argument("--connect", default="", help="Zenoh endpoint of a running server (default: start one)")
+    play.add_argument("--viewer", choices=("web", "native", "none"), default="web")
+    play.add_argument("--web-port", type=int, default=9090, help="port of the local web viewer")
+    play.add_argument("--grpc-port", type=int, default=9876, help="port of the viewer's data stream")
+    play.add_argument(
+        "--policy", default="scripted", help="the embedded server's policy: scripted, random, idle"
+    )
+    play.add_argument("--seed", type=int, default=None, help="room seed of the first episode")
+    play.add_argument("--role", choices=("setter", "solver"), default="setter", help="the role you play")
+    play.add_argument("--join", default="", help="join this session id in --role (two people, one room)")
+    play.add_argument("--script", default="", help="run timed lines from FILE ('SECONDS LINE'), then quit")
+    play.add_argument("--record", default="out/sessions", help="the embedded server records here")
+    play.add_argument("--zenoh-config", default="", help="Zenoh JSON5 config file (TLS, user/password)")
+    play.add_argument("--stats", default="", help="write the client's frame, latency and CPU numbers to FILE")
+    play.set_defaults(handler=_play)
+
+
+def free_port() -> int:
+    """Returns a TCP port on loopback that was free a moment ago."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_server(
+    policy: str, record: str, log_path: Path, extra: tuple[str, ...] = ()
+) -> tuple[subprocess.Popen, str]:
+    """Starts `playroom serve` on a free loopback port; returns the process and its endpoint."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", endpoint, "--policy", policy]
+    command += ["--record", record, "--max-sessions", "2", *extra]
+    with open(log_path, "ab") as log:
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    return process, endpoint
+
+
+def stop_server(process: subprocess.Popen, timeout_s: float = 20.0) -> int:
+    """Stops the embedded server (SIGTERM, so it saves the open episode); returns its exit status."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGTERM)
+        try:
+            return process.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            process.kill()
+    return process.wait()
+
+
+def _play(args: argparse.Namespace) -> int:
+    from playclient.commands import Commands, parse_script
+    from playclient.session import Session, SessionError
+
+    script = None
+    if args.script:
+        try:
+            script = parse_script(Path(args.script).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            print(f"playroom play: --script: {exc}", file=sys.stderr)
+            return 2
+    server, endpoint = None, args.connect
+    if not endpoint:
+        log_path = Path("out") / "play-server.log"
+        server, endpoint = start_server(args.policy, args.record, log_path)
+        print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)
+    session = None
+    try:
+        try:
+            session = Session.connect(
+                endpoint,
+                human_role=args.role,
+                seed=args.seed,
+                join=args.join,
+                timeout=60.0,
+                config_file=args.zenoh_config,
+            )
+        except SessionError as exc:
+            print(f"playroom play: {exc}", file=sys.stderr)
+            return 1
+        viewer = _viewer(args)
+        if viewer is not None:
+            session.listeners.append(viewer)
+        commands = Commands(session)
+        print(
+            f"session {session.session_id}: you are the {session.role}. Type an instruction, /help for commands."
+        )
+        cpu0, wall0 = time.process_time(), time.monotonic()
+        if script is not None:
+            _run_script(commands, script)
+        else:
+            from playclient.terminal import run_terminal
+
+            run_terminal(commands, Path.home() / ".cache" / "playroom" / "play_history")
+        if args.stats:
+            _write_stats(args.stats, session, time.process_time() - cpu0, time.monotonic() - wall0)
+        return 0
+    finally:
+        if session is not None:
+            try:
+                session.close(end_session=not args.join)
+            except Exception as exc:  # the server may be gone already; nothing left to save here
+                print(f"playroom play: leaving: {exc}", file=sys.stderr)
+        if server is not None:
+            code = stop_server(server)
+            print(f"agent server stopped ({code}); recordings in {args.record}/", flush=True)
+
+
+def _viewer(args: argparse.Namespace):
+    if args.viewer == "none":
+        return None
+    from playclient.viewer import Viewer
+
+    viewer = Viewer(args.viewer, web_port=args.web_port, grpc_port=args.grpc_port)
+    if viewer.url:
+        print(f"Rerun web viewer: {viewer.url}", flush=True)
+    return viewer
+
+
+def _run_script(commands, script: list[tuple[float, str]]) -> None:
+    start = time.monotonic()
+    for at, line in script:
+        delay = at - (time.monotonic() - start)
+        if delay > 0:
+            time.sleep(delay)
+        print(f"> {line}", flush=True)
+        if not commands.run(line):
+            return
+
+
+def _write_stats(path: str, session, cpu_s: float, wall_s: float) -> None:
+    lat = sorted(session.latencies_ms)
+
+    def pct(p: float) -> float:
+        return lat[min(len(lat) - 1, int(p / 100 * len(lat)))] if lat else float("nan")
+
+    stats = {
+        "frames_received": session.frames_received,
+        "steps_missed": session.steps_missed,
+        "frame_latency_ms_p50": pct(50),
+        "frame_latency_ms_p99": pct(99),
+        "cpu_percent": 100.0 * cpu_s / wall_s if wall_s > 0 else 0.0,
+        "wall_s": wall_s,
+        "pid": os.getpid(),
+    }
+    Path(path).write_text(json.dumps(stats))
