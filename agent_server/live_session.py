@@ -57,6 +57,7 @@ class LiveSession:
         self._said: dict[str, list[str]] = {r: [] for r in ROLES}
         self._teleop: dict[str, tuple[AvatarAction, int]] = {}
         self._idle = 0
+        self._next_action = 0
         self._episode = None
         self._players: dict[str, object] = {}
         self._obs = None
@@ -86,13 +87,13 @@ class LiveSession:
         """Queues an utterance for the next step; returns the step whose action carries it."""
         with self._lock:
             self._said[role].append(text)
-            return self.world.step_count
+            return self._next_action
 
     def teleop(self, role: str, action: AvatarAction, steps: int) -> int:
         """Holds `action` (its grab only on the first step) for `steps` steps; returns the first step."""
         with self._lock:
             self._teleop[role] = (action, steps)
-            return self.world.step_count
+            return self._next_action
 
     # ------------------------------------------------------------------------------- control jobs
     def new_episode(self, request: live.NewEpisode) -> dict[str, str]:
@@ -156,6 +157,7 @@ class LiveSession:
         with self._lock:
             self._said = {r: [] for r in ROLES}
             self._teleop = {}
+            self._next_action = 0
         start = start_message(
             self.world, self.session_id, self.episode_id, roles, prompt, modifier, {"policy": policy_seed}
         )
@@ -213,6 +215,8 @@ class LiveSession:
 
     def _human_action(self, role: str) -> AvatarAction:
         with self._lock:
+            # Inputs queued from now on ride on the next step's action.
+            self._next_action = self.world.step_count + 1
             said = " ".join(self._said[role])
             self._said[role] = []
             action, left = self._teleop.get(role, (NOOP, 0))

@@ -122,9 +122,10 @@ class Session:
         """Sends a session request and returns the server's reply; raises SessionError on refusal."""
         return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), message, timeout)
 
-    def send_raw(self, payload: bytes, timeout: float = 5.0) -> live.Reply:
-        """Sends raw bytes as a session request (for fault tests) and returns the decoded reply."""
-        return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), payload, timeout)
+    def send_raw(self, payload: bytes, timeout: float = 5.0, session_id: str = "") -> live.Reply:
+        """Sends raw bytes as a request to this (or another) session, for fault tests; returns the reply."""
+        key = live.KEY_CONTROL.format(session=session_id or self.session_id)
+        return _request(self._z, key, payload, timeout)
 
     def say(self, text: str) -> live.Reply:
         """Says `text` as this client's role; the reply's `step` is the step whose action carries it."""

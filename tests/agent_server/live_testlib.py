@@ -1,0 +1,49 @@
+"""Helpers for live-session tests: a real `playroom serve` child process on a free loopback port."""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def free_port() -> int:
+    """Returns a loopback TCP port that was free a moment ago."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def running_server(record_dir: Path, *extra: str, server_id: str = "tst", grace_s: float = 1.0):
+    """Yields (process, endpoint) of a server recording into `record_dir`; stops it (SIGTERM) after."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    record_dir.mkdir(parents=True, exist_ok=True)
+    command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", endpoint]
+    command += ["--record", str(record_dir), "--server-id", server_id, "--grace", str(grace_s), *extra]
+    log = open(record_dir / "server.log", "ab")
+    process = subprocess.Popen(
+        command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
+    )
+    try:
+        yield process, endpoint
+    finally:
+        if process.poll() is None:
+            process.send_signal(signal.SIGTERM)
+            try:
+                process.wait(30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        log.close()
+
+
+def server_log(record_dir: Path) -> str:
+    """Returns what the server printed (for assertion messages)."""
+    path = record_dir / "server.log"
+    return path.read_text(errors="replace")[-4000:] if path.exists() else ""
