@@ -15,9 +15,9 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# Until the live-session issue lands: a headless demo that writes first-person images and prints where.
+# A live session: an embedded agent server, the terminal prompt, and the Rerun web viewer (URL printed).
 play: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom sim demo --out out/demo
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom play
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
