@@ -12,7 +12,6 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -38,15 +37,19 @@ class LiveSession:
     """A live session: call `start()`, feed it inputs from any thread, `close()` saves the open episode."""
 
     def __init__(
-        self, session_id: str, config: ServerConfig, publish: Callable[[str, bytes], None], index: int
+        self,
+        session_id: str,
+        config: ServerConfig,
+        publish: Callable[[str, bytes], None],
+        index: int,
+        writer: SessionWriter | None = None,
     ) -> None:
         self.session_id, self.config, self._put = session_id, config, publish
         self.sim_config = SimConfig(viewer_size=config.viewer_size, control_hz=config.control_hz)
         self.world = Playroom(self.sim_config)
         self._seeds = np.random.default_rng([config.seed, index])
-        self.writer = (
-            SessionWriter(Path(config.record_dir) / session_id, session_id) if config.record_dir else None
-        )
+        # Made by the caller off the stepper thread when it can (starting its encoder takes a while).
+        self.writer = writer
         self.human_roles: set[str] = {"setter"}
         self.clients: set[str] = set()
         self.orphaned_since: float | None = time.monotonic()

@@ -24,6 +24,7 @@ from agent_server.config import ServerConfig
 from agent_server.live_session import LiveSession
 from agent_server.stepper import Stepper
 from recordings import live, protocol
+from recordings.writer import SessionWriter
 from sim.actions import AvatarAction
 
 log = logging.getLogger("agent_server")
@@ -49,6 +50,8 @@ class AgentServer:
         self.errors = 0
         self._count = 0
         self._opening = 0
+        self.last_closed: LiveSession | None = None
+        """The session closed last (benchmarks read its tick times)."""
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._z = None
@@ -137,8 +140,12 @@ class AgentServer:
             index = self._count
         session_id = f"{self.server_id}-{index:03d}"
 
+        # The recorder's encoder process starts here, off the stepper thread, so other sessions keep time.
+        record = self.config.record_dir
+        writer = SessionWriter(Path(record) / session_id, session_id) if record else None
+
         def create() -> LiveSession:
-            session = LiveSession(session_id, self.config, self._publish, index)
+            session = LiveSession(session_id, self.config, self._publish, index, writer)
             try:
                 session.start(request.seed, live.normalise_text(request.prompt), request.human_role)
             except Exception:
@@ -151,6 +158,10 @@ class AgentServer:
             session = self.stepper.call(create)
             with self._lock:
                 self.sessions[session_id] = session
+        except BaseException:
+            if writer is not None and session_id not in self.stepper.sessions:
+                writer.close()
+            raise
         finally:
             with self._lock:
                 self._opening -= 1
@@ -162,6 +173,7 @@ class AgentServer:
             session = self.sessions.pop(session_id, None)
         if session is None:
             return
+        self.last_closed = session
         try:
             self.stepper.call(lambda: (self.stepper.sessions.pop(session_id, None), session.close()))
         except Exception:

@@ -115,7 +115,7 @@ def _play(args: argparse.Namespace) -> int:
 
             run_terminal(commands, Path.home() / ".cache" / "playroom" / "play_history")
         if args.stats:
-            _write_stats(args.stats, session, time.process_time() - cpu0, time.monotonic() - wall0)
+            _write_stats(args.stats, commands, time.process_time() - cpu0, time.monotonic() - wall0)
         return 0
     finally:
         if session is not None:
@@ -150,7 +150,8 @@ def _run_script(commands, script: list[tuple[float, str]]) -> None:
             return
 
 
-def _write_stats(path: str, session, cpu_s: float, wall_s: float) -> None:
+def _write_stats(path: str, commands, cpu_s: float, wall_s: float) -> None:
+    session = commands.session
     lat = sorted(session.latencies_ms)
 
     def pct(p: float) -> float:
@@ -163,6 +164,7 @@ def _write_stats(path: str, session, cpu_s: float, wall_s: float) -> None:
         "frame_latency_ms_p99": pct(99),
         "cpu_percent": 100.0 * cpu_s / wall_s if wall_s > 0 else 0.0,
         "wall_s": wall_s,
+        "instruction_steps": commands.instruction_steps,
         "pid": os.getpid(),
     }
     Path(path).write_text(json.dumps(stats))

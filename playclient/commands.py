@@ -32,11 +32,20 @@ class Commands:
         self.session, self.out = session, out
         self.paused = False
         self.received: collections.deque[float] = collections.deque(maxlen=120)
+        self.instruction_steps: list[int] = []
+        """For each said line: steps from the action carrying it to the step the other avatar heard it."""
+        self._awaiting: list[tuple[str, int]] = []
         session.listeners.append(self._on_message)
 
     def _on_message(self, kind: str, message: object) -> None:
         if kind == "step":
             self.received.append(time.monotonic())
+            other = "solver" if self.session.role == "setter" else "setter"
+            heard = message.heard.get(other, "")
+            for text, step in list(self._awaiting):
+                if heard and text in heard:
+                    self.instruction_steps.append(message.step - step)
+                    self._awaiting.remove((text, step))
         elif kind == "Utterance" and message.speaker != self.session.role:
             self.out(f"[{message.speaker}] {message.text}")
         elif kind == "TaskCheck":
@@ -74,7 +83,8 @@ class Commands:
     def _run(self, line: str) -> bool:
         s = self.session
         if not line.startswith("/"):
-            s.say(line)
+            reply = s.say(line)
+            self._awaiting.append((reply.detail.get("text", line), reply.step))
             return True
         name, *args = line.split()
         if name == "/quit":
