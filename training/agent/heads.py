@@ -1,0 +1,211 @@
+"""The agent's policy heads: no-ops, look, move, grab, language (tied to the word embedding) and value.
+
+Paper, section "Action Representation" and appendix "Outputs". One step's action factorises
+autoregressively (each component conditioned on the core output and on the components chosen before it):
+
+    look no-op -> look (5 levels, each conditioned on the previous) -> key no-op -> move -> grab
+    -> language no-op -> word
+
+"Key" is the paper's keyboard: the move keys and grab; its no-op and the look's no-op together are the
+appendix's motor no-op policy. The no-op heads also read the log-step features; the word head reads the
+paper's two bits (the language decision and whether the agent has spoken this episode). Every component
+is always computed (paper: "the motor and language policies always sampled actions"); a no-op vetoes it,
+so its log-probability counts only where its no-op head chose to act.
+
+`PolicyHeads.run` is the one code path for both uses: given actions it scores them (teacher forcing, for
+BC); without, it samples them from a `torch.Generator`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from training.agent import look as look_code
+from training.agent.configuration import AgentConfig
+from training.agent.inputs import PAD_ID, AgentActions
+
+MOVES = 9
+"""`len(sim.MOVES)`."""
+LOOK_CONDITION = 3
+"""(look_op, dx, dy) given to later components."""
+KEY_CONDITION = 1 + MOVES + 1
+"""(key_op, one-hot move, grab) given to later components."""
+
+
+def mlp(inputs: int, hidden: int, outputs: int) -> nn.Sequential:
+    """Returns a one-hidden-layer ReLU MLP whose last layer starts at zero (uniform policies at init)."""
+    net = nn.Sequential(nn.Linear(inputs, hidden), nn.ReLU(), nn.Linear(hidden, outputs))
+    nn.init.zeros_(net[-1].weight)
+    nn.init.zeros_(net[-1].bias)
+    return net
+
+
+class HeadOutput(NamedTuple):
+    """What the heads give for a batch of core outputs, (B, T, ...)."""
+
+    actions: AgentActions
+    """The scored (teacher-forced) or sampled actions."""
+    log_prob: dict[str, torch.Tensor]
+    """float (B, T) per component, zero where the component's no-op vetoed it: look_noop, look, key_noop,
+    move, grab, lang_noop, word."""
+    logits: dict[str, torch.Tensor]
+    """Per component: look_noop/key_noop/lang_noop/grab (B, T, 2), look (B, T, levels, 9), move (B, T, 9),
+    word (B, T, vocab) with PAD at -inf."""
+    value: torch.Tensor
+    """float (B, T): the value baseline (for later RL)."""
+
+
+def _choose(logits: torch.Tensor, target: torch.Tensor | None, generator: torch.Generator | None):
+    """Returns (choice int64 (...,), log-prob (...,)) of a target, or of a sample when target is None."""
+    log_p = F.log_softmax(logits.float(), dim=-1)  # (..., K)
+    if target is None:
+        flat = log_p.detach().exp().reshape(-1, log_p.shape[-1])
+        target = torch.multinomial(flat, 1, generator=generator).reshape(log_p.shape[:-1])
+    return target, log_p.gather(-1, target.unsqueeze(-1)).squeeze(-1)
+
+
+class LookHead(nn.Module):
+    """An MLP, then a small LSTM that picks one of 9 cells per level, coarse to fine (appendix "Motor
+    Policy": "coarse decisions about where to look were gradually refined over 5 steps")."""
+
+    def __init__(self, inputs: int, hidden: int, lstm: int, levels: int) -> None:
+        super().__init__()
+        self.levels = levels
+        self.mlp = nn.Sequential(nn.Linear(inputs, hidden), nn.ReLU())
+        self.cell = nn.LSTMCell(hidden + look_code.CHOICES, lstm)
+        self.out = nn.Linear(lstm, look_code.CHOICES)
+        nn.init.zeros_(self.out.weight)
+        nn.init.zeros_(self.out.bias)
+
+    def forward(self, x: torch.Tensor, target: torch.Tensor | None, generator: torch.Generator | None):
+        """Returns (choices (..., L), log-prob (...,), logits (..., L, 9)) for inputs (..., inputs)."""
+        lead = x.shape[:-1]
+        hidden = self.mlp(x.reshape(-1, x.shape[-1]))  # (N, hidden)
+        state = None
+        previous = hidden.new_zeros(hidden.shape[0], look_code.CHOICES)  # (N, 9): nothing chosen yet
+        choices, log_ps, all_logits = [], [], []
+        for level in range(self.levels):
+            state = self.cell(torch.cat([hidden, previous], -1), state)
+            logits = self.out(state[0])  # (N, 9)
+            level_target = None if target is None else target.reshape(-1, self.levels)[:, level]
+            choice, log_p = _choose(logits, level_target, generator)
+            previous = F.one_hot(choice, look_code.CHOICES).to(hidden.dtype)
+            choices.append(choice)
+            log_ps.append(log_p)
+            all_logits.append(logits)
+        return (
+            torch.stack(choices, -1).reshape(*lead, self.levels),
+            torch.stack(log_ps, -1).sum(-1).reshape(lead),
+            torch.stack(all_logits, -2).reshape(*lead, self.levels, look_code.CHOICES),
+        )
+
+
+class WordHead(nn.Module):
+    """MLP -> linear to the embedding width -> logits against the shared embedding matrix E (appendix
+    "Language Policy": w = softmax(E x))."""
+
+    def __init__(self, inputs: int, hidden: int, embedding: nn.Embedding) -> None:
+        super().__init__()
+        self.mlp = mlp(inputs, hidden, embedding.embedding_dim)
+        self.embedding = embedding  # the same module (and Parameter) as the agent's input embedding
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Returns word logits (..., vocab); PAD is never emitted, so its logit is -inf."""
+        logits = F.linear(self.mlp(x), self.embedding.weight)  # (..., V)
+        return logits.index_fill(-1, torch.tensor([PAD_ID], device=logits.device), float("-inf"))
+
+
+class PolicyHeads(nn.Module):
+    """Every head of the agent; `run` scores or samples a whole factorised action."""
+
+    def __init__(self, config: AgentConfig, embedding: nn.Embedding) -> None:
+        super().__init__()
+        core, feats, hidden = config.core_size, config.step_features, config.head_hidden
+        self.config = config
+        self.look_noop = mlp(core + feats, hidden, 2)
+        self.look = LookHead(core, hidden, config.look_lstm, config.look_levels)
+        self.key_noop = mlp(core + feats + LOOK_CONDITION, hidden, 2)
+        self.move = mlp(core + LOOK_CONDITION, hidden, MOVES)
+        self.grab = mlp(core + LOOK_CONDITION + MOVES, hidden, 2)
+        self.lang_noop = mlp(core + feats + LOOK_CONDITION + KEY_CONDITION, hidden, 2)
+        self.word = WordHead(core + 2, hidden, embedding)
+        self.value = mlp(core, hidden, 1)
+
+    def run(
+        self,
+        core: torch.Tensor,
+        step_features: torch.Tensor,
+        spoke: torch.Tensor,
+        actions: AgentActions | None = None,
+        generator: torch.Generator | None = None,
+    ) -> HeadOutput:
+        """Scores `actions` (teacher forcing) or, when None, samples them; core (B, T, C)."""
+        given = actions is not None
+        feats = step_features.to(core.dtype)  # (B, T, F)
+        dtype = core.dtype
+        log_prob, logits = {}, {}
+
+        def pick(name, head_logits, target):
+            logits[name] = head_logits
+            choice, lp = _choose(head_logits, target, generator)
+            log_prob[name] = lp
+            return choice
+
+        # Look: no-op, then the hierarchical cell choices.
+        look_op = pick("look_noop", self.look_noop(torch.cat([core, feats], -1)), _long(actions, "look_op"))
+        look_target = look_code.encode(actions.look, self.config.look_levels) if given else None
+        cells, log_prob["look"], logits["look"] = self.look(core, look_target, generator)
+        look_on = look_op.bool()
+        look = actions.look if given else look_code.decode(cells)
+        look = look * look_on.unsqueeze(-1).to(look.dtype)  # (B, T, 2)
+        log_prob["look"] = log_prob["look"] * look_on
+        look_cond = torch.cat([look_on.unsqueeze(-1).to(dtype), look.to(dtype)], -1)  # (B, T, 3)
+
+        # Keys: no-op, move, grab.
+        key_op = pick(
+            "key_noop", self.key_noop(torch.cat([core, feats, look_cond], -1)), _long(actions, "key_op")
+        )
+        key_on = key_op.bool()
+        move = pick("move", self.move(torch.cat([core, look_cond], -1)), _long(actions, "move"))
+        move_hot = F.one_hot(move, MOVES).to(dtype)  # (B, T, 9)
+        grab = pick("grab", self.grab(torch.cat([core, look_cond, move_hot], -1)), _long(actions, "grab"))
+        for name in ("move", "grab"):
+            log_prob[name] = log_prob[name] * key_on
+        move, grab = move * key_on, grab.bool() & key_on
+        key_cond = torch.cat(
+            [key_on.unsqueeze(-1).to(dtype), move_hot * key_on.unsqueeze(-1), grab.unsqueeze(-1).to(dtype)],
+            -1,
+        )  # (B, T, 11)
+
+        # Language: no-op, then one word.
+        lang_op = pick(
+            "lang_noop",
+            self.lang_noop(torch.cat([core, feats, look_cond, key_cond], -1)),
+            _long(actions, "lang_op"),
+        )
+        lang_on = lang_op.bool()
+        bits = torch.stack([lang_on.to(dtype), spoke.to(dtype)], -1)  # (B, T, 2)
+        word_target = None
+        if given:  # a vetoed word's target is PAD, whose log-prob is -inf: score a real id, then mask
+            word_target = torch.where(lang_on, actions.word, torch.ones_like(actions.word))
+        word = pick("word", self.word(torch.cat([core, bits], -1)), word_target)
+        log_prob["word"] = torch.where(lang_on, log_prob["word"], torch.zeros_like(log_prob["word"]))
+        word = torch.where(lang_on, word, torch.full_like(word, PAD_ID))
+
+        sampled = AgentActions(
+            look_op=look_on, look=look, key_op=key_on, move=move, grab=grab, lang_op=lang_on, word=word
+        )
+        return HeadOutput(
+            actions=actions if given else sampled,
+            log_prob=log_prob,
+            logits=logits,
+            value=self.value(core).squeeze(-1),
+        )
+
+
+def _long(actions: AgentActions | None, name: str) -> torch.Tensor | None:
+    return None if actions is None else getattr(actions, name).to(torch.int64)
