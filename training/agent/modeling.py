@@ -154,9 +154,12 @@ class Agent(nn.Module):
         self.ov_mlp = nn.Sequential(
             nn.Linear(config.core_size, config.aux_hidden), nn.ReLU(), nn.Linear(config.aux_hidden, d)
         )
-        for last in (self.lm_classifier[-1], self.ov_mlp[-1]):
-            nn.init.zeros_(last.weight)  # chance (p = 0.5) at init
-            nn.init.zeros_(last.bias)
+        # Near chance at init; LM keeps a small random last layer because real and decoy inputs differ
+        # little at first (the text is a few of the mean-pool's tokens): a zero layer would barely move.
+        nn.init.normal_(self.lm_classifier[-1].weight, std=0.1 * config.aux_hidden**-0.5)
+        nn.init.zeros_(self.lm_classifier[-1].bias)
+        nn.init.zeros_(self.ov_mlp[-1].weight)
+        nn.init.zeros_(self.ov_mlp[-1].bias)
 
     def initial_state(self, batch: int) -> AgentState:
         """Returns the memory at an episode's start for `batch` streams."""
