@@ -38,6 +38,12 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--grace", type=float, default=30.0, help="seconds a session outlives its last client"
     )
+    parser.add_argument(
+        "--episode-limit",
+        type=float,
+        default=120.0,
+        help="seconds before an unended episode times out (paper: 120)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="base seed of rooms and policies")
     parser.add_argument("--server-id", default="", help="id in keys and session ids (default: random)")
     parser.add_argument("--log-level", default="INFO")
@@ -60,6 +66,7 @@ def config_from_args(args: argparse.Namespace):
         record_dir=args.record,
         viewer_size=(w, h),
         grace_s=args.grace,
+        episode_limit_s=args.episode_limit,
         seed=args.seed,
         server_id=args.server_id,
     )

@@ -38,8 +38,9 @@ class ServerConfig:
     """JPEG quality of the viewer frames, 1-100."""
     grace_s: float = 30.0
     """How long a session without clients lives on (a reconnect resumes it) before its episode is saved."""
-    episode_limit_s: float = 300.0
-    """An episode nobody ends is saved with reason "timeout" after this long, and the next one starts."""
+    episode_limit_s: float = 120.0
+    """An episode nobody ends is saved with reason "timeout" after this long, and the next one starts
+    (paper: language-game episodes last up to 2 minutes)."""
     seed: int = 0
     """Base seed: session k draws its room and policy seeds from `(seed, k)`; every seed is recorded."""
     server_id: str = ""

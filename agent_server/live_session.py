@@ -154,6 +154,8 @@ class LiveSession:
             role: HUMAN if role in self.human_roles else player_info(self._players[role], self.config.policy)
             for role in ROLES
         }
+        if not prompt and "setter" in self._players:  # the agent sets: record the prompt it was given
+            prompt = getattr(self._players["setter"], "prompt_text", "")
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
         self._recorded, self._started_at = 0, time.monotonic()

@@ -2,32 +2,32 @@
 
 from __future__ import annotations
 
-import csv
-import io
-from importlib import resources
-
 import numpy as np
 
 from recordings import protocol
 from sim.config import SimConfig
+from sim.prompts import MODIFIERS, PROMPTS, sample_prompt
+from sim.scripted import ScriptedSetter, ScriptedSolver
 from training.rollout import IdlePlayer, RandomPlayer, role_info
 
 
 def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig):
-    """Returns a fresh player of `policy` for `role` (call once per episode)."""
+    """Returns a fresh player of `policy` for `role` (call once per episode).
+
+    An agent setter gets a language-game prompt drawn with the paper's weights among the prompts a
+    program can judge; its text is the player's `prompt_text`, which the episode header records.
+    """
     if policy == "random":
         return RandomPlayer(rng)
     if policy == "idle":
         return IdlePlayer()
     if role == "solver":
-        from sim.scripted import ScriptedSolver
-
         return ScriptedSolver(rng, sim_config=sim_config)
-    # The scripted setter lands with the language games; until then the agent setter waits.
-    import sim.scripted
-
-    setter = getattr(sim.scripted, "ScriptedSetter", None)
-    return setter(rng) if setter is not None else IdlePlayer()
+    setter = ScriptedSetter(rng, sim_config=sim_config)
+    choice = sample_prompt(rng, judgeable_only=True)
+    setter.reset(choice.prompt, choice.modifier)
+    setter.prompt_text = choice.text
+    return setter
 
 
 def player_info(player: object, policy: str) -> protocol.RoleInfo:
@@ -38,16 +38,11 @@ def player_info(player: object, policy: str) -> protocol.RoleInfo:
 HUMAN = protocol.RoleInfo(kind="human", name="live")
 
 
-def _tsv(name: str) -> list[tuple[str, str]]:
-    text = resources.files("sim").joinpath("data", name).read_text(encoding="utf-8")
-    rows = list(csv.reader(io.StringIO(text), delimiter="\t"))
-    return [(r[0], r[1]) for r in rows[1:] if len(r) >= 2]
-
-
 def draw_prompt(rng: np.random.Generator) -> tuple[str, str]:
-    """Returns a language-game (prompt, modifier) for a human setter (paper, appendix "Prompts")."""
-    prompts, modifiers = _tsv("prompts.tsv"), _tsv("modifiers.tsv")
-    prompt = prompts[int(rng.integers(len(prompts)))][1]
-    # About half the paper's episodes carry a modifier.
-    modifier = modifiers[int(rng.integers(len(modifiers)))][1] if modifiers and rng.random() < 0.5 else ""
-    return prompt, modifier
+    """Returns a language-game (prompt text, modifier text) for a human setter, with the paper's weights.
+
+    Every prompt may be drawn (a human can judge what a program cannot), weighted by the paper's
+    per-combination episode counts (`sim.prompts`).
+    """
+    choice = sample_prompt(rng, judgeable_only=False)
+    return PROMPTS[choice.prompt], MODIFIERS[choice.modifier] if choice.modifier else ""
