@@ -1,0 +1,104 @@
+"""Policy: plays a real Playroom deterministically, forms utterances from per-step words, and its checkpoint
+round-trips exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from sim import Playroom, SimConfig
+from training.agent.configuration import TINY
+from training.agent.inputs import TextBuffer, steps_since_op
+from training.agent.modeling import Agent
+from training.agent.policy import Policy, load_agent
+
+
+@pytest.fixture(scope="module")
+def world():
+    return Playroom(SimConfig(rendered_roles=("solver",)))
+
+
+def _play(world, policy, steps=6, seed=0):
+    obs = world.reset(seed=0)
+    policy.reset(seed=seed)
+    actions = []
+    for _ in range(steps):
+        action = policy.act(obs["solver"])
+        actions.append(action)
+        obs = world.step({"solver": action})
+    return actions
+
+
+def _agent(seed=0):
+    torch.manual_seed(seed)
+    agent = Agent(TINY)
+    with torch.no_grad():  # an untrained agent's heads are uniform: make them act often enough to see it
+        agent.heads.look_noop[-1].bias.copy_(torch.tensor([-2.0, 2.0]))
+        agent.heads.key_noop[-1].bias.copy_(torch.tensor([-2.0, 2.0]))
+    return agent
+
+
+def test_policy_plays_a_playroom_deterministically(world):
+    policy = Policy(_agent(), seed=3)
+    first = _play(world, policy, seed=3)
+    again = _play(world, policy, seed=3)
+    assert first == again
+    assert any(a.move != 0 for a in first) and any(a.look != (0.0, 0.0) for a in first)
+    assert _play(world, policy, seed=4) != first
+
+
+def test_checkpoint_round_trips_exactly(tmp_path, world):
+    policy = Policy(_agent(1), seed=0)
+    sha = policy.save(tmp_path / "ckpt")
+    loaded = Policy.load(tmp_path / "ckpt", seed=0)
+    assert loaded.checkpoint_sha256 == sha and len(sha) == 64
+    assert loaded.config == policy.config
+    original, restored = policy.agent.state_dict(), loaded.agent.state_dict()
+    assert original.keys() == restored.keys()
+    for name, tensor in original.items():
+        torch.testing.assert_close(restored[name], tensor, rtol=0, atol=0)
+    assert loaded.agent.heads.word.embedding.weight is loaded.agent.embedding.weight  # still tied
+    assert _play(world, loaded) == _play(world, policy)
+    agent, _ = load_agent(tmp_path / "ckpt")
+    assert not agent.training
+
+
+def test_missing_checkpoint_files_are_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="model.safetensors"):
+        Policy.load(tmp_path)
+
+
+def test_words_are_said_as_one_utterance(world):
+    agent = _agent()
+    with torch.no_grad():
+        agent.heads.lang_noop[-1].bias.copy_(torch.tensor([-30.0, 30.0]))  # always speak
+    policy = Policy(agent, seed=0)
+    said = [a.say for a in _play(world, policy, steps=TINY.text_tokens + 1)]
+    assert said[: TINY.text_tokens - 1] == [""] * (TINY.text_tokens - 1)
+    assert len(said[TINY.text_tokens - 1].split()) == TINY.text_tokens  # flushed at 16 pending words
+    with torch.no_grad():
+        agent.heads.lang_noop[-1].bias.copy_(torch.tensor([30.0, -30.0]))  # never speak
+    assert all(a.say == "" for a in _play(world, Policy(agent), steps=5))
+
+
+def test_rgb_must_be_rendered():
+    world = Playroom(SimConfig(rendered_roles=("setter",)))
+    obs = world.reset(seed=0)
+    with pytest.raises(ValueError, match="rendered_roles"):
+        Policy(_agent()).act(obs["solver"])
+
+
+def test_text_buffer_keeps_the_last_words_heard():
+    buffer = TextBuffer(4)
+    buffer.extend([5, 6, 0, 0])
+    buffer.extend([7, 8, 9])
+    assert buffer.array().tolist() == [6, 7, 8, 9]
+    buffer.clear()
+    assert buffer.array().tolist() == [0, 0, 0, 0]
+
+
+def test_steps_since_op_counts_from_episode_starts():
+    ops = np.array([True, False, False, True, False, False])
+    first = np.array([True, False, False, False, True, False])
+    assert steps_since_op(ops, first).tolist() == [0, 0, 1, 2, 0, 1]

@@ -1,0 +1,154 @@
+"""`Policy`: the agent playing one avatar step by step, and its checkpoint format.
+
+A `Policy` is a `training.rollout.Player`: `act(observation, scene)` returns a `sim.AvatarAction`. It keeps
+what the network needs between steps: the LSTM state, the prompt's ids (non-empty makes the agent the
+setter, paper "Supervised Learning": the role is "revealed by the presence ... of the prompt"), the buffer
+of words heard from the other player (`inputs.TextBuffer`), the previous word, the step counters of the
+no-op features, and whether it has spoken.
+
+Utterances: the agent emits at most one word per step (the language no-op vetoes the rest), as its BC
+targets smear each utterance one word per step. Words are collected and said together as one
+`AvatarAction.say` on the first step the language no-op vetoes after them (or once 16 words are pending),
+so the other player and the tasks' judges hear whole utterances; the agent itself sees each word the step
+after it emits it (`prev_word`).
+
+Sampling uses one seeded `torch.Generator`: the same seed, weights and observations give the same actions.
+
+Checkpoint: a directory with `model.safetensors` (weights; the tied embedding stored once) and
+`config.json` (the resolved `AgentConfig`); `checkpoint_sha256` is the SHA-256 of the weights file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+from safetensors.torch import load_model, save_model
+
+from sim import language
+from sim.actions import AvatarAction
+from training.agent.configuration import AgentConfig
+from training.agent.inputs import PAD_ID, AgentInputs, TextBuffer, log_step_features
+from training.agent.modeling import Agent
+
+if TYPE_CHECKING:
+    from sim.scene import SceneState
+    from sim.world import AvatarObservation
+
+WEIGHTS = "model.safetensors"
+CONFIG = "config.json"
+
+
+def save_agent(agent: Agent, directory: str | Path) -> str:
+    """Writes the agent's weights and config into `directory`; returns the weights' SHA-256."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    save_model(agent, str(out / WEIGHTS))
+    (out / CONFIG).write_text(json.dumps(agent.config.to_dict(), indent=1, sort_keys=True), encoding="utf-8")
+    return file_sha256(out / WEIGHTS)
+
+
+def load_agent(directory: str | Path) -> tuple[Agent, str]:
+    """Returns the agent saved in `directory` (in eval mode) and its weights' SHA-256."""
+    source = Path(directory)
+    for name in (WEIGHTS, CONFIG):
+        if not (source / name).is_file():
+            raise FileNotFoundError(
+                f"{source / name}: missing; a checkpoint directory holds {WEIGHTS} and {CONFIG}"
+            )
+    config = AgentConfig.from_dict(json.loads((source / CONFIG).read_text(encoding="utf-8")))
+    agent = Agent(config)
+    load_model(agent, str(source / WEIGHTS))
+    return agent.eval(), file_sha256(source / WEIGHTS)
+
+
+def file_sha256(path: str | Path) -> str:
+    """Returns the hex SHA-256 of a file."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class Policy:
+    """The agent as a player of one avatar; call `reset` at each episode's start."""
+
+    name = "agent"
+
+    def __init__(
+        self, agent: Agent, checkpoint_sha256: str | None = None, seed: int = 0, prompt: str = ""
+    ) -> None:
+        self.agent = agent.eval()
+        self.checkpoint_sha256 = checkpoint_sha256
+        self.config = agent.config
+        self.generator = torch.Generator()
+        self.reset(prompt=prompt, seed=seed)
+
+    @classmethod
+    def load(cls, directory: str | Path, seed: int = 0, prompt: str = "") -> Policy:
+        """Returns the policy of a checkpoint directory (see `save`)."""
+        agent, sha = load_agent(directory)
+        return cls(agent, checkpoint_sha256=sha, seed=seed, prompt=prompt)
+
+    def save(self, directory: str | Path) -> str:
+        """Writes the weights and the resolved config into `directory`; returns the weights' SHA-256."""
+        return save_agent(self.agent, directory)
+
+    def reset(self, prompt: str = "", seed: int | None = None) -> None:
+        """Starts an episode: empty memory and buffers, the setter's `prompt` ("" for the solver)."""
+        if seed is not None:
+            self.generator.manual_seed(seed)
+        self.state = self.agent.initial_state(1)
+        self.prompt = language.encode(prompt, self.config.text_tokens).astype(np.int64)
+        self.heard = TextBuffer(self.config.text_tokens)
+        self.prev_word = PAD_ID
+        self.counts = np.zeros(self.config.step_features, np.int64)  # steps since look, key, language op
+        self.spoke = False
+        self.pending: list[int] = []
+        self.first = True
+
+    @torch.no_grad()
+    def act(self, observation: AvatarObservation, scene: SceneState | None = None) -> AvatarAction:
+        """Returns this step's action; `scene` (privileged) is not used."""
+        config = self.config
+        rgb = observation.rgb
+        if rgb is None:
+            raise ValueError("observation.rgb is None: add this role to SimConfig.rendered_roles")
+        if rgb.shape != (config.image_height, config.image_width, 3) or rgb.dtype != np.uint8:
+            raise ValueError(
+                f"observation.rgb: {rgb.dtype} {rgb.shape}; the agent needs uint8 "
+                f"({config.image_height}, {config.image_width}, 3) (SimConfig.view_size)"
+            )
+        if observation.heard:
+            self.heard.extend(language.encode(observation.heard, language.MAX_WORDS))
+        inputs = AgentInputs(
+            rgb=torch.from_numpy(np.ascontiguousarray(rgb))[None, None],
+            prompt=torch.from_numpy(self.prompt)[None, None],
+            other=torch.from_numpy(self.heard.array())[None, None],
+            prev_word=torch.tensor([[self.prev_word]]),
+            step_features=torch.from_numpy(log_step_features(self.counts))[None, None],
+            spoke=torch.tensor([[self.spoke]]),
+            first=torch.tensor([[self.first]]),
+        )
+        output = self.agent(inputs, self.state)
+        sampled = self.agent.policy(output, inputs, generator=self.generator).actions
+        self.state, self.first = output.state, False
+
+        look_op, key_op, lang_op = (bool(getattr(sampled, k)[0, 0]) for k in ("look_op", "key_op", "lang_op"))
+        self.counts = np.where([look_op, key_op, lang_op], 0, self.counts + 1)
+        word = int(sampled.word[0, 0]) if lang_op else PAD_ID
+        self.prev_word = word
+        say = ""
+        if lang_op:
+            self.spoke = True
+            self.pending.append(word)
+        if self.pending and (not lang_op or len(self.pending) >= config.text_tokens):
+            say, self.pending = language.decode(self.pending), []
+        dx, dy = (float(v) for v in sampled.look[0, 0].clamp(-1.0, 1.0))
+        return AvatarAction(
+            move=int(sampled.move[0, 0]) if key_op else 0,
+            look=(dx, dy) if look_op else (0.0, 0.0),
+            grab=bool(sampled.grab[0, 0]) and key_op,
+            say=say,
+        )
