@@ -8,11 +8,12 @@ B·A loss (BC, LM, OV) on random batches, in frames (B x T) per second; latency 
 from __future__ import annotations
 
 import os
+import statistics
 import time
 
 import torch
 
-from training.agent.configuration import PRESETS, AgentConfig
+from training.agent.configuration import PRESETS, AgentConfig, make_config
 from training.agent.inputs import AgentActions, AgentInputs
 from training.agent.losses import Batch, ObjectInView, compute_losses
 from training.agent.modeling import Agent, parameter_count
@@ -61,17 +62,20 @@ def random_batch(config: AgentConfig, batch: int, length: int, generator: torch.
 
 
 def bc_frames_per_s(config: AgentConfig, batch: int, length: int, steps: int, seed: int = 0) -> float:
-    """Returns frames per second of forward + backward of the loss (after one warm-up step)."""
+    """Returns frames per second of forward + backward of the config's loss, from the median step time
+    (after one warm-up step; the median resists other work on a shared machine)."""
     torch.manual_seed(seed)
     agent = Agent(config)
     data = random_batch(config, batch, length, torch.Generator().manual_seed(seed))
     state = agent.initial_state(batch)
     compute_losses(agent, data, state).total.backward()  # warm-up
-    start = time.perf_counter()
+    times = []
     for _ in range(steps):
         agent.zero_grad(set_to_none=True)
+        start = time.perf_counter()
         compute_losses(agent, data, state).total.backward()
-    return batch * length * steps / (time.perf_counter() - start)
+        times.append(time.perf_counter() - start)
+    return batch * length / statistics.median(times)
 
 
 @torch.no_grad()
@@ -85,31 +89,40 @@ def inference_ms_per_step(config: AgentConfig, steps: int, seed: int = 0) -> flo
     for _ in range(3):  # warm-up
         output = agent(data.inputs, state)
         agent.policy(output, data.inputs, generator=generator)
-    start = time.perf_counter()
+    times = []
     for _ in range(steps):
+        start = time.perf_counter()
         output = agent(data.inputs, state)
         agent.policy(output, data.inputs, generator=generator)
+        times.append(time.perf_counter() - start)
         state = output.state
-    return (time.perf_counter() - start) / steps * 1000.0
+    return statistics.median(times) * 1000.0
 
 
 def run(quick: bool = False, threads: int | None = None) -> dict:
-    """Returns the benchmark's numbers; `quick` takes a few seconds per preset (the paper's a few steps)."""
+    """Returns the benchmark's numbers; `quick` (about 20 s on 2 cores) times fewer steps.
+
+    `bc_frames_per_s` is the BC loss alone (variant B); `ba_frames_per_s` adds LM (a second MMT pass over
+    decoy texts) and OV (variant B·A). `paper` is timed on a small batch for a few steps only.
+    """
     threads = threads or os.cpu_count() or 1
     previous = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
         plan = {  # preset: (batch, unroll, timed steps)
-            "tiny": (8, 10, 3 if quick else 10),
-            "small": (8, 10 if quick else 25, 2 if quick else 5),
-            "paper": (2, 5, 1 if quick else 2),
+            "tiny": (16, 25, 3 if quick else 10),
+            "small": (16, 25, 3 if quick else 8),
+            "paper": (2, 10, 1 if quick else 3),
         }
-        result: dict = {"threads": threads, "torch": torch.__version__, "params": {}, "bc_frames_per_s": {}}
+        result: dict = {"threads": threads, "torch": torch.__version__, "batch_x_unroll": {}}
+        for key in ("params", "bc_frames_per_s", "ba_frames_per_s"):
+            result[key] = {}
         for name, (b, t, steps) in plan.items():
-            config = PRESETS[name]
-            result["params"][name] = parameter_count(Agent(config))
-            result["bc_frames_per_s"][name] = round(bc_frames_per_s(config, b, t, steps), 1)
-            result.setdefault("bc_batch", {})[name] = [b, t]
+            result["params"][name] = parameter_count(Agent(PRESETS[name]))
+            result["batch_x_unroll"][name] = [b, t]
+            for key, variant in (("bc_frames_per_s", "B"), ("ba_frames_per_s", "B.A")):
+                config = make_config(name, variant)
+                result[key][name] = round(bc_frames_per_s(config, b, t, steps), 1)
         result["inference_ms_per_step"] = {
             name: round(inference_ms_per_step(PRESETS[name], 10 if quick else 50), 2)
             for name in ("tiny", "small")
