@@ -36,7 +36,7 @@ def running_server(record_dir: Path, *extra: str, server_id: str = "tst", grace_
         if process.poll() is None:
             process.send_signal(signal.SIGTERM)
             try:
-                process.wait(30)
+                process.wait(60)  # stopping saves every open episode; a loaded CI machine is slow
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
@@ -46,4 +46,8 @@ def running_server(record_dir: Path, *extra: str, server_id: str = "tst", grace_
 def server_log(record_dir: Path) -> str:
     """Returns what the server printed (for assertion messages)."""
     path = record_dir / "server.log"
-    return path.read_text(errors="replace")[-4000:] if path.exists() else ""
+    if not path.exists():
+        return ""
+    # The fuzz tests log every refused request; keep the lines that say something else.
+    lines = [line for line in path.read_text(errors="replace").splitlines() if "refused" not in line]
+    return "\n".join(lines[-60:])

@@ -24,7 +24,7 @@ def server(tmp_path_factory):
     record_dir = tmp_path_factory.mktemp("live")
     with running_server(record_dir, "--max-sessions", "4", grace_s=1.0) as (process, endpoint):
         yield process, endpoint, record_dir
-    assert process.returncode == 0, server_log(record_dir)
+    assert process.returncode == 0, f"server exited {process.returncode}:\n{server_log(record_dir)}"
 
 
 @pytest.fixture
