@@ -1,0 +1,99 @@
+"""BC trainer: a smoke run on a tiny generated dataset, and resume that continues bit-identically."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from recordings.reader import SessionReader
+from recordings.unroll import UnrollConfig
+from training.agent.data import UnrollDataset
+from training.agent.policy import Policy, load_agent
+from training.agent.trainer import TrainConfig, train
+from training.generate import GenerateConfig, generate, session_of
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    root = tmp_path_factory.mktemp("demos")
+    generate(GenerateConfig(out=str(root), episodes=2, seed=0, prompts=("lift",)), progress=False)
+    return root / session_of(0)
+
+
+def _config(session, out, **overrides):
+    values = dict(
+        data=(str(session),), out=str(out), preset="tiny", steps=4, batch_size=3, unroll=8,
+        lr=1e-3, checkpoint_every=2, log_every=1, seed=7,
+    )  # fmt: skip
+    return TrainConfig(**{**values, **overrides})
+
+
+def test_dataset_inputs_follow_the_policy_rules(session):
+    dataset = UnrollDataset(list(SessionReader(session)), UnrollConfig(length=8, role="solver"))
+    heard = torch.stack([item["other"] for item in dataset.items])  # (N, T, 16)
+    assert (heard != 0).any(), "the solver heard the setter's instruction"
+    assert all((item["prompt"] == 0).all() for item in dataset.items)  # solver: no prompt
+    item = dataset.items[0]
+    assert item["first"][0] and (item["step_features"][0] == 0).all()
+    assert dataset.candidates.shape[1] == 2 and len(dataset.candidates) > 0
+
+
+def test_smoke_run_writes_metrics_and_a_policy_checkpoint(session, tmp_path):
+    lines = train(_config(session, tmp_path / "run"))
+    assert [line["step"] for line in lines] == [1, 2, 3, 4]
+    for key in ("total", "bc/motor", "bc/language", "lm", "ov", "bc/look", "bc/word"):
+        assert key in lines[0] and lines[0][key] == lines[0][key]  # present and not NaN
+    run = tmp_path / "run"
+    assert (run / "checkpoints" / "last").read_text() == "step_00000004"
+    assert sorted(p.name for p in (run / "checkpoints").glob("step_*")) == ["step_00000002", "step_00000004"]
+    policy = Policy.load(run / "checkpoints" / "step_00000004")
+    assert policy.config.vision_input and policy.checkpoint_sha256
+    with pytest.raises(FileExistsError, match="resume"):
+        train(_config(session, run))
+
+
+def test_resume_continues_bit_identically(session, tmp_path):
+    train(_config(session, tmp_path / "straight"))
+    train(_config(session, tmp_path / "split", steps=2))
+    train(_config(session, tmp_path / "split"), resume=True)
+    a, _ = load_agent(tmp_path / "straight" / "checkpoints" / "step_00000004")
+    b, _ = load_agent(tmp_path / "split" / "checkpoints" / "step_00000004")
+    for (name, x), (_, y) in zip(a.state_dict().items(), b.state_dict().items(), strict=True):
+        torch.testing.assert_close(y, x, rtol=0, atol=0, msg=name)
+    straight = (tmp_path / "straight" / "metrics.jsonl").read_text().splitlines()
+    split = (tmp_path / "split" / "metrics.jsonl").read_text().splitlines()
+    drop_wall = [{k: v for k, v in json.loads(ln).items() if k != "wall_s"} for ln in straight + split]
+    assert drop_wall[:4] == drop_wall[4:]
+
+
+def test_bad_train_configs_say_how_to_fix(session, tmp_path):
+    with pytest.raises(ValueError, match="TrainConfig.batch_size"):
+        _config(session, tmp_path, batch_size=0)
+    with pytest.raises(ValueError, match="variant"):
+        _config(session, tmp_path, variant="BGR")
+    with pytest.raises(ValueError, match="TrainConfig.data"):
+        _config(session, tmp_path, data=())
+
+
+def test_resume_from_the_run_directory_alone(session, tmp_path):
+    from training.agent.trainer import resume_run
+
+    train(_config(session, tmp_path / "run", steps=2))
+    lines = resume_run(tmp_path / "run", steps=3)
+    assert [line["step"] for line in lines] == [3]
+
+
+def test_repository_train_preset_parses():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    config = TrainConfig.from_yaml(root / "configs" / "train" / "small_ba.yaml")
+    assert (config.preset, config.variant, config.unroll, config.lr, config.beta1) == (
+        "small",
+        "B.A",
+        50,
+        1e-4,
+        0.0,
+    )

@@ -1,0 +1,138 @@
+"""Training data: recorded unrolls become the agent's tensors, with the same input rules as `Policy`.
+
+`recordings.unroll.episode_unrolls` cuts one role's preprocessed trajectories (no-ops condensed, words
+smeared one per step) into fixed-length unrolls, in order. `unroll_arrays` walks them in that order and
+rebuilds what the agent saw at each step with the rules of `training.agent.inputs` — the heard-text buffer,
+the previous word, the log-step counters, `spoke` — carried across unroll boundaries and reset where an
+episode begins, so an unroll that continues an episode sees the same inputs as the acting policy would.
+Object-in-View needs the privileged `visible` indices as (colour, type) word ids, read from each episode's
+recorded room (`EpisodeStart.roomspec_json`).
+
+The unrolls are small enough to keep in memory (`UnrollDataset`); every unroll starts from a zero memory.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Sequence
+from functools import lru_cache
+
+import numpy as np
+import torch
+
+from recordings.reader import EpisodeReader
+from recordings.unroll import Unroll, UnrollConfig, episode_unrolls
+from sim import language
+from sim.room_spec import RoomSpec
+from training.agent.inputs import PAD_ID, AgentInputs, TextBuffer, actions_from_arrays, log_step_features
+from training.agent.losses import Batch, object_in_view_targets
+
+
+@lru_cache(maxsize=4096)
+def _text_ids(text: str, length: int) -> np.ndarray:
+    return language.encode(text, length).astype(np.int64)
+
+
+def word_target(word: str) -> int:
+    """Returns the id of one smeared target word ("" is PAD: no word this step)."""
+    return int(_text_ids(word, 1)[0]) if word else PAD_ID
+
+
+def room_objects(episode: EpisodeReader) -> np.ndarray:
+    """Returns int64 (objects, 2): each small object's (colour id, type id) in the episode's room."""
+    spec = RoomSpec.from_json(episode.start.roomspec_json)
+    return np.array(
+        [[language.word_id(o.colour), language.word_id(o.type.split()[-1])] for o in spec.objects], np.int64
+    ).reshape(-1, 2)
+
+
+def unroll_arrays(
+    unrolls: Iterable[Unroll], rooms: dict[int, np.ndarray], text_tokens: int = 16
+) -> Iterator[dict[str, np.ndarray]]:
+    """Yields each unroll's model inputs, targets and visible (colour, type) pairs as arrays (T, ...)."""
+    heard = TextBuffer(text_tokens)
+    prev_word, counts, spoke = PAD_ID, np.zeros(3, np.int64), False
+    for u in unrolls:
+        T = len(u.step)
+        word = np.asarray(u.word, np.int64)  # (T,)
+        out = {
+            "rgb": u.frames,
+            "prompt": np.stack([_text_ids(str(p), text_tokens) for p in u.prompt]),
+            "other": np.zeros((T, text_tokens), np.int64),
+            "prev_word": np.zeros(T, np.int64),
+            "step_features": np.zeros((T, 3), np.float32),
+            "spoke": np.zeros(T, bool),
+            "first": u.first.copy(),
+            "move": u.move.astype(np.int64),
+            "look": u.look,
+            "grab": u.grab,
+            "word": word,
+            "valid": u.valid.copy(),
+            "visible": np.full((T, u.visible.shape[1], 2), -1, np.int64),
+        }
+        for t in range(T):
+            if u.first[t]:
+                heard.clear()
+                prev_word, counts, spoke = PAD_ID, np.zeros(3, np.int64), False
+            if u.heard[t]:
+                heard.extend(_text_ids(str(u.heard[t]), language.MAX_WORDS))
+            out["other"][t] = heard.array()
+            out["prev_word"][t] = prev_word
+            out["step_features"][t] = log_step_features(counts)
+            out["spoke"][t] = spoke
+            ops = [bool(np.any(u.look[t] != 0)), bool(u.move[t] != 0 or u.grab[t]), bool(word[t] != PAD_ID)]
+            counts = np.where(ops, 0, counts + 1)
+            prev_word, spoke = int(word[t]), spoke or ops[2]
+            objects = rooms.get(int(u.episode_id[t]))
+            if objects is not None:
+                index = u.visible[t]
+                index = index[(index >= 0) & (index < len(objects))]
+                out["visible"][t, : len(index)] = objects[index]
+        yield out
+
+
+class UnrollDataset(torch.utils.data.Dataset):
+    """Every unroll of a role in some recorded episodes, as tensors, in memory."""
+
+    def __init__(
+        self, episodes: Sequence[EpisodeReader], config: UnrollConfig, text_tokens: int = 16
+    ) -> None:
+        episodes = list(episodes)
+        rooms = {e.start.episode_id: room_objects(e) for e in episodes}
+        unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
+        self.items = [
+            {k: torch.from_numpy(np.asarray(v)) for k, v in a.items()}
+            for a in unroll_arrays(unrolls, rooms, text_tokens)
+        ]
+        pairs = np.concatenate([r for r in rooms.values()] or [np.zeros((0, 2), np.int64)])
+        colours, types = np.unique(pairs[:, 0]), np.unique(pairs[:, 1])
+        self.candidates = torch.from_numpy(
+            np.array([[c, k] for c in colours for k in types], np.int64).reshape(-1, 2)
+        )
+        """int64 (P, 2): every colour-type combination of the data's rooms (Object-in-View decoys)."""
+        if not self.items:
+            raise ValueError(f"no {config.role} unrolls in {len(episodes)} episodes; record some first")
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        return self.items[index]
+
+
+def collate(
+    items: Sequence[dict[str, torch.Tensor]], candidates: torch.Tensor, generator: torch.Generator
+) -> Batch:
+    """Stacks unrolls into a (B, T) batch and draws its Object-in-View pairs with `generator`."""
+    s = {k: torch.stack([item[k] for item in items]) for k in items[0]}
+    inputs = AgentInputs(
+        rgb=s["rgb"],
+        prompt=s["prompt"],
+        other=s["other"],
+        prev_word=s["prev_word"],
+        step_features=s["step_features"],
+        spoke=s["spoke"],
+        first=s["first"],
+    )
+    ov = object_in_view_targets(s["visible"], candidates, generator) if len(candidates) else None
+    actions = actions_from_arrays(s["move"], s["look"], s["grab"], s["word"])
+    return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov)

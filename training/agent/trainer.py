@@ -1,0 +1,264 @@
+"""Behavioural-cloning training of the agent, with checkpoints that resume bit-identically.
+
+Paper, appendix "Agent Training": Adam (lr 1e-4, beta1 0, beta2 0.999), unroll 50, the BC, LM and OV
+losses of `training.agent.losses`. `train(config)` runs `config.steps` optimiser steps over the unrolls of
+recorded sessions and writes a run directory:
+
+    OUT/train_config.json           the TrainConfig and the resolved AgentConfig
+    OUT/metrics.jsonl               one line per logged step: every loss term
+    OUT/checkpoints/step_00000100/  model.safetensors + config.json (a `Policy` checkpoint),
+                                    optimizer.safetensors, trainer.json (step, data cursor, RNG state)
+    OUT/checkpoints/last            the newest checkpoint's directory name
+
+Determinism: the model is initialised from `torch.manual_seed(seed)`; batches are drawn without
+replacement from a per-epoch permutation seeded by (seed, epoch), and Object-in-View pairs from a
+generator seeded by (seed, step). The data cursor (epoch, position) and the global torch RNG state are
+checkpointed, so `train(..., resume=True)` continues from the run directory alone, and on CPU 2 + 2 steps
+give the same weights as 4 (tested). Checkpoints are written to a temporary directory and renamed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import torch
+from safetensors.torch import load_file, save_file
+
+from recordings.reader import SessionReader
+from recordings.unroll import UnrollConfig
+from training.agent.configuration import AgentConfig, make_config
+from training.agent.data import UnrollDataset, collate
+from training.agent.losses import compute_losses
+from training.agent.modeling import Agent
+from training.agent.policy import load_agent, save_agent
+
+TRAIN_CONFIG = "train_config.json"
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One BC training run."""
+
+    data: tuple[str, ...]
+    """Recorded session directories (`playroom generate` output) to train on."""
+    out: str
+    """Run directory (created; `resume` continues it)."""
+    preset: str = "small"
+    """Agent size: a key of `training.agent.configuration.PRESETS`."""
+    variant: str = "B.A"
+    """Paper agent: a key of `VARIANTS` (B, B.A, B-no-vis, B-no-lang)."""
+    agent: dict = field(default_factory=dict)
+    """AgentConfig field overrides on top of the preset and variant."""
+    role: str = "solver"
+    """Whose trajectories to imitate: "solver" or "setter"."""
+    steps: int = 1000
+    """Optimiser steps in total (a resumed run stops here too)."""
+    batch_size: int = 32
+    """Unrolls per batch (paper: 192)."""
+    unroll: int = 50
+    """Steps per unroll (paper: 50)."""
+    lr: float = 1e-4
+    """Adam learning rate (paper: 1e-4)."""
+    beta1: float = 0.0
+    """Adam beta1 (paper: 0)."""
+    beta2: float = 0.999
+    """Adam beta2 (paper: 0.999)."""
+    seed: int = 0
+    """Seeds the initial weights, the batch order and the Object-in-View pairs."""
+    checkpoint_every: int = 100
+    """Steps between checkpoints (the last step always writes one)."""
+    keep_checkpoints: int = 3
+    """Newest checkpoints kept; older ones are deleted."""
+    log_every: int = 10
+    """Steps between metrics lines."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "data", tuple(str(d) for d in self.data))
+        if not self.data:
+            raise ValueError("TrainConfig.data: empty; give at least one recorded session directory")
+        if self.role not in ("solver", "setter"):
+            raise ValueError(f"TrainConfig.role: {self.role!r}; allowed: solver, setter")
+        for name in ("steps", "batch_size", "unroll", "checkpoint_every", "keep_checkpoints", "log_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"TrainConfig.{name}: {value!r}; need a positive integer")
+        if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
+            raise ValueError("TrainConfig: need lr > 0 and betas in [0, 1) (paper: 1e-4, 0, 0.999)")
+        self.agent_config()  # validates preset, variant and overrides
+
+    def agent_config(self) -> AgentConfig:
+        """Returns the resolved agent config."""
+        return make_config(self.preset, self.variant, **self.agent)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> TrainConfig:
+        """Returns the config of a YAML file of TrainConfig fields."""
+        import yaml
+
+        values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+        names = set(cls.__dataclass_fields__)
+        unknown = set(values) - names
+        if unknown:
+            raise ValueError(f"{path}: unknown fields {sorted(unknown)}; allowed: {sorted(names)}")
+        return cls(**values)
+
+
+def _permutation(seed: int, epoch: int, n: int) -> list[int]:
+    return torch.randperm(n, generator=torch.Generator().manual_seed(seed * 1_000_003 + epoch)).tolist()
+
+
+def _optimizer_tensors(optimizer: torch.optim.Optimizer) -> tuple[dict[str, torch.Tensor], list]:
+    state = optimizer.state_dict()
+    tensors = {f"{i}/{k}": v.contiguous() for i, s in state["state"].items() for k, v in s.items()}
+    return tensors, state["param_groups"]
+
+
+def _load_optimizer(optimizer: torch.optim.Optimizer, tensors: dict[str, torch.Tensor], groups: list) -> None:
+    state: dict[int, dict] = {}
+    for key, value in tensors.items():
+        index, name = key.split("/")
+        state.setdefault(int(index), {})[name] = value
+    optimizer.load_state_dict({"state": state, "param_groups": groups})
+
+
+def save_checkpoint(
+    run: Path, step: int, agent: Agent, optimizer, cursor: tuple[int, int], keep: int
+) -> Path:
+    """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`."""
+    root = run / "checkpoints"
+    final = root / f"step_{step:08d}"
+    tmp = root / f".{final.name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    save_agent(agent, tmp)
+    tensors, groups = _optimizer_tensors(optimizer)
+    tensors["torch_rng_state"] = torch.get_rng_state()
+    save_file(tensors, str(tmp / "optimizer.safetensors"))
+    trainer = {"step": step, "epoch": cursor[0], "position": cursor[1], "param_groups": groups}
+    (tmp / "trainer.json").write_text(json.dumps(trainer, indent=1), encoding="utf-8")
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    (root / ".last.tmp").write_text(final.name, encoding="utf-8")
+    os.replace(root / ".last.tmp", root / "last")
+    for old in sorted(p for p in root.glob("step_*") if p.is_dir())[:-keep]:
+        shutil.rmtree(old)
+    return final
+
+
+def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> list[dict]:
+    """Trains (or, with `resume`, continues) a run; returns the metrics lines written by this call."""
+    run = Path(config.out)
+    agent_config = config.agent_config()
+    record = {"train": asdict(config), "agent": agent_config.to_dict()}
+    last = run / "checkpoints" / "last"
+    if resume and last.is_file():
+        saved = json.loads((run / TRAIN_CONFIG).read_text(encoding="utf-8"))
+        if saved["agent"] != record["agent"]:
+            raise ValueError(
+                f"{run}: the run was trained with another AgentConfig; resume with the same config"
+            )
+        checkpoint = run / "checkpoints" / last.read_text(encoding="utf-8").strip()
+        agent, _ = load_agent(checkpoint)
+        agent.train()
+        trainer = json.loads((checkpoint / "trainer.json").read_text(encoding="utf-8"))
+        step, cursor = trainer["step"], (trainer["epoch"], trainer["position"])
+    else:
+        if (run / "checkpoints").exists() and not resume:
+            raise FileExistsError(
+                f"{run}: already has checkpoints; pass resume=True (--resume) or a new --out"
+            )
+        run.mkdir(parents=True, exist_ok=True)
+        (run / TRAIN_CONFIG).write_text(json.dumps(record, indent=1, sort_keys=True), encoding="utf-8")
+        torch.manual_seed(config.seed)
+        agent = Agent(agent_config).train()
+        step, cursor, trainer = 0, (0, 0), None
+
+    optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=(config.beta1, config.beta2))
+    if trainer is not None:
+        tensors = load_file(str(checkpoint / "optimizer.safetensors"))
+        torch.set_rng_state(tensors.pop("torch_rng_state"))
+        _load_optimizer(optimizer, tensors, trainer["param_groups"])
+        _truncate_metrics(run / "metrics.jsonl", step)
+
+    episodes = [e for d in config.data for e in SessionReader(d)]
+    dataset = UnrollDataset(
+        episodes, UnrollConfig(length=config.unroll, role=config.role), agent_config.text_tokens
+    )
+    written: list[dict] = []
+    epoch, position = cursor
+    order = _permutation(config.seed, epoch, len(dataset))
+    start = time.perf_counter()
+    while step < config.steps:
+        indices = []
+        while len(indices) < config.batch_size:
+            if position >= len(order):
+                epoch, position = epoch + 1, 0
+                order = _permutation(config.seed, epoch, len(dataset))
+            take = order[position : position + config.batch_size - len(indices)]
+            indices += take
+            position += len(take)
+        generator = torch.Generator().manual_seed(config.seed * 1_000_003 + step)
+        batch = collate([dataset[i] for i in indices], dataset.candidates, generator)
+        losses = compute_losses(agent, batch, agent.initial_state(config.batch_size))
+        optimizer.zero_grad(set_to_none=True)
+        losses.total.backward()
+        optimizer.step()
+        step += 1
+        if step % config.log_every == 0 or step == config.steps:
+            line = {"step": step, **{k: round(float(v.detach()), 6) for k, v in losses.terms.items()}}
+            line["wall_s"] = round(time.perf_counter() - start, 3)
+            with open(run / "metrics.jsonl", "a", encoding="utf-8") as f:
+                f.write(json.dumps(line) + "\n")
+            written.append(line)
+            if progress:
+                rate = (time.perf_counter() - start) / max(len(written), 1) / config.log_every
+                eta = rate * (config.steps - step)
+                print(f"step {step}/{config.steps} loss {line['total']:.4f} eta {eta:.0f}s", flush=True)
+        if step % config.checkpoint_every == 0 or step == config.steps:
+            save_checkpoint(run, step, agent, optimizer, (epoch, position), config.keep_checkpoints)
+    return written
+
+
+def resume_run(run: str | Path, steps: int | None = None, progress: bool = False) -> list[dict]:
+    """Continues a run from its directory alone (its saved TrainConfig), optionally to a new step count."""
+    saved = json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8"))["train"]
+    config = TrainConfig(**{**saved, "out": str(run), **({"steps": steps} if steps else {})})
+    return train(config, resume=True, progress=progress)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m training.agent.trainer CONFIG.yaml | --resume RUN_DIR [--steps N]`."""
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="training.agent.trainer", description="Behavioural-cloning training."
+    )
+    parser.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
+    parser.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory")
+    parser.add_argument("--steps", type=int, help="stop at this step instead of the config's")
+    args = parser.parse_args(argv)
+    if bool(args.config) == bool(args.resume):
+        parser.error("give either CONFIG.yaml or --resume RUN_DIR")
+    if args.resume:
+        resume_run(args.resume, args.steps, progress=True)
+    else:
+        config = TrainConfig.from_yaml(args.config)
+        if args.steps:
+            config = TrainConfig(**{**asdict(config), "steps": args.steps})
+        train(config, progress=True)
+    return 0
+
+
+def _truncate_metrics(path: Path, step: int) -> None:
+    """Drops metrics lines logged after the checkpoint a run resumes from (they will be logged again)."""
+    if path.is_file():
+        lines = [ln for ln in path.read_text(encoding="utf-8").splitlines() if json.loads(ln)["step"] <= step]
+        path.write_text("".join(ln + "\n" for ln in lines), encoding="utf-8")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
