@@ -65,9 +65,9 @@ def test_vetoed_components_add_nothing():
         lang_op=torch.zeros(B, T, dtype=torch.bool),
         word=torch.zeros(B, T, dtype=torch.long),
     )
-    terms = behavioural_cloning(
-        agent, agent(batch.inputs, agent.initial_state(B)), batch._replace(actions=silent)
-    )
+    with torch.no_grad():
+        output = agent(batch.inputs, agent.initial_state(B))
+        terms = behavioural_cloning(agent, output, batch._replace(actions=silent))
     assert float(terms["look"]) == 0.0 and float(terms["word"]) == 0.0
     assert float(terms["lang_noop"]) > 0
 
