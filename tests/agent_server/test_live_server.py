@@ -146,8 +146,8 @@ def test_bad_requests_get_error_replies_and_the_session_goes_on(server, session)
         assert len(reply.detail["text"]) <= live.MAX_TEXT_CHARS
     with pytest.raises(SessionError, match="nothing printable"):
         session.say("\x00\x00 \n")
-    before = session.latest.step
-    session.wait_for(lambda s: s.step > before + 5, timeout=5)
+    before = session.wait_for(lambda s: True, timeout=10).step  # the first frame may still be on its way
+    session.wait_for(lambda s: s.step > before + 5, timeout=10)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -157,7 +157,7 @@ def test_fuzzed_requests_never_hurt_the_server(session, payload):
         session.send_raw(live.MAGIC + payload)
     except SessionError:
         pass
-    assert session.latest is not None
+    assert session.wait_for(lambda s: True, timeout=10) is not None  # still publishing
 
 
 def test_a_vanished_client_leaves_a_grace_period_then_the_episode_is_saved(server):
