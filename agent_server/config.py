@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
-POLICIES = ("scripted", "random", "idle")
+POLICIES = ("scripted", "random", "idle", "default")
 """Solver policies the server can run until trained checkpoints are bundled."""
 LOOPBACK_PREFIXES = ("tcp/127.", "tcp/localhost:", "tcp/[::1]:", "udp/127.", "unixsock-stream/")
 
@@ -56,8 +57,10 @@ class ServerConfig:
                 f"ServerConfig.listen: {self.listen} accepts other machines; pass --allow-remote "
                 "(and a --zenoh-config with TLS or user/password) to listen off loopback"
             )
-        if self.policy not in POLICIES:
-            raise ValueError(f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)}")
+        if self.policy not in POLICIES and not Path(self.policy).is_dir():
+            raise ValueError(
+                f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)} or a checkpoint directory"
+            )
         for name in ("max_sessions", "control_hz"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 240:

@@ -14,6 +14,7 @@ from training.rollout import IdlePlayer, RandomPlayer, role_info
 def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig):
     """Returns a fresh player of `policy` for `role` (call once per episode).
 
+    A trained policy plays the solver; the agent setter stays scripted until a setter policy is trained.
     An agent setter gets a language-game prompt drawn with the paper's weights among the prompts a
     program can judge; its text is the player's `prompt_text`, which the episode header records.
     """
@@ -21,6 +22,10 @@ def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: Si
         return RandomPlayer(rng)
     if policy == "idle":
         return IdlePlayer()
+    if policy not in ("scripted", "random", "idle") and role == "solver":  # "default" or a checkpoint dir
+        from training.policies import load_policy
+
+        return load_policy(policy, seed=int(rng.integers(2**31 - 1)))
     if role == "solver":
         return ScriptedSolver(rng, sim_config=sim_config)
     setter = ScriptedSetter(rng, sim_config=sim_config)

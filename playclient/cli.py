@@ -27,7 +27,9 @@ def register_cli(sub, bench) -> None:
     play.add_argument("--web-port", type=int, default=9090, help="port of the local web viewer")
     play.add_argument("--grpc-port", type=int, default=9876, help="port of the viewer's data stream")
     play.add_argument(
-        "--policy", default="scripted", help="the embedded server's policy: scripted, random, idle"
+        "--policy",
+        default="scripted",
+        help="the embedded server's policy: scripted, random, idle, default, or a checkpoint dir",
     )
     play.add_argument("--seed", type=int, default=None, help="room seed of the first episode")
     play.add_argument("--role", choices=("setter", "solver"), default="setter", help="the role you play")

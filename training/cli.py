@@ -40,6 +40,17 @@ def register_cli(sub, bench) -> None:
     probes.add_argument("--json", action="store_true", help="print one JSON object only")
     probes.set_defaults(handler=_eval_probes)
 
+    train = sub.add_parser("train", help="behavioural cloning of the paper's agent on recorded episodes")
+    train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
+    train.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory bit-identically")
+    train.add_argument("--steps", type=int, help="stop at this step instead of the config's")
+    train.set_defaults(handler=_train)
+
+    bt = bench.add_parser("train", help="agent training and inference speed per preset")
+    bt.add_argument("--quick", action="store_true", help="fewer timed steps (finishes in under 60 s)")
+    bt.add_argument("--json", action="store_true", help="print one JSON object only")
+    bt.set_defaults(handler=_bench_train)
+
     b = bench.add_parser("generate", help="demonstration generation throughput")
     b.add_argument("--quick", action="store_true")
     b.add_argument("--json", action="store_true")
@@ -106,6 +117,26 @@ def _bench(args: argparse.Namespace) -> int:
     from training.generate import bench
 
     result = bench(quick=args.quick)
+    if args.json:
+        json.dump(result, sys.stdout)
+        print()
+    else:
+        for key, value in result.items():
+            print(f"{key:28s} {value}")
+    return 0
+
+
+def _train(args: argparse.Namespace) -> int:
+    from training.agent.trainer import main
+
+    argv = ([args.config] if args.config else []) + (["--resume", args.resume] if args.resume else [])
+    return main(argv + (["--steps", str(args.steps)] if args.steps else []))
+
+
+def _bench_train(args: argparse.Namespace) -> int:
+    from training.agent.bench import run
+
+    result = run(quick=args.quick)
     if args.json:
         json.dump(result, sys.stdout)
         print()

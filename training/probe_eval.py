@@ -70,25 +70,28 @@ def make_solver(name: str, rng: np.random.Generator):
         from training.rollout import RandomPlayer
 
         return RandomPlayer(rng)
-    if name == "default" or os.path.exists(name):
-        raise ValueError(
-            f"--solver {name}: trained policies are not available yet (the behavioural-cloning trainer and the "
-            "bundled checkpoint come with the trainer issue); use 'scripted' or 'random'"
-        )
-    raise ValueError(f"--solver {name!r}; allowed: {', '.join(SOLVERS)} or a checkpoint path")
+    if name == "default" or os.path.isdir(name):
+        from training.policies import load_policy
+
+        return load_policy(name, seed=int(rng.integers(2**31 - 1)))
+    raise ValueError(f"--solver {name!r}; allowed: {', '.join(SOLVERS)} or a checkpoint directory")
 
 
-_WORLD = None
+def needs_pixels(name: str) -> bool:
+    """Returns whether a solver reads the first-person image (trained policies do; scripted ones do not)."""
+    return name not in ("scripted", "random")
 
 
-def _world():
-    global _WORLD
-    if _WORLD is None:
+_WORLDS: dict[bool, object] = {}
+
+
+def _world(pixels: bool):
+    if pixels not in _WORLDS:
         from sim import Playroom, SimConfig
 
-        # Scripted and random solvers read no pixels: render nothing, which makes episodes ~3x faster.
-        _WORLD = Playroom(SimConfig(rendered_roles=()))
-    return _WORLD
+        # Scripted and random solvers read no pixels: rendering nothing makes their episodes ~3x faster.
+        _WORLDS[pixels] = Playroom(SimConfig(rendered_roles=("solver",) if pixels else ()))
+    return _WORLDS[pixels]
 
 
 def play_probe(job: ProbeJob) -> ProbeResult:
@@ -100,7 +103,7 @@ def play_probe(job: ProbeJob) -> ProbeResult:
     rng = np.random.default_rng([job.seed, PROBE_KINDS.index(job.kind), job.index])
     spec, task = make_probe(job.kind, rng, held_out=job.held_out)
     text = render(task.instruction, rng)
-    world = _world()
+    world = _world(needs_pixels(job.solver))
     observations = world.reset(spec)
     setter = SayAt(text, task.delay_steps)
     solver = make_solver(job.solver, rng)

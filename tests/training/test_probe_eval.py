@@ -39,7 +39,12 @@ def test_probe_episodes_are_deterministic():
     assert play_probe(job) == play_probe(job)
 
 
-@pytest.mark.parametrize("solver", ["default", "no-such-solver"])
+@pytest.mark.parametrize("solver", ["no-such-solver", "/no/such/checkpoint"])
 def test_unavailable_solvers_are_refused_clearly(solver):
     with pytest.raises(ValueError, match="solver"):
         run_probes(solver, episodes=1, seed=0, workers=1, progress=False)
+
+
+def test_a_directory_without_a_checkpoint_is_refused_clearly(tmp_path):
+    with pytest.raises(ValueError, match=r"model\.safetensors"):
+        run_probes(str(tmp_path), episodes=1, seed=0, workers=1, progress=False)
