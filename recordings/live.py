@@ -33,7 +33,7 @@ import unicodedata
 from dataclasses import dataclass, field
 from typing import Any, get_type_hints
 
-from recordings.protocol import MOVES, ROLES, ProtocolError
+from recordings.protocol import MOVES, ROLES, ProtocolError, unframe
 
 LIVE_VERSION = 1
 MAGIC = b"PLRL"
@@ -410,28 +410,7 @@ def decode(data: bytes | bytearray | memoryview, max_bytes: int | None = None) -
     data = memoryview(data).cast("B")
     if max_bytes is not None and len(data) > max_bytes:
         _fail("message", f"{len(data)} bytes; at most {max_bytes} are accepted here")
-    if len(data) < _HEADER.size:
-        _fail("header", f"expected at least {_HEADER.size} bytes, got {len(data)}")
-    magic, version, kind, _, json_len = _HEADER.unpack_from(data)
-    if magic != MAGIC:
-        _fail("header.magic", f"expected {MAGIC!r}, got {bytes(magic)!r}: not a Playroom live message")
-    if version != LIVE_VERSION:
-        _fail(
-            "header.version",
-            f"this build reads live version {LIVE_VERSION}, got {version}; upgrade the older side",
-        )
-    if kind >= len(LIVE_KINDS):
-        _fail("header.kind", f"expected 0..{len(LIVE_KINDS) - 1}, got {kind}")
-    body = _HEADER.size + json_len
-    if body > len(data):
-        _fail(
-            "header.json_length",
-            f"{json_len} bytes of JSON declared but only {len(data) - _HEADER.size} follow",
-        )
-    try:
-        doc = json.loads(bytes(data[_HEADER.size : body]))
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-        _fail("json", f"expected UTF-8 JSON ({exc})")
+    kind, doc, body = unframe(data, MAGIC, LIVE_VERSION, len(LIVE_KINDS), "live")
     if not (isinstance(doc, dict) and set(doc) == {"fields", "blobs"} and isinstance(doc["blobs"], list)):
         _fail("json", 'expected an object with exactly "fields" and a list "blobs"')
     sizes = doc["blobs"]

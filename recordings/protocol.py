@@ -487,21 +487,24 @@ def encode(message: Message) -> bytes:
     return b"".join([head, text, *(a.tobytes() for a in arrays)])
 
 
-def decode(data: bytes | bytearray | memoryview) -> Message:
-    """Returns the message encoded in `data`; raises ProtocolError naming what is wrong."""
-    data = memoryview(data).cast("B")
+def unframe(data: memoryview, magic: bytes, version: int, kinds: int, what: str) -> tuple[int, object, int]:
+    """Returns (kind index, parsed JSON, offset after the JSON) of a framed message; ProtocolError if bad.
+
+    The framing is shared by `decode` here and by `recordings.live`: magic, uint16 version, uint8 kind,
+    reserved byte, uint32 JSON length, JSON, then the payload bytes the JSON describes.
+    """
     if len(data) < _HEADER.size:
         _fail("header", f"expected at least {_HEADER.size} bytes, got {len(data)}")
-    magic, version, kind, _, json_len = _HEADER.unpack_from(data)
-    if magic != MAGIC:
-        _fail("header.magic", f"expected {MAGIC!r}, got {bytes(magic)!r}: not a Playroom message")
-    if version != PROTOCOL_VERSION:
+    got_magic, got_version, kind, _, json_len = _HEADER.unpack_from(data)
+    if got_magic != magic:
+        _fail("header.magic", f"expected {magic!r}, got {bytes(got_magic)!r}: not a Playroom {what} message")
+    if got_version != version:
         _fail(
             "header.version",
-            f"this build reads protocol version {PROTOCOL_VERSION}, got {version}; upgrade the older side",
+            f"this build reads {what} version {version}, got {got_version}; upgrade the older side",
         )
-    if kind >= len(MESSAGE_KINDS):
-        _fail("header.kind", f"expected 0..{len(MESSAGE_KINDS) - 1}, got {kind}")
+    if kind >= kinds:
+        _fail("header.kind", f"expected 0..{kinds - 1}, got {kind}")
     body_start = _HEADER.size + json_len
     if body_start > len(data):
         _fail(
@@ -510,8 +513,15 @@ def decode(data: bytes | bytearray | memoryview) -> Message:
         )
     try:
         doc = json.loads(bytes(data[_HEADER.size : body_start]))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        _fail("json", f"expected UTF-8 JSON ({exc})")
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:  # deep nesting is bad input too
+        _fail("json", f"expected UTF-8 JSON ({type(exc).__name__}: {exc})")
+    return kind, doc, body_start
+
+
+def decode(data: bytes | bytearray | memoryview) -> Message:
+    """Returns the message encoded in `data`; raises ProtocolError naming what is wrong."""
+    data = memoryview(data).cast("B")
+    kind, doc, body_start = unframe(data, MAGIC, PROTOCOL_VERSION, len(MESSAGE_KINDS), "protocol")
     if not isinstance(doc, dict) or set(doc) != {"fields", "arrays"} or not isinstance(doc["arrays"], list):
         _fail("json", 'expected an object with exactly "fields" and a list "arrays"')
     payload = data[body_start:]

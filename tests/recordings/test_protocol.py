@@ -219,3 +219,14 @@ def test_wrong_field_type_on_the_wire_is_refused():
 def test_key_expressions_are_filled_per_session():
     assert p.KEY_STEP.format(session="s1") == "playroom/s1/step"
     assert p.KEY_ACTION.format(session="s1", role="solver") == "playroom/s1/action/solver"
+
+
+def test_deeply_nested_json_is_a_protocol_error_not_a_crash():
+    import struct
+
+    from recordings.protocol import MAGIC, PROTOCOL_VERSION, ProtocolError, decode
+
+    text = b"[" * 100_000 + b"]" * 100_000
+    data = struct.pack("<4sHBBI", MAGIC, PROTOCOL_VERSION, 0, 0, len(text)) + text
+    with pytest.raises(ProtocolError, match="json"):
+        decode(data)
