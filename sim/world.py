@@ -185,20 +185,43 @@ class Playroom:
         return float(self.data.time) if self.data is not None else 0.0
 
     # ---------------------------------------------------------------------------------------------- state
+    _DATA_FIELDS = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "mocap_pos", "mocap_quat", "eq_active")
+
     def get_state(self) -> dict[str, np.ndarray]:
-        """Returns a copy of the full physics state (for exact replay and recording)."""
+        """Returns a copy of the full simulation state: physics, holding, step count (for exact replay)."""
         d = self.data
-        return {
-            "time": np.array([d.time]),
-            "qpos": d.qpos.copy(),
-            "qvel": d.qvel.copy(),
-            "act": d.act.copy(),
-            "ctrl": d.ctrl.copy(),
-            "qacc_warmstart": d.qacc_warmstart.copy(),
-            "mocap_pos": d.mocap_pos.copy(),
-            "mocap_quat": d.mocap_quat.copy(),
-            "eq_active": d.eq_active.copy(),
-        }
+        state = {name: getattr(d, name).copy() for name in self._DATA_FIELDS}
+        state["time"] = np.array([d.time])
+        state["step"] = np.array([self.step_count])
+        state["held"] = np.array([self._held[r] for r in ROLES], dtype=np.int64)
+        state["hold_distance_m"] = np.array([self._hold[r][0] for r in ROLES])
+        state["hold_quat_wxyz"] = np.stack([self._hold[r][1] for r in ROLES])
+        return state
+
+    def set_state(self, state: Mapping[str, np.ndarray]) -> None:
+        """Restores a state from `get_state` of this same room; continuing then matches the original run."""
+        if self.model is None:
+            raise RuntimeError("set_state before reset: build the room first")
+        d = self.data
+        for name in (*self._DATA_FIELDS, "time", "step", "held", "hold_distance_m", "hold_quat_wxyz"):
+            if name not in state:
+                raise ValueError(f"set_state: missing {name!r}; pass a dict from get_state()")
+        for name in self._DATA_FIELDS:
+            value = np.asarray(state[name])
+            if value.shape != getattr(d, name).shape:
+                raise ValueError(
+                    f"set_state: {name} has shape {value.shape}, this room needs {getattr(d, name).shape}"
+                )
+            getattr(d, name)[:] = value
+        d.time = float(state["time"][0])
+        self.step_count = int(state["step"][0])
+        for k, role in enumerate(ROLES):
+            self._held[role] = int(state["held"][k])
+            self._hold[role] = (
+                float(state["hold_distance_m"][k]),
+                np.array(state["hold_quat_wxyz"][k], dtype=float),
+            )
+        mujoco.mj_forward(self.model, d)
 
     def held_objects(self) -> dict[str, int]:
         """Returns the held object index (or -1) per role."""

@@ -185,3 +185,25 @@ def test_a_carried_object_walked_into_a_wall_stays_inside_the_room(world, type_)
     for c in world.data.contact[: world.data.ncon]:
         if c.geom1 in walls or c.geom2 in walls:
             assert c.dist > -0.01, c.dist  # touching at most, never pushed through
+
+
+def test_set_state_resumes_a_run_exactly(world):
+    spec = sample_room(4)
+    actions = random_actions(np.random.default_rng(9), 40)
+    world.reset(spec)
+    for a in actions[:20]:
+        world.step(a)
+    saved = world.get_state()
+    for a in actions[20:]:
+        first = world.step(a)
+    final = world.get_state()
+    world.reset(spec)
+    world.set_state(saved)
+    for a in actions[20:]:
+        second = world.step(a)
+    np.testing.assert_array_equal(first["solver"].rgb, second["solver"].rgb)
+    for key, value in final.items():
+        np.testing.assert_array_equal(value, world.get_state()[key], err_msg=key)
+    assert first["solver"].held == second["solver"].held and world.step_count == 40
+    with pytest.raises(ValueError, match="qpos"):
+        world.set_state({**saved, "qpos": np.zeros(3)})
