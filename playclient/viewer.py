@@ -40,6 +40,7 @@ class Viewer:
     def __init__(self, mode: str, web_port: int = 9090, grpc_port: int = 9876) -> None:
         self.mode, self.url = mode, ""
         self._task = ("", "")
+        self._last_step: tuple[str, int, int] | None = None
         if mode == "none":
             return
         rr.init("playroom_live", spawn=False)
@@ -75,6 +76,12 @@ class Viewer:
             )
 
     def _log_step(self, step: live.LiveStep) -> None:
+        # A paused session keeps publishing the same step: log its frames once, or a slow (software-rendered)
+        # viewer keeps restarting the decode of the newest image and never shows one.
+        key = (step.session_id, step.episode_id, step.step)
+        if key == self._last_step:
+            return
+        self._last_step = key
         rr.set_time("step", sequence=step.step)
         for view, jpeg in step.frames.items():
             rr.log(view, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
