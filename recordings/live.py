@@ -23,7 +23,6 @@ field's type and range, and raises `ProtocolError` naming the field and what is 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
 import math
 import struct
@@ -31,9 +30,9 @@ import types
 import typing
 import unicodedata
 from dataclasses import dataclass, field
-from typing import Any, get_type_hints
+from typing import Any
 
-from recordings.protocol import MOVES, ROLES, ProtocolError, unframe
+from recordings.protocol import MOVES, NOT_A_LEAF, ROLES, ProtocolError, fields_of, unframe, value_from_json
 
 LIVE_VERSION = 1
 MAGIC = b"PLRL"
@@ -99,7 +98,7 @@ class _Message:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        hints, _ = _hints(type(self))
+        hints, _ = fields_of(type(self))
         for f in dataclasses.fields(self):
             _typecheck(hints[f.name], getattr(self, f.name), f"{name}.{f.name}")
         _validate_common(self)
@@ -447,49 +446,21 @@ def _to_json(value: Any, blobs: list[bytes]) -> Any:
     return value
 
 
-@functools.cache
-def _hints(cls: type) -> tuple[dict[str, Any], frozenset[str]]:
-    return get_type_hints(cls), frozenset(f.name for f in dataclasses.fields(cls))
-
-
 def _from_json(hint: Any, value: Any, blobs: list[bytes], path: str) -> Any:
-    origin = typing.get_origin(hint)
-    if origin in (typing.Union, types.UnionType):
-        options = typing.get_args(hint)
-        if value is None and type(None) in options:
-            return None
-        (inner,) = [o for o in options if o is not type(None)]
-        return _from_json(inner, value, blobs, path)
-    if dataclasses.is_dataclass(hint):
-        if not isinstance(value, dict):
-            _fail(path, f"expected an object, got {type(value).__name__}")
-        hints, names = _hints(hint)
-        if set(value) != names:
-            _fail(path, f"expected fields {sorted(names)}, got {sorted(value)[:20]}")
-        return hint(**{k: _from_json(hints[k], v, blobs, f"{path}.{k}") for k, v in value.items()})
-    if hint is bytes:
-        if not (isinstance(value, dict) and set(value) == {"$blob"} and _is_int(value["$blob"])):
-            _fail(path, f'expected {{"$blob": index}}, got {value!r:.60}')
-        if not 0 <= value["$blob"] < len(blobs):
-            _fail(path, f"blob index {value['$blob']} outside 0..{len(blobs) - 1}")
-        return blobs[value["$blob"]]
-    if origin is dict:
-        _, inner = typing.get_args(hint)
-        if not isinstance(value, dict):
-            _fail(path, f"expected an object, got {type(value).__name__}")
-        return {k: _from_json(inner, v, blobs, f"{path}[{k!r}]") for k, v in value.items()}
-    if origin is tuple:
-        inner = typing.get_args(hint)[0]
-        if not isinstance(value, list) or len(value) > 1024:
-            _fail(path, f"expected a list (at most 1024 items), got {type(value).__name__}")
-        return tuple(_from_json(inner, v, blobs, f"{path}[{i}]") for i, v in enumerate(value))
-    if hint is float:
-        if not _is_number(value):
-            _fail(path, f"expected a finite number, got {value!r:.60}")
-        return float(value)
-    if hint in (int, str, bool) and type(value) is not hint:
-        _fail(path, f"expected {hint.__name__}, got {value!r:.60}")
-    return value
+    def leaf(hint: Any, value: Any, path: str) -> Any:
+        if hint is bytes:
+            if not (isinstance(value, dict) and set(value) == {"$blob"} and _is_int(value["$blob"])):
+                _fail(path, f'expected {{"$blob": index}}, got {value!r:.60}')
+            if not 0 <= value["$blob"] < len(blobs):
+                _fail(path, f"blob index {value['$blob']} outside 0..{len(blobs) - 1}")
+            return blobs[value["$blob"]]
+        if hint is float:
+            if not _is_number(value):
+                _fail(path, f"expected a finite number, got {value!r:.60}")
+            return float(value)
+        return NOT_A_LEAF
+
+    return value_from_json(hint, value, path, leaf, max_items=1024)
 
 
 def _typecheck(hint: Any, value: Any, path: str) -> None:

@@ -568,51 +568,75 @@ def _to_json(value: Any, arrays: list[np.ndarray]) -> Any:
 
 
 @functools.cache
-def _fields_of(cls: type) -> tuple[dict[str, Any], frozenset[str]]:
+def fields_of(cls: type) -> tuple[dict[str, Any], frozenset[str]]:
+    """Returns (resolved type hints, field names) of a message dataclass (cached)."""
     return get_type_hints(cls), frozenset(f.name for f in dataclasses.fields(cls))
 
 
-def _from_json(hint: Any, value: Any, arrays: list[np.ndarray], path: str) -> Any:
+NOT_A_LEAF = object()
+"""What a `value_from_json` leaf handler returns for a type it does not handle."""
+
+
+def value_from_json(hint: Any, value: Any, path: str, leaf, max_items: int | None = None) -> Any:
+    """Returns `value` (parsed JSON) as the type `hint` describes; ProtocolError names the bad field.
+
+    Walks unions with None, message dataclasses, dicts and tuples, and checks int/str/bool exactly;
+    `leaf(hint, value, path)` decodes what the framing carries outside the JSON (arrays, blobs) and
+    numbers, or returns NOT_A_LEAF. Shared by this module and `recordings.live`.
+    """
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
         options = typing.get_args(hint)
         if value is None and type(None) in options:
             return None
         (inner,) = [o for o in options if o is not type(None)]
-        return _from_json(inner, value, arrays, path)
+        return value_from_json(inner, value, path, leaf, max_items)
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, dict):
             _fail(path, f"expected an object, got {type(value).__name__}")
-        hints, names = _fields_of(hint)
+        hints, names = fields_of(hint)
         if set(value) != names:
-            _fail(path, f"expected fields {sorted(names)}, got {sorted(value)}")
-        return hint(**{k: _from_json(hints[k], v, arrays, f"{path}.{k}") for k, v in value.items()})
-    if hint is np.ndarray:
-        if not (
-            isinstance(value, dict)
-            and set(value) == {"$array"}
-            and isinstance(value["$array"], int)
-            and 0 <= value["$array"] < len(arrays)
-        ):
-            _fail(path, f'expected {{"$array": index < {len(arrays)}}}, got {value!r:.60}')
-        return arrays[value["$array"]]
+            _fail(path, f"expected fields {sorted(names)}, got {sorted(value)[:20]}")
+        return hint(
+            **{k: value_from_json(hints[k], v, f"{path}.{k}", leaf, max_items) for k, v in value.items()}
+        )
+    decoded = leaf(hint, value, path)
+    if decoded is not NOT_A_LEAF:
+        return decoded
     if origin is dict:
         _, inner = typing.get_args(hint)
         if not isinstance(value, dict):
             _fail(path, f"expected an object, got {type(value).__name__}")
-        return {k: _from_json(inner, v, arrays, f"{path}[{k!r}]") for k, v in value.items()}
+        return {k: value_from_json(inner, v, f"{path}[{k!r}]", leaf, max_items) for k, v in value.items()}
     if origin is tuple:
         inner = typing.get_args(hint)[0]
-        if not isinstance(value, list):
-            _fail(path, f"expected a list, got {type(value).__name__}")
-        return tuple(_from_json(inner, v, arrays, f"{path}[{i}]") for i, v in enumerate(value))
-    if hint is float:
-        if not _is_number(value):
-            _fail(path, f"expected a number, got {value!r:.60}")
-        return float(value)
-    if hint in (int, str, bool) and (type(value) is not hint):
+        if not isinstance(value, list) or (max_items is not None and len(value) > max_items):
+            limit = "" if max_items is None else f" (at most {max_items} items)"
+            _fail(path, f"expected a list{limit}, got {type(value).__name__}")
+        return tuple(value_from_json(inner, v, f"{path}[{i}]", leaf, max_items) for i, v in enumerate(value))
+    if hint in (int, str, bool) and type(value) is not hint:
         _fail(path, f"expected {hint.__name__}, got {value!r:.60}")
     return value
+
+
+def _from_json(hint: Any, value: Any, arrays: list[np.ndarray], path: str) -> Any:
+    def leaf(hint: Any, value: Any, path: str) -> Any:
+        if hint is np.ndarray:
+            if not (
+                isinstance(value, dict)
+                and set(value) == {"$array"}
+                and isinstance(value["$array"], int)
+                and 0 <= value["$array"] < len(arrays)
+            ):
+                _fail(path, f'expected {{"$array": index < {len(arrays)}}}, got {value!r:.60}')
+            return arrays[value["$array"]]
+        if hint is float:
+            if not _is_number(value):
+                _fail(path, f"expected a number, got {value!r:.60}")
+            return float(value)
+        return NOT_A_LEAF
+
+    return value_from_json(hint, value, path, leaf)
 
 
 def to_json_dict(message: Message) -> dict[str, Any]:

@@ -116,14 +116,7 @@ def _eval_probes(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from training.generate import bench
 
-    result = bench(quick=args.quick)
-    if args.json:
-        json.dump(result, sys.stdout)
-        print()
-    else:
-        for key, value in result.items():
-            print(f"{key:28s} {value}")
-    return 0
+    return _print_result(bench(quick=args.quick), args.json)
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -136,8 +129,12 @@ def _train(args: argparse.Namespace) -> int:
 def _bench_train(args: argparse.Namespace) -> int:
     from training.agent.bench import run
 
-    result = run(quick=args.quick)
-    if args.json:
+    return _print_result(run(quick=args.quick), args.json)
+
+
+def _print_result(result: dict, as_json: bool) -> int:
+    """Prints a benchmark's numbers as one JSON object or as aligned lines; returns the exit status."""
+    if as_json:
         json.dump(result, sys.stdout)
         print()
     else:
