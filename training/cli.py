@@ -39,6 +39,10 @@ def register_cli(sub, bench) -> None:
     )
     probes.add_argument("--json", action="store_true", help="print one JSON object only")
     probes.set_defaults(handler=_eval_probes)
+    setter = ev_sub.add_parser("setter", help="automated setter metrics of recorded episodes")
+    setter.add_argument("dir", help="a session directory or a directory of sessions")
+    setter.add_argument("--json", action="store_true", help="print one JSON object only")
+    setter.set_defaults(handler=_eval_setter)
 
     train = sub.add_parser("train", help="behavioural cloning of the paper's agent on recorded episodes")
     train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
@@ -111,6 +115,17 @@ def _eval_probes(args: argparse.Namespace) -> int:
     else:
         print(markdown_table(summary))
     return 0
+
+
+def _eval_setter(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from training.setter_metrics import setter_metrics_of_dir
+
+    if not Path(args.dir).is_dir():
+        print(f"playroom eval setter: {args.dir}: not a directory of recorded sessions", file=sys.stderr)
+        return 2
+    return _print_result(setter_metrics_of_dir(args.dir), args.json)
 
 
 def _bench(args: argparse.Namespace) -> int:
