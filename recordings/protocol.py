@@ -430,21 +430,27 @@ class EpisodeEnd:
 
 @dataclass(frozen=True, eq=False)
 class Rating:
-    """A rater judged an episode (interactive evaluation, paper section 4)."""
+    """A rater judged one side of an episode (observational and interactive evaluation, paper section 4)."""
 
     episode_id: int
     """The episode rated."""
     rater: str
     """Who rated it."""
     success: bool
-    """Whether the solver succeeded."""
+    """Whether the rated player (`role`) succeeded."""
     success_step: int | None = None
-    """The step of success, if the rater marked one."""
+    """The episode step (not a page frame) the rater marked as the moment of success, if any."""
     time_unix_s: float = 0.0
     """When the rating was given, seconds since the Unix epoch."""
+    role: str = "solver"
+    """Whose performance was judged: "solver" (carried out the instruction) or "setter" (gave a valid one)."""
+    session_id: str = ""
+    """The session of the episode; "" where the context names it (a rating inside a session directory)."""
 
     def __post_init__(self) -> None:
         _check("Rating.rater", isinstance(self.rater, str), "a string", self.rater)
+        _check("Rating.role", self.role in ROLES, f"one of {ROLES}", self.role)
+        _check("Rating.session_id", isinstance(self.session_id, str), "a string", self.session_id)
         _check("Rating.success", isinstance(self.success, bool), "a bool", self.success)
         _check(
             "Rating.success_step",

@@ -15,6 +15,7 @@ import pyarrow.compute as pc
 from recordings import schema
 from recordings.codec import decode_chunk
 from recordings.protocol import EpisodeEnd, EpisodeStart, ProtocolError, Rating, Step, from_json_dict
+from recordings.ratings import read_ratings
 from recordings.schema import FormatError
 
 
@@ -99,14 +100,8 @@ class EpisodeReader:
 
     @property
     def ratings(self) -> list[Rating]:
-        """The ratings given to this episode so far."""
-        path = self.path / schema.RATINGS
-        if not path.exists():
-            return []
-        try:
-            return [from_json_dict(Rating, r) for r in schema.load_json(path)["ratings"]]
-        except (KeyError, TypeError, ProtocolError) as exc:
-            raise FormatError(f"{path}: {exc}") from exc
+        """The ratings given to this episode so far (both roles; see `Rating.role`)."""
+        return read_ratings(self.path, self.start.session_id)
 
     def chunk_table(self, index: int) -> pa.Table:
         """Returns chunk `index`'s table (checked, cached: the last two chunks read)."""
@@ -226,6 +221,16 @@ class SessionReader:
         except FormatError as exc:
             self.problems.append(Problem(directory, str(exc)))
             return None
+
+    def ratings(self) -> list[Rating]:
+        """Returns every rating of every finished episode, in episode order (reads only the ratings files).
+
+        Raises FormatError naming a malformed ratings file.
+        """
+        ratings: list[Rating] = []
+        for directory in self.episode_dirs:
+            ratings += read_ratings(directory, self.session_id or "")
+        return ratings
 
     def episode(self, episode_id: int) -> EpisodeReader:
         """Returns episode `episode_id`; raises FormatError if it is corrupt, KeyError if absent."""

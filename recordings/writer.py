@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +41,7 @@ from recordings.protocol import (
     from_json_dict,
     to_json_dict,
 )
+from recordings.ratings import add_ratings
 
 ENCODERS = ("process", "thread", "inline")
 
@@ -424,16 +425,15 @@ class SessionWriter:
         return self._episode
 
     def add_rating(self, rating: Rating) -> None:
-        """Stores a rating of a finished episode (replacing ratings.json atomically)."""
+        """Stores a rating of a finished episode (`recordings.ratings.add_ratings`: locked, atomic)."""
         directory = self.root / schema.episode_dir_name(rating.episode_id)
         if not (directory / schema.EPISODE_HEADER).exists():
             raise ValueError(
                 f"Rating.episode_id: episode {rating.episode_id} is not a finished episode of {self.root}"
             )
-        path = directory / schema.RATINGS
-        ratings = schema.load_json(path)["ratings"] if path.exists() else []
-        ratings.append(to_json_dict(rating))
-        schema.write_atomic(path, schema.dump_json({"ratings": ratings}))
+        if rating.session_id not in ("", self.session_id):
+            raise ProtocolError(f"Rating.session_id: expected {self.session_id!r}, got {rating.session_id!r}")
+        add_ratings(directory, [replace(rating, session_id=self.session_id)])
 
     def write(self, message: Message) -> None:
         """Records one live protocol message (the recorder's entry point)."""
