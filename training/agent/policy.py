@@ -71,6 +71,27 @@ def file_sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def internals(heads) -> dict[str, float | tuple[float, ...]]:
+    """Returns a batch-1 step's head outputs as named numbers for viewers.
+
+    "move_probs" (9, in `sim.actions` move order), "grab_prob" (toggle), "look_noop_prob", "key_noop_prob"
+    (the motor no-ops) and "lang_noop_prob" (the language no-op; index 0 of a no-op head is "no-op",
+    index 1 "act"), and "value". Move and grab are the heads' distributions given the sampled look.
+    """
+
+    def probs(name: str) -> torch.Tensor:
+        return torch.softmax(heads.logits[name][0, 0].float(), -1)
+
+    out: dict[str, float | tuple[float, ...]] = {
+        "move_probs": tuple(float(p) for p in probs("move")),
+        "grab_prob": float(probs("grab")[1]),
+    }
+    for name in ("look_noop", "key_noop", "lang_noop"):
+        out[f"{name}_prob"] = float(probs(name)[0])
+    out["value"] = float(heads.value[0, 0])
+    return out
+
+
 class Policy:
     """The agent as a player of one avatar; call `reset` at each episode's start."""
 
@@ -107,6 +128,8 @@ class Policy:
         self.spoke = False
         self.pending: list[int] = []
         self.first = True
+        self.last_internals: dict[str, float | tuple[float, ...]] = {}
+        """What the heads gave for the last `act` (viewers plot it): see `internals`."""
 
     @torch.no_grad()
     def act(self, observation: AvatarObservation, scene: SceneState | None = None) -> AvatarAction:
@@ -132,8 +155,10 @@ class Policy:
             first=torch.tensor([[self.first]]),
         )
         output = self.agent(inputs, self.state)
-        sampled = self.agent.policy(output, inputs, generator=self.generator).actions
+        heads = self.agent.policy(output, inputs, generator=self.generator)
+        sampled = heads.actions
         self.state, self.first = output.state, False
+        self.last_internals = internals(heads)
 
         look_op, key_op, lang_op = (bool(getattr(sampled, k)[0, 0]) for k in ("look_op", "key_op", "lang_op"))
         self.counts = np.where([look_op, key_op, lang_op], 0, self.counts + 1)
