@@ -1,4 +1,5 @@
-"""`playroom recordings check|repair`, `playroom export rrd|lerobot` and `playroom bench recordings`.
+"""The recordings commands: `recordings check|repair`, `export rrd|lerobot|rating`, `rate serve|agreement`,
+`import ratings` and `bench recordings`.
 
 Registration imports only the standard library; each handler imports what it needs.
 """
@@ -39,6 +40,51 @@ def register_cli(sub: argparse._SubParsersAction, bench: argparse._SubParsersAct
     )
     lerobot.add_argument("--fps", type=int, default=30, help="frames per second of the dataset")
     lerobot.set_defaults(handler=_export_lerobot)
+    rating = export.add_parser(
+        "rating", help="a batch of episodes for human raters (a page, or Label Studio)"
+    )
+    rating.add_argument("dir", help="a session directory or a directory of sessions")
+    rating.add_argument("--out", required=True, help="the batch directory to create")
+    _add_batch_arguments(rating)
+    rating.add_argument(
+        "--format",
+        default="page",
+        choices=("page", "label-studio"),
+        help="the rating page, or a Label Studio import",
+    )
+    rating.add_argument(
+        "--video-url-prefix", default="", help="label-studio: prefix of each task's videos/NNNNNN.mp4 URL"
+    )
+    rating.set_defaults(handler=_export_rating)
+
+    rate = sub.add_parser(
+        "rate", help="collect ratings of episodes and measure rater agreement"
+    ).add_subparsers(dest="rate_command", metavar="ACTION")
+    serve = rate.add_parser(
+        "serve", help="serve a rating page on 127.0.0.1; store posted ratings in the episodes"
+    )
+    serve.add_argument(
+        "dir", help="the recordings the ratings go into (a session or a directory of sessions)"
+    )
+    serve.add_argument("--port", type=int, default=8765, help="port on 127.0.0.1 (0 picks a free one)")
+    serve.add_argument("--batch", help="serve this exported batch (default: export one from DIR now)")
+    _add_batch_arguments(serve)
+    serve.set_defaults(handler=_rate_serve)
+    agreement = rate.add_parser("agreement", help="majority labels and rater agreement (the paper's table)")
+    agreement.add_argument("dir", help="a session directory or a directory of sessions")
+    agreement.add_argument(
+        "--min-raters", type=int, default=2, help="count items with at least this many raters"
+    )
+    agreement.add_argument("--json", action="store_true", help="print one JSON object only")
+    agreement.set_defaults(handler=_rate_agreement)
+
+    imports = sub.add_parser("import", help="import data into recordings").add_subparsers(
+        dest="import_command", metavar="WHAT"
+    )
+    ratings = imports.add_parser("ratings", help="a ratings JSON downloaded from a rating page")
+    ratings.add_argument("file", help="the downloaded ratings file")
+    ratings.add_argument("--into", help="the recordings (default: the source_dir recorded in the file)")
+    ratings.set_defaults(handler=_import_ratings)
 
     bench_parser = bench.add_parser(
         "recordings", help="codec size/quality, writer overhead, read/unroll speed"
@@ -149,6 +195,152 @@ def _export_lerobot(args: argparse.Namespace) -> int:
         print(exc, file=sys.stderr)
         return 1
     print(f"wrote {len(episodes)} episodes to {args.out}")
+    return 0
+
+
+def _add_batch_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--role", default="solver", choices=("solver", "setter"), help="whose success is rated"
+    )
+    parser.add_argument("--episodes", type=int, nargs="+", help="only these episode ids (of each session)")
+    parser.add_argument("--seed", type=int, default=0, help="shuffles the episode order")
+    parser.add_argument(
+        "--frame-stride", type=int, default=1, help="show every n-th step (1: all 30 per second)"
+    )
+
+
+def _rating_batch(args: argparse.Namespace, out: str) -> int:
+    """Exports a rating batch from args.dir to `out`; returns an exit status."""
+    from pathlib import Path
+
+    from recordings.rating_export import RatingExportConfig, export_label_studio, export_rating_page
+    from recordings.reader import iter_sessions
+
+    episodes = []
+    for session in iter_sessions(args.dir):
+        episodes.extend(session)
+        for problem in session.problems:
+            print(f"skipped: {problem}", file=sys.stderr)
+    try:
+        config = RatingExportConfig(
+            role=args.role,
+            seed=args.seed,
+            frame_stride=args.frame_stride,
+            episode_ids=tuple(args.episodes) if args.episodes else None,
+            video_url_prefix=getattr(args, "video_url_prefix", ""),
+        )
+        if getattr(args, "format", "page") == "label-studio":
+            tasks = export_label_studio(episodes, out, config)
+            print(f"wrote {len(tasks)} Label Studio tasks to {out} (tasks.json, label_config.xml, videos/)")
+        else:
+            batch = export_rating_page(episodes, out, config, source_dir=str(Path(args.dir).resolve()))
+            print(f"wrote {len(batch['episodes'])} {args.role} episodes to {Path(out) / 'index.html'}")
+    except (FileExistsError, ValueError) as exc:
+        print(exc, file=sys.stderr)
+        return 1
+    return 0
+
+
+def _export_rating(args: argparse.Namespace) -> int:
+    if _no_dir(args.dir):
+        return 2
+    return _rating_batch(args, args.out)
+
+
+def _rate_serve(args: argparse.Namespace) -> int:
+    import signal
+    import tempfile
+    from pathlib import Path
+
+    from recordings.rate_server import RatingServer
+
+    if _no_dir(args.dir):
+        return 2
+    with tempfile.TemporaryDirectory(prefix="playroom-rate-") as tmp:
+        batch = args.batch
+        if batch is None:
+            batch = str(Path(tmp) / "batch")
+            status = _rating_batch(args, batch)
+            if status:
+                return status
+        try:
+            server = RatingServer(args.dir, batch, args.port)
+        except (OSError, ValueError) as exc:
+            print(f"cannot serve: {exc}", file=sys.stderr)
+            return 1
+        # SIGTERM ends like Ctrl-C, so the temporary batch is removed; stored ratings are already durable.
+        signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+        print(f"serving {server.url} ; ratings go into {args.dir} (Ctrl-C stops)", flush=True)
+        try:
+            server.serve_forever()
+        except KeyboardInterrupt:
+            pass
+        finally:
+            server.httpd.server_close()
+    return 0
+
+
+def _rate_agreement(args: argparse.Namespace) -> int:
+    import math
+
+    from recordings.agreement import agreement_report
+
+    if _no_dir(args.dir):
+        return 2
+    report = agreement_report(args.dir, min_raters=args.min_raters)
+
+    def finite(value):  # JSON has no NaN: undefined rates print as null
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {k: finite(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [finite(v) for v in value]
+        return value
+
+    report = finite(report)
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    print(f"{report['ratings']} ratings of {report['items']} items")
+    for row in report["rows"]:
+        acc, bal = row["accuracy"], row["balanced_accuracy"]
+        text = "n/a" if acc is None else f"{100 * acc:.2f} ± {100 * row['accuracy_ci95']:.2f}"
+        btext = "n/a" if bal is None else f"{100 * bal:.2f} ± {100 * row['balanced_accuracy_ci95']:.2f}"
+        print(
+            f"{row['role']:6s} {row['player']:40s} items {row['items']:5d}  annotations {row['annotations']:6d}  "
+            f"accuracy {text}  balanced {btext}"
+        )
+    for rater, value in report["raters"].items():
+        agreement = "n/a" if value["agreement"] is None else f"{100 * value['agreement']:.1f}%"
+        print(f"rater {rater}: {agreement} with the others' majority over {value['items']} items")
+    for problem in report["problems"]:
+        print(f"skipped: {problem}", file=sys.stderr)
+    return 0
+
+
+def _import_ratings(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from recordings.ratings import RatingError, import_ratings
+
+    try:
+        document = json.loads(Path(args.file).read_bytes())
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        print(f"{args.file}: not a readable JSON file ({exc})", file=sys.stderr)
+        return 1
+    into = args.into or (document.get("source_dir") if isinstance(document, dict) else None)
+    if not into:
+        print(f"{args.file}: names no source_dir; pass --into DIR", file=sys.stderr)
+        return 2
+    if _no_dir(into):
+        return 2
+    try:
+        report = import_ratings(document, into)
+    except (RatingError, ValueError) as exc:
+        print(f"{args.file}: {exc}; nothing was imported", file=sys.stderr)
+        return 1
+    print(f"stored {report.stored} ratings in {into} ({report.duplicates} were already there)")
     return 0
 
 
