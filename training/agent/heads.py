@@ -209,3 +209,38 @@ class PolicyHeads(nn.Module):
 
 def _long(actions: AgentActions | None, name: str) -> torch.Tensor | None:
     return None if actions is None else getattr(actions, name).to(torch.int64)
+
+
+ACTION_COMPONENTS = ("look_noop", "look", "key_noop", "move", "grab", "lang_noop", "word")
+"""Every component of one step's factorised action, in sampling order (the keys of `HeadOutput.log_prob`)."""
+
+
+def action_log_prob(output: HeadOutput) -> torch.Tensor:
+    """Returns float (B, T): log pi(a_t | s_t) of the whole factorised action, summed over its components.
+
+    The no-ops, move, grab, every look level and the word (the look's levels are already summed in
+    `log_prob["look"]`); a component vetoed by its no-op adds nothing, as it was not acted on. This is the
+    behaviour and target log-probability of V-trace (appendix "Reinforcement Learning").
+    """
+    return sum(output.log_prob[name] for name in ACTION_COMPONENTS)
+
+
+def _entropy(logits: torch.Tensor) -> torch.Tensor:
+    log_p = F.log_softmax(logits.float(), dim=-1)
+    p = log_p.exp()
+    return -(p * torch.where(p > 0, log_p, torch.zeros_like(log_p))).sum(-1)  # PAD's -inf logit adds 0
+
+
+def action_entropy(output: HeadOutput) -> torch.Tensor:
+    """Returns float (B, T): the entropy of the factorised action along the taken path.
+
+    Each component's entropy is conditioned on the components before it as they were taken (the
+    autoregressive chain of `PolicyHeads.run`), and counts only where its no-op acted, as in
+    `action_log_prob`; the look adds the entropy of each level given the coarser cells taken.
+    """
+    a, logits = output.actions, output.logits
+    entropy = _entropy(logits["look_noop"]) + _entropy(logits["key_noop"]) + _entropy(logits["lang_noop"])
+    entropy = entropy + _entropy(logits["look"]).sum(-1) * a.look_op.to(entropy.dtype)
+    keys = _entropy(logits["move"]) + _entropy(logits["grab"])
+    entropy = entropy + keys * a.key_op.to(entropy.dtype)
+    return entropy + _entropy(logits["word"]) * a.lang_op.to(entropy.dtype)

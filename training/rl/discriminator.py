@@ -1,0 +1,431 @@
+"""The GAIL discriminator (the reward model): its config, network, losses, reward and checkpoints.
+
+Paper, section "Inverse Reinforcement Learning" and appendix "GAIL Discriminator Architecture". It shares
+no parameters with the policy (its own ResNet, word embedding and transformers) and sees what the solver
+sees: the first-person RGB, the setter's words (the solver's text buffer) and the agent's previous word.
+
+    rgb -> RandAugment (training only) -> ResNet -> visual tokens; other text (16) + previous word (1) -> E
+    -> MMT with 2 CLS tokens -> e_t = [CLS1, CLS2, mean-pool] (768 = 3 x 256 in the paper)
+    e_t -> two-layer MLP (hidden 256): Language Matching, on demonstrations only
+    [e_{t-14}, e_{t-12}, ..., e_t] (8 outputs strided by 2) -> linear 256 -> 2-layer 4-head temporal
+    transformer, relative positions -> mean-pool -> MLP (hidden 256) -> logit of D_t
+    loss L_LM + alpha L_GAIL, alpha = 0.01; reward r_t = -ln(1 - D_t) = softplus(logit_t)
+
+The buffer never reaches across an episode start. Over a batch of unrolls it holds only steps of the
+same unroll (so the first 14 steps of an unroll see a shorter history), and the actors compute rewards the
+same way, once per unroll (`RewardModel.rewards`), so the reward the agent learns from is the function the
+reward learner trains; `RewardModel.reward` steps it one observation at a time for a live viewer, with the
+full buffer carried between steps.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import NamedTuple
+
+import torch
+import torch.nn.functional as F
+from safetensors.torch import load_model, save_model
+from torch import nn
+
+from training.agent.configuration import PAPER, VOCAB_SIZE, AgentConfig
+from training.agent.inputs import PAD_ID
+from training.agent.modeling import ResNet, TransformerLayer
+from training.rl.augment import AugmentConfig, augment
+
+GAIL_WEIGHT = 0.01
+"""alpha: L_LM + alpha L_GAIL (appendix "Language Matching (LM)" of the discriminator; table: 1e-2)."""
+WEIGHTS, CONFIG = "model.safetensors", "config.json"
+
+
+@dataclass(frozen=True)
+class DiscriminatorConfig:
+    """Sizes of the discriminator and the weights of its losses; `DISCRIMINATOR_PRESETS` names them."""
+
+    image_height: int = 72
+    """Rows of the RGB observation (paper: 96x72)."""
+    image_width: int = 96
+    """Columns of the RGB observation."""
+    vocab_size: int = VOCAB_SIZE
+    """Word ids, as the agent's."""
+    text_tokens: int = 16
+    """Ids of the other player's text buffer (paper: 16)."""
+    stem_stride: int = 1
+    """Stride of the first convolution (1 in the paper; 2 for the CPU presets)."""
+    resnet_channels: tuple[int, ...] = (16, 32, 64, 128, 256)
+    """Kernels per residual block ("the same ResNet architecture as the agent": 16, 32, 64, 128, 256)."""
+    resnet_pool: tuple[bool, ...] = (False, True, True, True, True)
+    """Whether each block max-pools, as the agent's."""
+    residual_loops: int = 2
+    """Residual loops per block, as the agent's."""
+    d_model: int = 256
+    """MMT width: e_t = [CLS1, CLS2, mean] is 3 x d_model (paper: a 768-d vector, so 256)."""
+    mmt_layers: int = 8
+    """MMT layers (the paper points at the agent's MMT: 8)."""
+    mmt_heads: int = 8
+    """MMT heads (as the agent's: 8)."""
+    mmt_mlp: int = 256
+    """MMT MLP width (the agent's MMT has MLPs of its width, so 256 here)."""
+    lm_hidden: int = 256
+    """Hidden units of the two-layer Language Matching MLP (paper: 256)."""
+    history: int = 8
+    """MMT outputs in the temporal buffer (paper: 8)."""
+    history_stride: int = 2
+    """Steps between buffered outputs (paper: strided by 2)."""
+    temporal_d: int = 256
+    """Width of the temporal transformer (paper: 256)."""
+    temporal_layers: int = 2
+    """Layers of the temporal transformer (paper: 2)."""
+    temporal_heads: int = 4
+    """Heads of the temporal transformer (paper: 4)."""
+    head_hidden: int = 256
+    """Hidden units of the final MLP to D_t (paper: 256)."""
+    gail_weight: float = GAIL_WEIGHT
+    """alpha of L_LM + alpha L_GAIL (paper: 0.01)."""
+    lm_weight: float = 1.0
+    """Weight of L_LM (1 in the paper; 0 switches Language Matching off: the BG ablation)."""
+    augment: bool = True
+    """RandAugment on the training images (the paper's "A" of the discriminator; False for BG)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "resnet_channels", tuple(self.resnet_channels))
+        object.__setattr__(self, "resnet_pool", tuple(self.resnet_pool))
+        for name in ("history", "history_stride", "temporal_d", "temporal_layers", "temporal_heads"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"DiscriminatorConfig.{name}: {value!r}; need a positive integer")
+        if self.temporal_d % self.temporal_heads:
+            raise ValueError(
+                f"DiscriminatorConfig.temporal_d: {self.temporal_d} is not divisible by temporal_heads="
+                f"{self.temporal_heads}"
+            )
+        for name in ("gail_weight", "lm_weight"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"DiscriminatorConfig.{name}: {getattr(self, name)!r}; need a number >= 0")
+        self.encoder_config()  # validates the encoder sizes with the agent's rules
+
+    @property
+    def window(self) -> int:
+        """Steps the buffer spans: (history - 1) * stride + 1 (15 in the paper)."""
+        return (self.history - 1) * self.history_stride + 1
+
+    def encoder_config(self) -> AgentConfig:
+        """Returns the encoder's sizes as an `AgentConfig` (to build the same ResNet and MMT layers)."""
+        return replace(
+            PAPER,
+            image_height=self.image_height,
+            image_width=self.image_width,
+            vocab_size=self.vocab_size,
+            text_tokens=self.text_tokens,
+            stem_stride=self.stem_stride,
+            resnet_channels=self.resnet_channels,
+            resnet_pool=self.resnet_pool,
+            residual_loops=self.residual_loops,
+            d_model=self.d_model,
+            mmt_layers=self.mmt_layers,
+            mmt_heads=self.mmt_heads,
+            mmt_mlp=self.mmt_mlp,
+        )
+
+    def temporal_config(self) -> AgentConfig:
+        """Returns the temporal transformer's layer sizes as an `AgentConfig`."""
+        return replace(
+            PAPER,
+            d_model=self.temporal_d,
+            mmt_heads=self.temporal_heads,
+            mmt_mlp=self.temporal_d,
+            max_relative_distance=self.history,
+        )
+
+    def to_dict(self) -> dict:
+        """Returns the config as plain JSON values."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, values: dict) -> DiscriminatorConfig:
+        """Returns the config of `values`; unknown keys raise ValueError naming the allowed ones."""
+        names = {f.name for f in fields(cls)}
+        unknown = set(values) - names
+        if unknown:
+            raise ValueError(
+                f"DiscriminatorConfig: unknown fields {sorted(unknown)}; allowed: {sorted(names)}"
+            )
+        return cls(**values)
+
+
+DISCRIMINATOR_PRESETS: dict[str, DiscriminatorConfig] = {
+    "paper": DiscriminatorConfig(),
+    "small": DiscriminatorConfig(
+        stem_stride=2,
+        resnet_channels=(16, 32, 32),
+        resnet_pool=(True, True, True),
+        d_model=128,
+        mmt_layers=2,
+        mmt_heads=4,
+        mmt_mlp=128,
+        lm_hidden=128,
+        temporal_d=128,
+        head_hidden=128,
+    ),
+    "tiny": DiscriminatorConfig(
+        stem_stride=2,
+        resnet_channels=(8, 8, 8),
+        resnet_pool=(True, True, True),
+        residual_loops=1,
+        d_model=32,
+        mmt_layers=1,
+        mmt_heads=2,
+        mmt_mlp=32,
+        lm_hidden=32,
+        temporal_d=32,
+        temporal_heads=4,
+        head_hidden=32,
+    ),
+}
+"""`paper` is the appendix; `small` matches the agent's `small` encoder sizes for 2 CPU cores (e_t is 384-d,
+not 768); `tiny` is for tests."""
+
+
+class DiscInputs(NamedTuple):
+    """What the discriminator reads, (B, T, ...): the solver's view of a batch of unrolls."""
+
+    rgb: torch.Tensor
+    """uint8 (B, T, H, W, 3)."""
+    other: torch.Tensor
+    """int64 (B, T, 16): the setter's words heard so far (the solver's text buffer)."""
+    prev_word: torch.Tensor
+    """int64 (B, T): the solver's word of the previous step (PAD if none)."""
+    first: torch.Tensor
+    """bool (B, T): an episode begins here (the buffer is cut)."""
+
+
+class DiscOutput(NamedTuple):
+    logit: torch.Tensor
+    """float (B, T): logit of D_t, the probability that the sequence is a demonstrator's."""
+    embedding: torch.Tensor
+    """float (B, T, 3d): e_t."""
+
+
+class Discriminator(nn.Module):
+    """The reward model network; `forward` scores every step of a batch of unrolls."""
+
+    def __init__(self, config: DiscriminatorConfig) -> None:
+        super().__init__()
+        self.config = config
+        encoder, d = config.encoder_config(), config.d_model
+        self.resnet = ResNet(encoder)
+        self.embedding = nn.Embedding(config.vocab_size, d)
+        nn.init.normal_(self.embedding.weight, std=d**-0.5)
+        self.cls = nn.Parameter(torch.randn(2, d) * d**-0.5)
+        self.layers = nn.ModuleList(TransformerLayer(encoder) for _ in range(config.mmt_layers))
+        self.norm = nn.LayerNorm(d)
+        self.lm_classifier = nn.Sequential(
+            nn.Linear(3 * d, config.lm_hidden), nn.ReLU(), nn.Linear(config.lm_hidden, 1)
+        )
+        temporal = config.temporal_config()
+        self.temporal_in = nn.Linear(3 * d, config.temporal_d)
+        self.temporal = nn.ModuleList(TransformerLayer(temporal) for _ in range(config.temporal_layers))
+        self.temporal_norm = nn.LayerNorm(config.temporal_d)
+        self.head = nn.Sequential(
+            nn.Linear(config.temporal_d, config.head_hidden), nn.ReLU(), nn.Linear(config.head_hidden, 1)
+        )
+
+    def encode_vision(self, rgb: torch.Tensor) -> torch.Tensor:
+        """uint8 (B, T, H, W, 3) -> visual tokens (B, T, V, d)."""
+        b, t = rgb.shape[:2]
+        tokens = self.resnet(rgb.reshape(b * t, *rgb.shape[2:]))
+        return tokens.view(b, t, tokens.shape[1], -1)
+
+    def integrate(self, vision: torch.Tensor, other: torch.Tensor, prev_word: torch.Tensor) -> torch.Tensor:
+        """Returns e_t = [CLS1, CLS2, mean-pool] (B, T, 3d) of the MMT over vision and text."""
+        b, t, v, d = vision.shape
+        text = torch.cat([other, prev_word.unsqueeze(-1)], -1).reshape(b * t, -1)  # (N, 17)
+        cls = self.cls.expand(b * t, -1, -1)
+        x = torch.cat([vision.reshape(b * t, v, d), self.embedding(text), cls], 1)  # (N, L, d)
+        keep = torch.cat(
+            [
+                text.new_ones(b * t, v, dtype=torch.bool),
+                text != PAD_ID,
+                text.new_ones(b * t, 2, dtype=torch.bool),
+            ],
+            1,
+        )
+        key_bias = torch.zeros(keep.shape, dtype=x.dtype).masked_fill(~keep, float("-inf"))[:, None, None, :]
+        for layer in self.layers:
+            x = layer(x, key_bias)
+        x = self.norm(x)
+        weights = keep[:, :-2].to(x.dtype).unsqueeze(-1)
+        pooled = (x[:, :-2] * weights).sum(1) / weights.sum(1)  # (N, d)
+        return torch.cat([x[:, -2:].reshape(b * t, -1), pooled], -1).view(b, t, 3 * d)
+
+    def score(self, windows: torch.Tensor, present: torch.Tensor) -> torch.Tensor:
+        """Returns logits (...,) of D from buffered e's (..., history, 3d) and which slots hold one."""
+        lead = windows.shape[:-2]
+        x = self.temporal_in(windows.reshape(-1, *windows.shape[-2:]))  # (N, history, d_t)
+        keep = present.reshape(-1, present.shape[-1])  # (N, history); the newest slot is always present
+        key_bias = torch.zeros(keep.shape, dtype=x.dtype).masked_fill(~keep, float("-inf"))[:, None, None, :]
+        for layer in self.temporal:
+            x = layer(x, key_bias)
+        x = self.temporal_norm(x)
+        w = keep.to(x.dtype).unsqueeze(-1)
+        pooled = (x * w).sum(1) / w.sum(1)
+        return self.head(pooled).squeeze(-1).reshape(lead)
+
+    def forward(self, inputs: DiscInputs, vision: torch.Tensor | None = None) -> DiscOutput:
+        """Scores every step of (B, T) unrolls; `vision` reuses already encoded visual tokens."""
+        if vision is None:
+            vision = self.encode_vision(inputs.rgb)
+        e = self.integrate(vision, inputs.other, inputs.prev_word)  # (B, T, 3d)
+        windows, present = buffer_windows(e, inputs.first, self.config.history, self.config.history_stride)
+        return DiscOutput(logit=self.score(windows, present), embedding=e)
+
+
+def buffer_windows(e: torch.Tensor, first: torch.Tensor, history: int, stride: int):
+    """Returns each step's buffer (B, T, history, E), oldest first, and bool (B, T, history) present.
+
+    Slot k of step t holds e_{t - stride (history - 1 - k)} when that step lies in the unroll and in t's
+    episode (no `first` after it up to t); other slots are zeros and absent.
+    """
+    b, t_len, _ = e.shape
+    steps = torch.arange(t_len)
+    episode_start = torch.where(first, steps, torch.zeros_like(steps)).cummax(1).values  # (B, T)
+    offsets = stride * torch.arange(history - 1, -1, -1)  # (history,): oldest first
+    index = steps[:, None] - offsets[None, :]  # (T, history)
+    present = (index[None] >= episode_start[..., None]) & (index[None] >= 0)  # (B, T, history)
+    gathered = e[:, index.clamp(min=0)]  # (B, T, history, E)
+    return gathered * present.unsqueeze(-1).to(e.dtype), present
+
+
+def reward_from_logit(logit: torch.Tensor) -> torch.Tensor:
+    """Returns r = -ln(1 - D) with D = sigmoid(logit), written stably as softplus(logit)."""
+    return F.softplus(logit)
+
+
+# ------------------------------------------------------------------------------------------------- losses
+class DiscLosses(NamedTuple):
+    total: torch.Tensor
+    terms: dict[str, torch.Tensor]
+
+
+def _masked_mean(values: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    mask = mask.to(values.dtype)
+    return (values * mask).sum() / mask.sum().clamp(min=1.0)
+
+
+def discriminator_losses(
+    model: Discriminator,
+    demo: DiscInputs,
+    demo_valid: torch.Tensor,
+    agent: DiscInputs,
+    agent_valid: torch.Tensor,
+    generator: torch.Generator,
+) -> DiscLosses:
+    """Returns L_LM + alpha L_GAIL and its terms for a demonstration batch and an agent batch.
+
+    L_GAIL (section "Inverse Reinforcement Learning", the state-only form): cross-entropy with demonstration
+    solver steps as positives and the agent's as negatives, each side averaged over its valid steps.
+    L_LM: the agent's Language Matching loss on the discriminator's MMT output, demonstrations only; decoys
+    take the next batch element's text (appendix: "only trained using data from expert trajectories").
+    """
+    config = model.config
+    if config.augment:
+        aug = AugmentConfig()
+        demo = demo._replace(rgb=augment(demo.rgb, aug, generator))
+        agent = agent._replace(rgb=augment(agent.rgb, aug, generator))
+    demo_vision = model.encode_vision(demo.rgb)
+    demo_out = model(demo, vision=demo_vision)
+    agent_out = model(agent)
+    real = F.binary_cross_entropy_with_logits(
+        demo_out.logit, torch.ones_like(demo_out.logit), reduction="none"
+    )
+    fake = F.binary_cross_entropy_with_logits(
+        agent_out.logit, torch.zeros_like(agent_out.logit), reduction="none"
+    )
+    terms = {"gail": _masked_mean(real, demo_valid) + _masked_mean(fake, agent_valid)}
+    terms["d_demo"] = _masked_mean(torch.sigmoid(demo_out.logit.detach()), demo_valid)
+    terms["d_agent"] = _masked_mean(torch.sigmoid(agent_out.logit.detach()), agent_valid)
+    total = config.gail_weight * terms["gail"]
+    if config.lm_weight > 0:
+        decoy_text = demo.other.roll(-1, dims=0)
+        decoy = model.integrate(demo_vision, decoy_text, demo.prev_word)
+        real_lm = model.lm_classifier(demo_out.embedding).squeeze(-1)
+        decoy_lm = model.lm_classifier(decoy).squeeze(-1)
+        mask = demo_valid & (decoy_text != demo.other).any(-1)
+        lm = F.binary_cross_entropy_with_logits(real_lm, torch.ones_like(real_lm), reduction="none")
+        lm = lm + F.binary_cross_entropy_with_logits(decoy_lm, torch.zeros_like(decoy_lm), reduction="none")
+        terms["lm"] = _masked_mean(0.5 * lm, mask)
+        total = total + config.lm_weight * terms["lm"]
+    terms["total"] = total
+    return DiscLosses(total, terms)
+
+
+# ----------------------------------------------------------------------------------------- reward model
+class RewardState(NamedTuple):
+    """What `RewardModel.reward` carries between steps: the last `window` e's of the episode."""
+
+    embeddings: torch.Tensor
+    """float (1, n, 3d), n <= window, oldest first."""
+
+
+class RewardModel:
+    """A discriminator used as the reward function (no augmentation, no gradient)."""
+
+    def __init__(self, model: Discriminator) -> None:
+        self.model = model.eval()
+        self.config = model.config
+
+    @classmethod
+    def load(cls, directory: str | Path) -> RewardModel:
+        """Returns the reward model of a checkpoint directory (`save_discriminator`)."""
+        return cls(load_discriminator(directory))
+
+    @torch.no_grad()
+    def rewards(self, inputs: DiscInputs) -> torch.Tensor:
+        """Returns float (B, T): r_t for every step of a batch of unrolls (the buffer cut at unroll starts)."""
+        return reward_from_logit(self.model(inputs).logit)
+
+    def initial_state(self) -> RewardState:
+        """Returns the state at an episode's start: an empty buffer."""
+        return RewardState(torch.zeros(1, 0, 3 * self.config.d_model))
+
+    @torch.no_grad()
+    def reward(self, step_inputs: DiscInputs, state: RewardState) -> tuple[float, RewardState]:
+        """Returns one step's reward and the new state; `step_inputs` is (1, 1, ...) for one observation.
+
+        A step with `first` set starts a new episode (the buffer is emptied first).
+        """
+        if bool(step_inputs.first.reshape(-1)[0]):
+            state = self.initial_state()
+        vision = self.model.encode_vision(step_inputs.rgb)
+        e = self.model.integrate(vision, step_inputs.other, step_inputs.prev_word)  # (1, 1, 3d)
+        kept = torch.cat([state.embeddings, e], 1)[:, -self.config.window :]  # (1, n, 3d)
+        n, stride, history = kept.shape[1], self.config.history_stride, self.config.history
+        index = torch.arange(n - 1 - stride * (history - 1), n, stride)  # oldest first, may be negative
+        present = (index >= 0).unsqueeze(0)
+        windows = kept[:, index.clamp(min=0)] * present.unsqueeze(-1).to(kept.dtype)
+        logit = self.model.score(windows, present)  # (1,)
+        return float(reward_from_logit(logit)[0]), RewardState(kept)
+
+
+def save_discriminator(model: Discriminator, directory: str | Path) -> None:
+    """Writes the weights (safetensors) and config (JSON) into `directory`."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    save_model(model, str(out / WEIGHTS))
+    (out / CONFIG).write_text(json.dumps(model.config.to_dict(), indent=1, sort_keys=True), encoding="utf-8")
+
+
+def load_discriminator(directory: str | Path) -> Discriminator:
+    """Returns the discriminator saved in `directory` (eval mode)."""
+    source = Path(directory)
+    for name in (WEIGHTS, CONFIG):
+        if not (source / name).is_file():
+            raise FileNotFoundError(
+                f"{source / name}: missing; a reward-model directory holds {WEIGHTS}, {CONFIG}"
+            )
+    config = DiscriminatorConfig.from_dict(json.loads((source / CONFIG).read_text(encoding="utf-8")))
+    model = Discriminator(config)
+    load_model(model, str(source / WEIGHTS))
+    return model.eval()
