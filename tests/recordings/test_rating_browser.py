@@ -64,9 +64,10 @@ def test_scrub_mark_submit_lands_in_the_recording(tmp_path):
 
             marker = page.locator(".marker.setter").first
             marker.hover()
-            assert page.locator("#tooltip").inner_text() == "setter: " + TALK[first["episode_id"]][
-                min(TALK[first["episode_id"]])
-            ][1]
+            assert (
+                page.locator("#tooltip").inner_text()
+                == "setter: " + TALK[first["episode_id"]][min(TALK[first["episode_id"]])][1]
+            )
 
             page.mouse.move(box["x"] + box["width"] * 0.5, y)
             chosen = int(view.get_attribute("data-step"))

@@ -79,7 +79,9 @@ def test_page_batch_holds_each_window_utterances_and_no_prompt_for_solvers(sessi
     assert by_id[1]["steps"] == [5, 30, 1] and by_id[2]["steps"] == [2, 12, 1]
     assert all(e["prompt"] is None and e["role"] == "solver" for e in batch["episodes"])
     html = (tmp_path / "b" / "index.html").read_text()
-    assert "</script><b>" not in html and "\\u003c/script>\\u003cb>" in html  # the chat cannot close the script
+    assert (
+        "</script><b>" not in html and "\\u003c/script>\\u003cb>" in html
+    )  # the chat cannot close the script
     assert "http://" not in html and "https://" not in html  # no network, no CDN
 
 
@@ -126,7 +128,16 @@ def test_label_studio_import_has_tasks_videos_and_a_timeline_config(session, tmp
     lengths = {0: 37, 1: 25, 2: 10}
     for task in tasks:
         data = task["data"]
-        assert set(data) >= {"video", "prompt", "chat", "session_id", "episode_id", "role", "first_step", "fps"}
+        assert set(data) >= {
+            "video",
+            "prompt",
+            "chat",
+            "session_id",
+            "episode_id",
+            "role",
+            "first_step",
+            "fps",
+        }
         assert data["session_id"] == "s0" and data["role"] == "solver" and data["fps"] == 30.0
         with av.open(str(out / data["video"])) as container:
             stream = container.streams.video[0]
@@ -136,9 +147,13 @@ def test_label_studio_import_has_tasks_videos_and_a_timeline_config(session, tmp
     config = ET.fromstring((out / "label_config.xml").read_text())
     assert config.tag == "View"
     video = config.find("Video")
-    assert video.get("name") == "video" and video.get("value") == "$video" and video.get("frameRate") == "30.0"
+    assert (
+        video.get("name") == "video" and video.get("value") == "$video" and video.get("frameRate") == "30.0"
+    )
     timeline = config.find("TimelineLabels")
-    assert timeline.get("toName") == "video" and [label.get("value") for label in timeline] == ["success here"]
+    assert timeline.get("toName") == "video" and [label.get("value") for label in timeline] == [
+        "success here"
+    ]
     choices = config.find("Choices")
     assert choices.get("toName") == "video" and choices.get("choice") == "single"
     assert [c.get("value") for c in choices] == ["success", "unsuccessful"]
