@@ -7,7 +7,11 @@ from pathlib import Path
 
 POLICIES = ("scripted", "random", "idle", "default")
 """Solver policies the server can run until trained checkpoints are bundled."""
-LOOPBACK_PREFIXES = ("tcp/127.", "tcp/localhost:", "tcp/[::1]:", "udp/127.", "unixsock-stream/")
+LOOPBACK_PREFIXES = tuple(
+    f"{protocol}/{host}"
+    for protocol in ("tcp", "tls", "udp", "quic")
+    for host in ("127.", "localhost:", "[::1]:")
+) + ("unixsock-stream/",)
 
 
 def is_loopback(endpoint: str) -> bool:
@@ -24,7 +28,8 @@ class ServerConfig:
     allow_remote: bool = False
     """Must be True to listen on a non-loopback endpoint (`--allow-remote`), so a typo never exposes a server."""
     zenoh_config: str = ""
-    """Optional Zenoh JSON5 config file (TLS, user/password); its listen endpoints are replaced by `listen`."""
+    """Optional Zenoh JSON5 config file: TLS (`transport.link.tls`) and user/password authentication
+    (`transport.auth.usrpwd`), see docs/networking.md; its mode and endpoints are replaced by `listen`."""
     policy: str = "scripted"
     """The solver (or, when the human solves, setter) policy: one of `POLICIES`."""
     max_sessions: int = 4
@@ -56,6 +61,11 @@ class ServerConfig:
             raise ValueError(
                 f"ServerConfig.listen: {self.listen} accepts other machines; pass --allow-remote "
                 "(and a --zenoh-config with TLS or user/password) to listen off loopback"
+            )
+        if self.zenoh_config and not Path(self.zenoh_config).is_file():
+            raise ValueError(
+                f"ServerConfig.zenoh_config: {self.zenoh_config!r} is not a file; pass a Zenoh JSON5 config "
+                "file (see docs/networking.md) or leave it empty"
             )
         if self.policy not in POLICIES and not Path(self.policy).is_dir():
             raise ValueError(

@@ -2,13 +2,16 @@
 
 Every method that touches the simulator runs on the `Stepper` thread (`tick`, and the control jobs the
 server hands it through `Stepper.call`); `say` and `teleop` only queue inputs under a lock, from any
-thread, for the next tick.
+thread, for the next tick. What is slow and needs no GL stays off that thread, so a new episode in one
+session does not stall the others: rooms are sampled ahead (`NextRoom`, or `room_for` on the request's
+thread) and the recording is written by the session's `Recorder` thread.
 """
 
 from __future__ import annotations
 
 import collections
 import logging
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -17,7 +20,9 @@ import cv2
 import numpy as np
 
 from agent_server.config import ServerConfig
+from agent_server.next_room import NextRoom, room_for
 from agent_server.players import HUMAN, draw_prompt, make_player, player_info
+from agent_server.recorder import Recorder
 from recordings import live, protocol
 from recordings.writer import SessionWriter
 from sim.actions import NOOP, AvatarAction
@@ -48,8 +53,13 @@ class LiveSession:
         self.sim_config = SimConfig(viewer_size=config.viewer_size, control_hz=config.control_hz)
         self.world = Playroom(self.sim_config)
         self._seeds = np.random.default_rng([config.seed, index])
-        # Made by the caller off the stepper thread when it can (starting its encoder takes a while).
-        self.writer = writer
+        self._seeds_lock = threading.Lock()
+        # The writer is made by the caller off the stepper thread (starting its encoder takes a while).
+        self.recorder = Recorder(writer, name=f"recorder-{session_id}") if writer is not None else None
+        self.finished = threading.Event()
+        """Set once the recording is closed (`finish`)."""
+        self._next_room = NextRoom()
+        self._next_room.prepare(self._draw_seed())
         self.human_roles: set[str] = {"setter"}
         self.clients: set[str] = set()
         self.orphaned_since: float | None = time.monotonic()
@@ -61,29 +71,50 @@ class LiveSession:
         self._teleop: dict[str, tuple[AvatarAction, int]] = {}
         self._idle = 0
         self._next_action = 0
-        self._episode = None
         self._players: dict[str, object] = {}
         self._obs = None
+        self._recording = False
         self._recorded = 0
+        self._internals: dict[str, float | tuple[float, ...]] = {}
         self._task = None
         self._task_state, self._task_reason, self._task_success = "", "", None
         self._prompt, self._modifier = "", ""
         self._started_at = time.monotonic()
 
     # ------------------------------------------------------------------------------- lifecycle
-    def start(self, seed: int | None, prompt: str, human_role: str) -> dict[str, str]:
-        """Starts the first episode (on the stepper thread)."""
+    def start(self, room: RoomSpec | None, prompt: str, human_role: str) -> dict[str, str]:
+        """Starts the first episode in `room` (None: the next drawn one), on the stepper thread."""
         self.human_roles = {human_role}
-        return self._start_episode(seed, prompt, "", "")
+        return self._start_episode(room, prompt, "")
 
     def close(self) -> None:
-        """Ends the open episode (reason "abort"), closes the recording and the simulator (stepper thread)."""
+        """Ends the open episode (reason "abort") and frees the simulator (stepper thread); then call `finish`."""
         try:
             self._end_episode(None, None, reason="abort")
         finally:
-            if self.writer is not None:
-                self.writer.close()
             self.world.close()
+
+    def finish(self) -> None:
+        """Writes what the recorder holds and closes the recording (any thread but the stepper's)."""
+        try:
+            if self.recorder is not None:
+                self.recorder.close()
+        finally:
+            self.finished.set()
+
+    def room_for(self, seed: int | None, roomspec_json: str = "") -> RoomSpec:
+        """Returns the room a request asks for, made on the caller's thread: its RoomSpec JSON, its seed's
+        room, or the next drawn one (sampled ahead). Raises ValueError for a bad RoomSpec."""
+        return room_for(seed, roomspec_json) or self._take_next_room()
+
+    def _draw_seed(self) -> int:
+        with self._seeds_lock:
+            return int(self._seeds.integers(2**31))
+
+    def _take_next_room(self) -> RoomSpec:
+        if not self._next_room.ready:  # two requests raced for it: sample one here
+            self._next_room.prepare(self._draw_seed())
+        return self._next_room.take()
 
     # ------------------------------------------------------------------------------- inputs
     def say(self, role: str, text: str) -> int:
@@ -99,15 +130,17 @@ class LiveSession:
             return self._next_action
 
     # ------------------------------------------------------------------------------- control jobs
-    def new_episode(self, request: live.NewEpisode) -> dict[str, str]:
-        """Ends the current episode (abort) and starts another (on the session thread)."""
+    def new_episode(self, request: live.NewEpisode, room: RoomSpec | None = None) -> dict[str, str]:
+        """Ends the current episode (abort) and starts another in `room` (from `room_for`; None: the next
+        drawn one), on the stepper thread."""
         self._end_episode(None, None, reason="abort")
         if request.human_role:
             self.human_roles = {request.human_role}
         prompt, modifier = request.prompt, ""
         if request.draw_prompt:
-            prompt, modifier = draw_prompt(self._seeds)
-        return self._start_episode(request.seed, prompt, modifier, request.roomspec_json)
+            with self._seeds_lock:
+                prompt, modifier = draw_prompt(self._seeds)
+        return self._start_episode(room, prompt, modifier)
 
     def end_episode(self, request: live.EndEpisode) -> dict[str, str]:
         """Ends the episode with the human's verdict and starts the next room (on the session thread)."""
@@ -115,12 +148,13 @@ class LiveSession:
         if request.verdict and success_step is None:
             success_step = self.world.step_count
         ended = self._end_episode(request.verdict, success_step)
-        detail = self._start_episode(None, "", "", "")
+        detail = self._start_episode(None, "", "")
         return {**ended, **{f"next_{k}": v for k, v in detail.items()}}
 
     def draw_prompt(self) -> dict[str, str]:
         """Draws a prompt (and modifier) for the human setter; it is shown in the viewer and recorded."""
-        prompt, modifier = draw_prompt(self._seeds)
+        with self._seeds_lock:
+            prompt, modifier = draw_prompt(self._seeds)
         self._prompt, self._modifier = prompt, modifier
         return {"prompt": prompt, "modifier": modifier}
 
@@ -130,20 +164,13 @@ class LiveSession:
         return {"paused": str(paused).lower()}
 
     # ------------------------------------------------------------------------------- episodes
-    def _start_episode(
-        self, seed: int | None, prompt: str, modifier: str, roomspec_json: str
-    ) -> dict[str, str]:
-        if roomspec_json:
-            try:
-                spec = RoomSpec.from_json(roomspec_json)
-            except (ValueError, KeyError, TypeError) as exc:
-                raise ValueError(f"NewEpisode.roomspec_json: not a valid RoomSpec ({exc})") from exc
-            self._obs = self.world.reset(spec)
-        else:
-            seed = int(self._seeds.integers(2**31)) if seed is None else seed
-            self._obs = self.world.reset(seed=seed)
+    def _start_episode(self, room: RoomSpec | None, prompt: str, modifier: str) -> dict[str, str]:
+        # Only building the sampled room happens here (MJCF, compile, GL upload: the GL context's thread).
+        self._obs = self.world.reset(room if room is not None else self._take_next_room())
+        if not self._next_room.ready:
+            self._next_room.prepare(self._draw_seed())
         self.episode_id += 1
-        policy_seed = int(self._seeds.integers(2**31))
+        policy_seed = self._draw_seed()
         rng = np.random.default_rng(policy_seed)
         self._players = {
             role: make_player(self.config.policy, role, rng, self.sim_config)
@@ -158,7 +185,7 @@ class LiveSession:
             prompt = getattr(self._players["setter"], "prompt_text", "")
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
-        self._recorded, self._started_at = 0, time.monotonic()
+        self._recorded, self._started_at, self._internals = 0, time.monotonic(), {}
         with self._lock:
             self._said = {r: [] for r in ROLES}
             self._teleop = {}
@@ -166,8 +193,9 @@ class LiveSession:
         start = start_message(
             self.world, self.session_id, self.episode_id, roles, prompt, modifier, {"policy": policy_seed}
         )
-        if self.writer is not None:
-            self._episode = self.writer.start_episode(start)
+        if self.recorder is not None:
+            self.recorder.start_episode(start)
+            self._recording = True
         self._publish(protocol.KEY_EPISODE_START, protocol.encode(start))
         log.info("session %s: episode %d in room seed %s", self.session_id, self.episode_id, start.room_seed)
         return {"episode_id": str(self.episode_id), "room_seed": str(start.room_seed), "prompt": prompt}
@@ -187,9 +215,9 @@ class LiveSession:
             task_success=self._task_success,
         )
         path = ""
-        if self._episode is not None:
-            path = str(self._episode.end(end))
-            self._episode = None
+        if self._recording:
+            path = str(self.recorder.end_episode(end))
+            self._recording = False
         self._obs = None
         self._publish(protocol.KEY_EPISODE_END, protocol.encode(end))
         log.info(
@@ -216,7 +244,7 @@ class LiveSession:
                 "session %s: step failed; the episode is saved and a new one starts", self.session_id
             )
             self._end_episode(None, None, reason="crashed")
-            self._start_episode(None, "", "", "")
+            self._start_episode(None, "", "")
 
     def _human_action(self, role: str) -> AvatarAction:
         with self._lock:
@@ -241,11 +269,12 @@ class LiveSession:
                 actions[role] = self._human_action(role)
             else:
                 actions[role] = AvatarAction.parse(self._players[role].act(obs[role], scene))
+        self._internals = _internals_of(self._players.get("solver"))
         for role, action in actions.items():
             if action.say and role == "setter" and self._task is None:
                 self._set_task(scene, action.say)
-        if self._episode is not None:
-            self._episode.add_step(
+        if self._recording:
+            self.recorder.add_step(
                 step_message(self.episode_id, world, obs, actions, self._task_state or None)
             )
             self._recorded += 1
@@ -257,7 +286,7 @@ class LiveSession:
         self._publish_view(actions)
         if time.monotonic() - self._started_at > self.config.episode_limit_s:
             self._end_episode(None, None, reason="timeout")
-            self._start_episode(None, "", "", "")
+            self._start_episode(None, "", "")
 
     def _set_task(self, scene, text: str) -> None:
         instruction = parse(text)
@@ -331,5 +360,21 @@ class LiveSession:
             prompt=prompt,
             human_roles=tuple(sorted(self.human_roles)),
             loop_hz=round(self.loop_hz(), 3),
+            internals=self._internals if not paused else {},
         )
         self._publish(live.KEY_VIEWER, live.encode(message))
+
+
+def _internals_of(player: object) -> dict[str, float | tuple[float, ...]]:
+    """Returns a policy's `last_internals` fit for the wire (finite numbers, at most 64 per vector); {} for
+    players that have none (scripted, random)."""
+    found = getattr(player, "last_internals", None) or {}
+    out: dict[str, float | tuple[float, ...]] = {}
+    for name, value in list(found.items())[:64]:
+        if isinstance(value, tuple | list):
+            values = tuple(float(v) for v in value[: live.MAX_INTERNAL_VALUES])
+            if values and all(math.isfinite(v) for v in values):
+                out[str(name)[:64]] = values
+        elif isinstance(value, int | float) and math.isfinite(value):
+            out[str(name)[:64]] = float(value)
+    return out

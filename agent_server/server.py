@@ -20,7 +20,7 @@ from pathlib import Path
 
 import zenoh
 
-from agent_server.config import ServerConfig
+from agent_server.config import ServerConfig, is_loopback
 from agent_server.live_session import LiveSession
 from agent_server.stepper import Stepper
 from recordings import live, protocol
@@ -31,8 +31,12 @@ log = logging.getLogger("agent_server")
 
 
 def zenoh_config(mode: str, listen: str = "", connect: str = "", config_file: str = "") -> zenoh.Config:
-    """Returns a Zenoh config: the given endpoints, multicast scouting off (peers meet only as told)."""
-    config = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    """Returns a Zenoh config: `config_file`'s settings (TLS, user/password; docs/networking.md) with the
+    given mode and endpoints, multicast scouting off (peers meet only as told)."""
+    try:
+        config = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    except zenoh.ZError as exc:
+        raise ValueError(f"--zenoh-config {config_file}: not a valid Zenoh config ({exc})") from None
     config.insert_json5("mode", json.dumps(mode))
     config.insert_json5("listen/endpoints", json.dumps([listen] if listen else []))
     config.insert_json5("connect/endpoints", json.dumps([connect] if connect else []))
@@ -53,6 +57,8 @@ class AgentServer:
         self.last_closed: LiveSession | None = None
         """The session closed last (benchmarks read its tick times)."""
         self._lock = threading.Lock()
+        self._finishing: set[LiveSession] = set()
+        """Closed sessions whose recorders are still writing; `stop` waits for them."""
         self._stop = threading.Event()
         self._z = None
         self._keep: list = []
@@ -62,6 +68,11 @@ class AgentServer:
     def start(self) -> AgentServer:
         """Opens the Zenoh session and declares the server's queryables and tokens."""
         cfg = self.config
+        if cfg.policy not in ("scripted", "random", "idle"):
+            # Import torch and read the weights now, not on the stepper thread when the first session opens.
+            from training.policies import load_policy
+
+            load_policy(cfg.policy)
         self._z = zenoh.open(zenoh_config("peer", listen=cfg.listen, config_file=cfg.zenoh_config))
         z, sid = self._z, self.server_id
         self.stepper.start()
@@ -72,6 +83,10 @@ class AgentServer:
             z.liveliness().declare_token(live.KEY_SERVER_ALIVE.format(server=sid)),
         ]
         log.info("agent server %s listening on %s (policy %s)", sid, cfg.listen, cfg.policy)
+        if not is_loopback(cfg.listen) and not cfg.zenoh_config:
+            log.warning(
+                "listening off loopback without --zenoh-config: no TLS, no user/password; anyone may connect"
+            )
         return self
 
     def serve_forever(self) -> None:
@@ -104,6 +119,8 @@ class AgentServer:
         self._stop.set()
         for session_id in list(self.sessions):
             self._close_session(session_id)
+        for session in list(self._finishing):  # closed by a request a moment ago: let it finish writing
+            session.finished.wait(120.0)
         self.stepper.stop()
         for entity in self._keep:
             try:
@@ -140,27 +157,29 @@ class AgentServer:
             index = self._count
         session_id = f"{self.server_id}-{index:03d}"
 
-        # The recorder's encoder process starts here, off the stepper thread, so other sessions keep time.
-        record = self.config.record_dir
-        writer = SessionWriter(Path(record) / session_id, session_id) if record else None
-
-        def create() -> LiveSession:
-            session = LiveSession(session_id, self.config, self._publish, index, writer)
-            try:
-                session.start(request.seed, live.normalise_text(request.prompt), request.human_role)
-            except Exception:
-                session.close()
-                raise
-            self.stepper.sessions[session_id] = session
-            return session
-
+        # What needs no GL happens here, off the stepper thread, so other sessions keep time: the recorder's
+        # encoder process starts, and the first room is sampled.
+        session = None
         try:
-            session = self.stepper.call(create)
+            record = self.config.record_dir
+            writer = SessionWriter(Path(record) / session_id, session_id) if record else None
+            session = LiveSession(session_id, self.config, self._publish, index, writer)
+            room = session.room_for(request.seed)
+
+            def create() -> None:
+                try:
+                    session.start(room, live.normalise_text(request.prompt), request.human_role)
+                except Exception:
+                    session.close()
+                    raise
+                self.stepper.sessions[session_id] = session
+
+            self.stepper.call(create)
             with self._lock:
                 self.sessions[session_id] = session
         except BaseException:
-            if writer is not None and session_id not in self.stepper.sessions:
-                writer.close()
+            if session is not None and session_id not in self.stepper.sessions:
+                session.finish()
             raise
         finally:
             with self._lock:
@@ -171,13 +190,17 @@ class AgentServer:
     def _close_session(self, session_id: str) -> None:
         with self._lock:
             session = self.sessions.pop(session_id, None)
-        if session is None:
-            return
+            if session is None:
+                return
+            self._finishing.add(session)
         self.last_closed = session
         try:
             self.stepper.call(lambda: (self.stepper.sessions.pop(session_id, None), session.close()))
         except Exception:
             log.exception("session %s: closing failed", session_id)
+        finally:
+            session.finish()  # the recording's last writes, off the stepper thread
+            self._finishing.discard(session)
         token = getattr(session, "token", None)
         if token is not None:
             try:
@@ -288,7 +311,8 @@ class AgentServer:
             action = AvatarAction(m.move, (float(m.look[0]), float(m.look[1])), m.grab)
             return session.teleop(m.role, action, m.steps), {}
         if isinstance(m, live.NewEpisode):
-            return 0, self.stepper.call(lambda: session.new_episode(m))
+            room = session.room_for(m.seed, m.roomspec_json)  # sampled here, not on the stepper thread
+            return 0, self.stepper.call(lambda: session.new_episode(m, room))
         if isinstance(m, live.EndEpisode):
             return session.world.step_count, self.stepper.call(lambda: session.end_episode(m))
         if isinstance(m, live.Pause):

@@ -1,12 +1,12 @@
 """The light play client: a live session from the terminal, a Rerun web viewer, and a Python API.
 
-`Session` and `SessionError` load on first use, so `import playclient.cli` (the `playroom` parser) stays
+`Session`, `SessionError` and `ServerGone` load on first use, so `import playclient.cli` (the `playroom` parser) stays
 free of zenoh and numpy.
 """
 
 import importlib
 
-__all__ = ["Session", "SessionError"]
+__all__ = ["ServerGone", "Session", "SessionError"]
 
 
 def __getattr__(name: str):

@@ -118,6 +118,9 @@ def _play(args: argparse.Namespace) -> int:
             run_terminal(commands, Path.home() / ".cache" / "playroom" / "play_history")
         if args.stats:
             _write_stats(args.stats, commands, time.process_time() - cpu0, time.monotonic() - wall0)
+        if session.gone:
+            print(f"playroom play: {session.gone}", file=sys.stderr)
+            return 1
         return 0
     finally:
         if session is not None:
@@ -147,6 +150,8 @@ def _run_script(commands, script: list[tuple[float, str]]) -> None:
         delay = at - (time.monotonic() - start)
         if delay > 0:
             time.sleep(delay)
+        if commands.session.gone:
+            return
         print(f"> {line}", flush=True)
         if not commands.run(line):
             return

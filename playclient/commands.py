@@ -52,6 +52,8 @@ class Commands:
             self.out(f"[task] {message.state}")
         elif kind == "EpisodeEnd":
             self.out(f"[episode {message.episode_id} saved: {message.reason}, {message.num_steps} steps]")
+        elif kind == "gone":
+            self.out(f"[{message}]")
 
     def status(self) -> str:
         """Returns the status line: session, episode, step, fps, latency, task."""
@@ -62,6 +64,8 @@ class Commands:
         latency = statistics.median(list(s.latencies_ms)[-30:]) if s.latencies_ms else float("nan")
         task = (step.task_state or "-") if step else "-"
         paused = " PAUSED" if step is not None and step.paused else ""
+        if s.gone:
+            paused = "  SERVER GONE: /quit"
         return (
             f"session {s.session_id}  episode {s.episode_id}  step {step.step if step else '-'}  "
             f"{fps:.0f} fps  {latency:.1f} ms  you: {s.role}  task: {task}{paused}"

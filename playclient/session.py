@@ -13,6 +13,7 @@ from __future__ import annotations
 import collections
 import json
 import secrets
+import socket
 import threading
 import time
 from collections.abc import Callable
@@ -26,9 +27,17 @@ class SessionError(RuntimeError):
     """The server refused a request (its reason is the text) or did not answer."""
 
 
+class ServerGone(SessionError):
+    """The session's server stopped, crashed or became unreachable (its liveliness token dropped)."""
+
+
 def client_config(connect: str, config_file: str = "") -> zenoh.Config:
-    """Returns a client-mode Zenoh config that connects to `connect` only."""
-    config = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    """Returns a client-mode Zenoh config that connects to `connect` only, with `config_file`'s settings
+    (TLS root certificate, user/password; see docs/networking.md)."""
+    try:
+        config = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    except zenoh.ZError as exc:
+        raise SessionError(f"--zenoh-config {config_file}: not a valid Zenoh config ({exc})") from None
     config.insert_json5("mode", '"client"')
     config.insert_json5("connect/endpoints", json.dumps([connect]))
     config.insert_json5("scouting/multicast/enabled", "false")
@@ -53,6 +62,10 @@ class Session:
         self.episodes_ended: list[protocol.EpisodeEnd] = []
         self.episodes_started: list[protocol.EpisodeStart] = []
         self.listeners: list[Callable[[str, object], None]] = []
+        """Called with (kind, message) for each message: kind "step", a protocol message's class name, or
+        "gone" (message: the reason) when the server or the session disappears."""
+        self.gone = ""
+        """Why the session is gone ("" while it lives): every later request and wait raises `ServerGone`."""
         self._cond = threading.Condition()
         self._last_step: tuple[int, int] | None = None
         sid = self.session_id
@@ -63,6 +76,14 @@ class Session:
             z.declare_subscriber(protocol.KEY_EPISODE_START.format(session=sid), self._on_message),
             z.declare_subscriber(protocol.KEY_EPISODE_END.format(session=sid), self._on_message),
             z.liveliness().declare_token(live.KEY_CLIENT_ALIVE.format(session=sid, client=client_id)),
+            # Zenoh drops a token when its owner closes it or its link dies (a SIGKILLed server's socket
+            # closes at once; a lost network after the transport lease, 10 s by default).
+            z.liveliness().declare_subscriber(
+                live.KEY_SERVER_ALIVE.format(server=server_id), self._on_alive, history=True
+            ),
+            z.liveliness().declare_subscriber(
+                live.KEY_SESSION_ALIVE.format(session=sid), self._on_alive, history=True
+            ),
         ]
         self.closed = False
 
@@ -101,7 +122,7 @@ class Session:
             return
         self.closed = True
         try:
-            if end_session:
+            if end_session and not self.gone:
                 self.request(live.CloseSession(self.session_id, self.client_id), timeout=10.0)
         finally:
             for entity in self._keep:
@@ -120,6 +141,8 @@ class Session:
     # ------------------------------------------------------------------------------- requests
     def request(self, message: live.LiveMessage, timeout: float = 10.0) -> live.Reply:
         """Sends a session request and returns the server's reply; raises SessionError on refusal."""
+        if self.gone:
+            raise ServerGone(self.gone)
         return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), message, timeout)
 
     def send_raw(self, payload: bytes, timeout: float = 5.0, session_id: str = "") -> live.Reply:
@@ -172,11 +195,14 @@ class Session:
 
     # ------------------------------------------------------------------------------- observing
     def wait_for(self, predicate: Callable[[live.LiveStep], bool], timeout: float = 5.0) -> live.LiveStep:
-        """Returns the first step (from now on, or the latest) for which `predicate` holds; TimeoutError if none."""
+        """Returns the first step (from now on, or the latest) for which `predicate` holds; TimeoutError if
+        none comes in time, `ServerGone` as soon as the server or session disappears."""
         deadline = time.monotonic() + timeout
         with self._cond:
             seen = None
             while True:
+                if self.gone:
+                    raise ServerGone(self.gone)
                 step = self.latest
                 if step is not None and step is not seen:
                     seen = step
@@ -213,6 +239,22 @@ class Session:
             self._cond.notify_all()
         self._notify("step", step)
 
+    def _on_alive(self, sample: zenoh.Sample) -> None:
+        if sample.kind != zenoh.SampleKind.DELETE or self.closed:
+            return
+        key = str(sample.key_expr)
+        if key.startswith(live.KEY_SERVER_ALIVE.format(server="")):
+            reason = f"server gone: server {self.server_id} stopped, crashed or became unreachable"
+        else:
+            reason = f"server gone: session {self.session_id} was closed by its server, or the server stopped"
+        with self._cond:
+            first = not self.gone
+            if first or reason.startswith("server gone: server"):  # the more telling reason wins
+                self.gone = reason + " (its liveliness token dropped)"
+            self._cond.notify_all()
+        if first:
+            self._notify("gone", self.gone)
+
     def _on_message(self, sample: zenoh.Sample) -> None:
         try:
             message = protocol.decode(sample.payload.to_bytes())
@@ -237,16 +279,47 @@ class Session:
                 pass
 
 
+REFUSALS_BEFORE_GIVING_UP = 3
+"""Failed opens, while the endpoint's port accepts connections, before the client says it was refused
+(a starting server may accept on its socket a moment before it can complete a Zenoh handshake)."""
+
+
 def _open(endpoint: str, config_file: str, timeout: float) -> zenoh.Session:
-    """Returns a Zenoh session connected to `endpoint`, retrying while a server starts up."""
-    deadline = time.monotonic() + timeout
+    """Returns a Zenoh session connected to `endpoint`, retrying while a server starts up.
+
+    When the port accepts connections but Zenoh's handshake keeps failing, the server is there and refuses
+    us (wrong user/password, a certificate we do not trust, TLS against plain TCP): say so at once.
+    """
+    config = client_config(endpoint, config_file)
+    deadline, refusals = time.monotonic() + timeout, 0
     while True:
         try:
-            return zenoh.open(client_config(endpoint, config_file))
+            return zenoh.open(config)
         except zenoh.ZError as exc:
+            refusals = refusals + 1 if _port_open(endpoint) else 0
+            if refusals >= REFUSALS_BEFORE_GIVING_UP:
+                how = f"--zenoh-config {config_file}" if config_file else "no --zenoh-config"
+                raise SessionError(
+                    f"{endpoint} refused the connection: wrong user/password, a server certificate not "
+                    f"signed by our root_ca_certificate, or TLS on one side only (check {how}; "
+                    "docs/networking.md)"
+                ) from None
             if time.monotonic() > deadline:
                 raise SessionError(f"could not connect to {endpoint} within {timeout} s ({exc})") from None
             time.sleep(0.2)
+
+
+def _port_open(endpoint: str) -> bool:
+    """Returns whether a tcp/tls/quic endpoint's host accepts a TCP connection on its port."""
+    protocol, _, address = endpoint.partition("/")
+    host, _, port = address.split("#", 1)[0].split("?", 1)[0].rpartition(":")
+    if protocol not in ("tcp", "tls") or not port.isdigit():
+        return False
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=1.0):
+            return True
+    except OSError:
+        return False
 
 
 def _find_server(z: zenoh.Session, timeout: float) -> str:

@@ -32,8 +32,16 @@ def run_terminal(commands: Commands, history_path: Path) -> None:
         bottom_toolbar=commands.status,
         refresh_interval=0.5,
     )
+
+    def on_gone(kind: str, message: object) -> None:  # leave the prompt at once (from zenoh's thread)
+        app = prompt.app
+        loop = getattr(app, "loop", None)
+        if kind == "gone" and app.is_running and loop is not None:
+            loop.call_soon_threadsafe(lambda: app.exit(exception=EOFError()))
+
+    commands.session.listeners.append(on_gone)
     with patch_stdout():
-        while True:
+        while not commands.session.gone:
             try:
                 line = prompt.prompt(f"{commands.session.role}> ")
             except (EOFError, KeyboardInterrupt):

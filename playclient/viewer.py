@@ -2,7 +2,10 @@
 
 Entities: `solver`, `setter`, `overhead` (JPEG frames, logged as they arrive without decoding),
 `chat` (utterances), `actions/<role>/{move,look_x,look_y,grab}` and `noop/<role>` (1 when the avatar did
-nothing that step) as time series, `task` (the task check as text), on the `step` timeline.
+nothing that step) as time series, `task` (the task check as text), and a neural policy's internals
+(`LiveStep.internals`): every scalar as a time series under `policy/<name>` (no-op probabilities, grab
+probability, value, a discriminator's "reward"), every vector as a bar chart under `policy_bars/<name>`
+(the move probabilities), all on the `step` timeline.
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ def blueprint() -> rrb.Blueprint:
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="actions", name="actions"),
                 rrb.TimeSeriesView(origin="noop", name="no-op"),
+                rrb.TimeSeriesView(origin="policy", name="policy internals"),
+                rrb.BarChartView(origin="policy_bars/move_probs", name="move probabilities"),
                 rrb.TextLogView(origin="task", name="task state"),
             ),
             column_shares=[3, 2, 2],
@@ -95,7 +100,10 @@ class Viewer:
             noop = move == 0 and look[0] == 0 and look[1] == 0 and not grab
             rr.log(f"noop/{role}", rr.Scalars(float(noop)))
         for name, value in step.internals.items():
-            rr.log(f"internals/{name}", rr.Scalars(float(value)))
+            if isinstance(value, tuple):
+                rr.log(f"policy_bars/{name}", rr.BarChart(list(value)))
+            else:
+                rr.log(f"policy/{name}", rr.Scalars(float(value)))
         task = (step.task_state, step.task_reason)
         if task != self._task:
             self._task = task

@@ -44,6 +44,8 @@ MAX_TEXT_CHARS = 500
 """Utterances are cut to this many characters after normalising (the paper's chat lines are short)."""
 MAX_TELEOP_STEPS = 90
 """A teleop action is held for at most this many steps (3 s at 30 Hz)."""
+MAX_INTERNAL_VALUES = 64
+"""A policy internal that is a vector (a distribution over moves, ...) has at most this many values."""
 
 # Liveliness tokens (announcements): a server, each of its sessions, each client attached to a session.
 KEY_SERVER_ALIVE = "playroom/live/server/{server}"
@@ -56,6 +58,12 @@ KEY_CONTROL = "playroom/{session}/control"
 KEY_VIEWER = "playroom/{session}/viewer"
 
 VERDICTS = (True, False, None)
+
+
+class Internal:
+    """Wire type of one policy internal: a finite float (a probability, a value, a reward) or a tuple of at
+    most `MAX_INTERNAL_VALUES` finite floats (a distribution). A marker for the decoder and the type check;
+    the values themselves are plain floats and tuples."""
 
 
 def _fail(path: str, problem: str) -> typing.NoReturn:
@@ -330,8 +338,10 @@ class LiveStep(_Message):
     """The roles humans play now."""
     loop_hz: float = 0.0
     """The server's measured step rate over the last second."""
-    internals: dict[str, float] = field(default_factory=dict)
-    """Policy internals by name (e.g. "noop_prob", "move_prob.forward"); empty for scripted players."""
+    internals: dict[str, Internal] = field(default_factory=dict)
+    """The solver policy's internals this step by name, each a float or a tuple of floats (`Internal`): e.g.
+    "move_probs" (9 values, `recordings.protocol.MOVES` order), "grab_prob", "key_noop_prob",
+    "lang_noop_prob"; a discriminator would add "reward". Empty for scripted players."""
 
 
 LiveMessage = (
@@ -370,6 +380,15 @@ def _is_int(value: Any) -> bool:
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_internal(value: Any) -> bool:
+    """Returns whether `value` is a tuple of 1..MAX_INTERNAL_VALUES finite numbers."""
+    return (
+        isinstance(value, tuple)
+        and 0 < len(value) <= MAX_INTERNAL_VALUES
+        and all(_is_number(v) for v in value)
+    )
 
 
 def _validate_common(message: Any) -> None:
@@ -458,6 +477,12 @@ def _from_json(hint: Any, value: Any, blobs: list[bytes], path: str) -> Any:
             if not _is_number(value):
                 _fail(path, f"expected a finite number, got {value!r:.60}")
             return float(value)
+        if hint is Internal:
+            if _is_number(value):
+                return float(value)
+            if isinstance(value, list) and _is_internal(tuple(value)):
+                return tuple(float(v) for v in value)
+            _fail(path, f"expected a finite number or a list of 1-{MAX_INTERNAL_VALUES}, got {value!r:.60}")
         return NOT_A_LEAF
 
     return value_from_json(hint, value, path, leaf, max_items=1024)
@@ -483,6 +508,9 @@ def _typecheck(hint: Any, value: Any, path: str) -> None:
             _typecheck(typing.get_args(hint)[0], v, f"{path}[{i}]")
     elif hint is float:
         _check(path, _is_number(value), "a finite number", value)
+    elif hint is Internal:
+        allowed = f"a finite number or a tuple of 1-{MAX_INTERNAL_VALUES} finite numbers"
+        _check(path, _is_number(value) or _is_internal(value), allowed, value)
     elif hint is int:
         _check(path, _is_int(value), "an int", value)
     elif hint is bytes:

@@ -20,9 +20,11 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def running_server(record_dir: Path, *extra: str, server_id: str = "tst", grace_s: float = 1.0):
+def running_server(
+    record_dir: Path, *extra: str, server_id: str = "tst", grace_s: float = 1.0, endpoint: str = ""
+):
     """Yields (process, endpoint) of a server recording into `record_dir`; stops it (SIGTERM) after."""
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    endpoint = endpoint or f"tcp/127.0.0.1:{free_port()}"
     record_dir.mkdir(parents=True, exist_ok=True)
     command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", endpoint]
     command += ["--record", str(record_dir), "--server-id", server_id, "--grace", str(grace_s), *extra]

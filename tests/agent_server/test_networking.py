@@ -1,0 +1,138 @@
+"""Off loopback only with --allow-remote; Zenoh's TLS and user/password from a config file: the right
+credentials play, wrong or missing ones are refused with a clear error (a certificate made in the test)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+from live_testlib import ROOT, free_port, running_server, server_log
+
+from playclient import Session, SessionError
+
+
+def _openssl(*args: str, cwd) -> None:
+    subprocess.run(["openssl", *args], cwd=cwd, check=True, capture_output=True, timeout=60)
+
+
+@pytest.fixture(scope="module")
+def tls_files(tmp_path_factory):
+    """A test CA, a server certificate it signs for localhost, a user dictionary and three client configs."""
+    if shutil.which("openssl") is None:
+        pytest.skip("the openssl command is not installed (apt-get install openssl)")
+    d = tmp_path_factory.mktemp("tls")
+    _openssl(
+        "req",
+        "-x509",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "ca.key",
+        "-out",
+        "ca.pem",
+        "-days",
+        "2",
+        "-subj",
+        "/CN=playroom test CA",
+        cwd=d,
+    )
+    _openssl(
+        "req",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "server.key",
+        "-out",
+        "server.csr",
+        "-subj",
+        "/CN=localhost",
+        cwd=d,
+    )
+    (d / "san.cnf").write_text("subjectAltName=DNS:localhost,IP:127.0.0.1\n")
+    _openssl(
+        "x509",
+        "-req",
+        "-in",
+        "server.csr",
+        "-CA",
+        "ca.pem",
+        "-CAkey",
+        "ca.key",
+        "-CAcreateserial",
+        "-out",
+        "server.pem",
+        "-days",
+        "2",
+        "-extfile",
+        "san.cnf",
+        cwd=d,
+    )
+    (d / "users.txt").write_text("alice:right-password\n")
+    server = {
+        "transport": {
+            "link": {
+                "tls": {
+                    "listen_certificate": str(d / "server.pem"),
+                    "listen_private_key": str(d / "server.key"),
+                }
+            },
+            "auth": {"usrpwd": {"dictionary_file": str(d / "users.txt")}},
+        }
+    }
+    (d / "server.json5").write_text(json.dumps(server))
+
+    def client(name, auth):
+        config = {"transport": {"link": {"tls": {"root_ca_certificate": str(d / "ca.pem")}}}}
+        if auth:
+            config["transport"]["auth"] = {"usrpwd": auth}
+        (d / name).write_text(json.dumps(config))
+        return str(d / name)
+
+    return {
+        "server": str(d / "server.json5"),
+        "right": client("right.json5", {"user": "alice", "password": "right-password"}),
+        "wrong": client("wrong.json5", {"user": "alice", "password": "guess"}),
+        "none": client("none.json5", None),
+    }
+
+
+def test_listening_off_loopback_needs_allow_remote(tmp_path):
+    command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", f"tcp/0.0.0.0:{free_port()}"]
+    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "--allow-remote" in result.stderr, result.stderr
+
+
+def test_tls_with_user_password_admits_the_right_credentials_only(tmp_path, tls_files):
+    endpoint = f"tls/localhost:{free_port()}"
+    extra = ("--zenoh-config", tls_files["server"])
+    with running_server(tmp_path, *extra, endpoint=endpoint) as (process, endpoint):
+        with Session.connect(endpoint, seed=3, timeout=60.0, config_file=tls_files["right"]) as s:
+            s.wait_for(lambda st: st.step >= 2, timeout=20)
+            reply = s.say("lift the robot")
+            heard = s.wait_for(lambda st: st.heard.get("solver") == "lift the robot", timeout=10)
+            assert heard.step - reply.step == 1
+        for config in ("wrong", "none"):
+            with pytest.raises(SessionError, match="refused the connection"):
+                Session.connect(endpoint, timeout=60.0, config_file=tls_files[config])
+        # The terminal client says the same and exits 1 (no hang until its 60 s connect timeout).
+        command = [
+            sys.executable,
+            "-m",
+            "playroom_cli.main",
+            "play",
+            "--connect",
+            endpoint,
+            "--viewer",
+            "none",
+        ]
+        command += ["--zenoh-config", tls_files["wrong"]]
+        result = subprocess.run(
+            command, cwd=ROOT, capture_output=True, text=True, timeout=55, stdin=subprocess.DEVNULL
+        )
+        assert result.returncode == 1 and "refused the connection" in result.stderr, result.stderr
+        assert process.poll() is None, server_log(tmp_path)
