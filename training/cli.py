@@ -16,6 +16,15 @@ def register_cli(sub, bench) -> None:
     gen.add_argument("--workers", type=int, default=1)
     gen.add_argument("--seed", type=int, default=0)
     gen.add_argument("--max-seconds", type=float, default=120.0, help="episode limit (paper: 120 s)")
+    gen.add_argument(
+        "--type",
+        default="human-demonstration",
+        help="annotation episode type: human-demonstration, solver-offline, setter-offline, joint-offline",
+    )
+    gen.add_argument("--policy", default="scripted", help="the agent: scripted, random, idle, default or DIR")
+    gen.add_argument("--setter-policy", default=None, help="the agent setter (default: --policy)")
+    gen.add_argument("--replay", default=None, help="solver-offline: sessions whose setters are replayed")
+    gen.add_argument("--stop-at-verdict", action="store_true", help="end offline episodes at the verdict")
     gen.set_defaults(handler=_generate)
 
     ev = sub.add_parser("eval", help="evaluate agents")
@@ -43,6 +52,9 @@ def register_cli(sub, bench) -> None:
     setter.add_argument("dir", help="a session directory or a directory of sessions")
     setter.add_argument("--json", action="store_true", help="print one JSON object only")
     setter.set_defaults(handler=_eval_setter)
+    from training.evaluation.cli import register_eval_cli  # stdlib-only module: the parser stays light
+
+    register_eval_cli(ev_sub)
 
     train = sub.add_parser("train", help="behavioural cloning of the paper's agent on recorded episodes")
     train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
@@ -64,14 +76,23 @@ def register_cli(sub, bench) -> None:
 def _generate(args: argparse.Namespace) -> int:
     from training.generate import GenerateConfig, generate
 
-    config = GenerateConfig(
-        out=args.out,
-        episodes=args.episodes,
-        seed=args.seed,
-        prompts=tuple(args.prompts) if args.prompts else None,
-        workers=args.workers,
-        max_seconds=args.max_seconds,
-    )
+    try:
+        config = GenerateConfig(
+            out=args.out,
+            episodes=args.episodes,
+            seed=args.seed,
+            prompts=tuple(args.prompts) if args.prompts else None,
+            workers=args.workers,
+            max_seconds=args.max_seconds,
+            episode_type=args.type,
+            policy=args.policy,
+            setter_policy=args.setter_policy,
+            replay=args.replay,
+            stop_at_verdict=args.stop_at_verdict,
+        )
+    except ValueError as exc:
+        print(f"playroom generate: {exc}", file=sys.stderr)
+        return 2
     results = generate(config)
     wins = sum(bool(r["success"]) for r in results)
     print(

@@ -40,8 +40,30 @@ class GenerateConfig:
     """Episode limit (paper: 2 minutes)."""
     codec: str = "h264"
     """Frame codec of the recordings (see `recordings.codec`)."""
+    episode_type: str = "human-demonstration"
+    """Annotation episode type (`training.annotation.EPISODE_TYPES`): scripted human stand-ins by default."""
+    policy: str = "scripted"
+    """The agent of the offline types: scripted, random, idle, default or a checkpoint directory."""
+    setter_policy: str | None = None
+    """The agent setter of setter/joint offline episodes (None: `policy`)."""
+    replay: str | None = None
+    """Recorded sessions whose setters solver-offline episodes replay."""
+    stop_at_verdict: bool = False
+    """End offline episodes at the task check's verdict instead of the paper's fixed 2 minutes."""
 
     def __post_init__(self) -> None:
+        from training.annotation import EPISODE_TYPES, OFFLINE_TYPES
+
+        if self.episode_type not in ("human-demonstration", *OFFLINE_TYPES):
+            live = "solver-online is recorded by `playroom serve --record DIR` with a person as setter"
+            raise ValueError(
+                f"--type {self.episode_type!r}; allowed: human-demonstration, {', '.join(OFFLINE_TYPES)}"
+                + (f" ({live})" if self.episode_type in EPISODE_TYPES else "")
+            )
+        if self.episode_type == "solver-offline" and not self.replay:
+            raise ValueError(
+                "--type solver-offline needs --replay DIR: recorded episodes whose setter is replayed"
+            )
         if self.episodes < 1:
             raise ValueError(f"GenerateConfig.episodes: {self.episodes}; need at least 1")
         if self.workers < 1:
@@ -79,6 +101,7 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
     from sim.prompts import sample_prompt
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter, ScriptedSolver
+    from training.annotation import mark
     from training.rollout import role_info, run_episode, start_message
 
     seq = np.random.SeedSequence([seed, episode_id])
@@ -98,7 +121,7 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
             {"setter": role_info(setter), "solver": role_info(solver)},
             prompt=choice.text,  # what the setter read, prompt and modifier together
             modifier=choice.modifier or "",
-            seeds={"run": seed, "room": room_seed},
+            seeds=mark({"run": seed, "room": room_seed}, "human-demonstration"),
         )
         episode = session.start_episode(start)
 
@@ -151,10 +174,36 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
         if leftover.exists():
             shutil.rmtree(leftover)
     world = Playroom(SimConfig())
+    replays = None
+    if config.episode_type == "solver-offline":
+        from training.annotation import replay_sources
+
+        replays = replay_sources(config.replay)
     out = []
     with SessionWriter(root, session_id, WriterConfig(codec=CodecConfig(config.codec))) as session:
         for i in todo:
-            out.append(play_language_game(world, i, config.seed, config.prompts, config.max_seconds, session))
+            if config.episode_type == "human-demonstration":
+                out.append(
+                    play_language_game(world, i, config.seed, config.prompts, config.max_seconds, session)
+                )
+                continue
+            from training.annotation import play_annotation_episode
+
+            out.append(
+                play_annotation_episode(
+                    world,
+                    config.episode_type,
+                    i,
+                    config.seed,
+                    config.prompts,
+                    config.max_seconds,
+                    session,
+                    config.policy,
+                    config.setter_policy,
+                    replays,
+                    config.stop_at_verdict,
+                )
+            )
     world.close()
     return out
 

@@ -1,0 +1,233 @@
+"""The transformer evaluation model (appendix "Evaluation models", model RC·S·Tr) and its losses.
+
+Inputs are embedded into one sequence [dummy x2, frames x F, instruction x 16, answer x 10], each element
+plus a segment embedding (4: dummy, video, instruction, answer) and a position embedding (time order), and
+passed through GPT-2-style blocks with standard (unmasked) attention and no dropout; padding ids are
+masked out of attention. The mean of the non-dummy outputs, concatenated with the dummy outputs, goes
+through an MLP to the success logit; optional heads score language matching (ELM) and the success frame.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from training.evaluation.configuration import EvalModelConfig
+
+FRAME_HEIGHT, FRAME_WIDTH = 72, 96
+"""The solver's first-person frames (`sim.SimConfig.view_size`)."""
+SEGMENT_DUMMY, SEGMENT_VIDEO, SEGMENT_INSTRUCTION, SEGMENT_ANSWER = range(4)
+
+
+class _Basic(nn.Module):
+    def __init__(self, inputs: int, channels: int, stride: int) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(inputs, channels, 3, stride, 1, bias=False)
+        self.norm1 = nn.GroupNorm(1, channels)
+        self.conv2 = nn.Conv2d(channels, channels, 3, 1, 1, bias=False)
+        self.norm2 = nn.GroupNorm(1, channels)
+        self.skip = (
+            nn.Conv2d(inputs, channels, 1, stride, bias=False) if (stride, inputs) != (1, channels) else None
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = self.norm2(self.conv2(F.relu(self.norm1(self.conv1(x)))))
+        return F.relu(y + (x if self.skip is None else self.skip(x)))
+
+
+class _Bottleneck(nn.Module):
+    def __init__(self, inputs: int, channels: int, stride: int) -> None:
+        super().__init__()
+        mid = channels // 4
+        self.body = nn.Sequential(
+            nn.Conv2d(inputs, mid, 1, bias=False), nn.BatchNorm2d(mid), nn.ReLU(),
+            nn.Conv2d(mid, mid, 3, stride, 1, bias=False), nn.BatchNorm2d(mid), nn.ReLU(),
+            nn.Conv2d(mid, channels, 1, bias=False), nn.BatchNorm2d(channels),
+        )  # fmt: skip
+        self.skip = (
+            nn.Sequential(nn.Conv2d(inputs, channels, 1, stride, bias=False), nn.BatchNorm2d(channels))
+            if (stride, inputs) != (1, channels)
+            else nn.Identity()
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return F.relu(self.body(x) + self.skip(x))
+
+
+def vision_network(config: EvalModelConfig) -> nn.Module:
+    """Returns the frame encoder: (N, 3, H, W) float -> (N, d_model)."""
+    if config.vision == "resnet50":
+        # ResNet-50 (he2016deep) with its classifier replaced by a d_model-dimensional output (appendix).
+        layers: list[nn.Module] = [
+            nn.Conv2d(3, 64, 7, 2, 3, bias=False), nn.BatchNorm2d(64), nn.ReLU(), nn.MaxPool2d(3, 2, 1),
+        ]  # fmt: skip
+        inputs = 64
+        for channels, blocks, stride in ((256, 3, 1), (512, 4, 2), (1024, 6, 2), (2048, 3, 2)):
+            for b in range(blocks):
+                layers.append(_Bottleneck(inputs, channels, stride if b == 0 else 1))
+                inputs = channels
+    else:
+        layers, inputs = [], 3
+        for channels in config.cnn_channels:
+            layers.append(_Basic(inputs, channels, 2))
+            inputs = channels
+    layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(inputs, config.d_model)]
+    return nn.Sequential(*layers)
+
+
+def _mlp(inputs: int, hidden: tuple[int, ...], outputs: int) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(inputs, width), nn.ReLU()]
+        inputs = width
+    return nn.Sequential(*layers, nn.Linear(inputs, outputs))
+
+
+class EvalModel(nn.Module):
+    """Scores an episode's success from its frames, the setter's instruction and the solver's first answer."""
+
+    def __init__(self, config: EvalModelConfig) -> None:
+        super().__init__()
+        from sim import language
+
+        if config.vocab_size < len(language.VOCAB):
+            raise ValueError(
+                f"EvalModelConfig.vocab_size {config.vocab_size} < {len(language.VOCAB)} words of sim.language"
+            )
+        self.config = config
+        d = config.d_model
+        self.vision = vision_network(config)
+        # Separate lookup tables for the two texts (appendix: "a separate learnable parameter lookup").
+        self.instruction_embedding = nn.Embedding(config.vocab_size, d)
+        self.answer_embedding = nn.Embedding(config.vocab_size, d)
+        self.dummy = nn.Parameter(torch.randn(config.dummy_tokens, d) * 0.02)
+        self.segment_embedding = nn.Embedding(4, d)
+        self.position_embedding = nn.Embedding(config.sequence_length, d)
+        block = nn.TransformerEncoderLayer(
+            d, config.heads, 4 * d, dropout=0.0, activation="gelu", batch_first=True, norm_first=True
+        )
+        self.transformer = nn.TransformerEncoder(block, config.layers, enable_nested_tensor=False)
+        self.final_norm = nn.LayerNorm(d)
+        pooled = d * (1 + config.dummy_tokens)
+        self.success_head = _mlp(pooled, config.mlp_hidden, 1)
+        self.elm_head = None if config.elm_shared_head else _mlp(pooled, config.mlp_hidden, 1)
+        self.frame_head = (
+            _mlp(pooled, config.mlp_hidden, config.num_frames + 1) if config.success_frame_head else None
+        )
+        segments = (
+            [SEGMENT_DUMMY] * config.dummy_tokens
+            + [SEGMENT_VIDEO] * config.num_frames
+            + [SEGMENT_INSTRUCTION] * config.instruction_tokens
+            + [SEGMENT_ANSWER] * config.answer_tokens
+        )
+        self.register_buffer("segments", torch.tensor(segments), persistent=False)
+
+    def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
+        """Returns (B, F, d) frame embeddings of uint8 (B, F, H, W, 3) frames (already pooled or not)."""
+        b, f = frames.shape[:2]
+        x = frames.reshape(b * f, *frames.shape[2:]).permute(0, 3, 1, 2).float() / 255.0  # (B*F, 3, H, W)
+        pool = self.config.frame_pool
+        if x.shape[-2] == FRAME_HEIGHT and pool > 1:
+            x = F.avg_pool2d(x, pool)
+        return self.vision(x - 0.5).reshape(b, f, -1)
+
+    def pooled(self, video: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor) -> torch.Tensor:
+        """Returns (B, d * (1 + dummies)): the transformer's pooled output for embedded video and text ids."""
+        b = video.shape[0]
+        c = self.config
+        tokens = torch.cat(
+            [
+                self.dummy.expand(b, -1, -1),
+                video,
+                self.instruction_embedding(instruction),
+                self.answer_embedding(answer),
+            ],
+            dim=1,
+        )  # (B, L, d)
+        positions = torch.arange(c.sequence_length, device=tokens.device)
+        tokens = (
+            tokens + self.segment_embedding(self.segments)[None] + self.position_embedding(positions)[None]
+        )
+        pad = torch.cat(
+            [
+                torch.zeros(b, c.dummy_tokens + c.num_frames, dtype=torch.bool, device=tokens.device),
+                instruction == 0,
+                answer == 0,
+            ],
+            dim=1,
+        )  # (B, L): True = padding, left out of attention and of the mean
+        out = self.final_norm(self.transformer(tokens, src_key_padding_mask=pad))
+        keep = (~pad[:, c.dummy_tokens :]).float()[..., None]  # (B, L - dummies, 1)
+        mean = (out[:, c.dummy_tokens :] * keep).sum(1) / keep.sum(1).clamp(min=1.0)
+        return torch.cat([mean, out[:, : c.dummy_tokens].flatten(1)], dim=1)
+
+    def forward(
+        self, frames: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor
+    ) -> dict[str, torch.Tensor]:
+        """Returns {"logit": (B,), "frame_logits": (B, F + 1) if the head is on} for a batch of episodes."""
+        pooled = self.pooled(self.encode_frames(frames), instruction.long(), answer.long())
+        out = {"logit": self.success_head(pooled)[:, 0]}
+        if self.frame_head is not None:
+            out["frame_logits"] = self.frame_head(pooled)
+        return out
+
+    def elm_logit(self, video: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor) -> torch.Tensor:
+        """Returns (B,) logits that the instruction belongs to the video (for L_ELM)."""
+        pooled = self.pooled(video, instruction.long(), answer.long())
+        head = self.success_head if self.elm_head is None else self.elm_head
+        return head(pooled)[:, 0]
+
+
+def shifted_instructions(
+    instruction: torch.Tensor, chosen: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Returns (instructions with the chosen rows' replaced by the next chosen row's, matched targets).
+
+    The appendix's ELM augmentation: shuffle the instruction of half of the successful episodes, keep the
+    video and answer. A row whose borrowed instruction has the same ids as its own is still a match.
+    """
+    out = instruction.clone()
+    rows = torch.nonzero(chosen).flatten()
+    if len(rows) >= 2:
+        out[rows] = instruction[rows.roll(1)]
+    matched = (out == instruction).all(dim=1)
+    return out, matched.float()
+
+
+def losses(
+    model: EvalModel,
+    frames: torch.Tensor,
+    instruction: torch.Tensor,
+    answer: torch.Tensor,
+    label: torch.Tensor,
+    success_frame: torch.Tensor,
+    generator: torch.Generator,
+) -> dict[str, torch.Tensor]:
+    """Returns the loss terms of one batch: "ev" (BCE), "elm", "frame" (if on), and their "total".
+
+    L_ELM is computed on the batch's successful episodes only, half of them with a shifted instruction
+    (paper Eq. ELM and appendix "Losses"); the success-frame cross entropy also on successes only.
+    """
+    c = model.config
+    video = model.encode_frames(frames)  # (B, F, d): shared by the success and ELM passes
+    instruction, answer, label = instruction.long(), answer.long(), label.float()
+    pooled = model.pooled(video, instruction, answer)
+    logit = model.success_head(pooled)[:, 0]
+    out = {"ev": F.binary_cross_entropy_with_logits(logit, label), "logit": logit.detach()}
+    total = (1.0 - c.elm_weight) * out["ev"]
+    positives = torch.nonzero(label > 0.5).flatten()
+    if c.elm_weight > 0 and len(positives) >= 2:
+        chosen = torch.rand(len(positives), generator=generator) < 0.5
+        if chosen.sum() < 2:
+            chosen[:2] = True
+        shifted, matched = shifted_instructions(instruction[positives], chosen)
+        elm = model.elm_logit(video[positives], shifted, answer[positives])
+        out["elm"] = F.binary_cross_entropy_with_logits(elm, matched)
+        total = total + c.elm_weight * out["elm"]
+    if model.frame_head is not None and len(positives):
+        frame_logits = model.frame_head(pooled[positives])
+        out["frame"] = F.cross_entropy(frame_logits, success_frame[positives].long())
+        total = total + c.success_frame_weight * out["frame"]
+    out["total"] = total
+    return out

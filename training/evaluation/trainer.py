@@ -1,0 +1,282 @@
+"""Training, saving, loading and scoring the evaluation model.
+
+Batches hold equal numbers of successes and failures (appendix "Evaluation models": "we constructed
+batches ... by selecting an equal number of successful episodes and unsuccessful episodes"), drawn with
+replacement from a seeded generator. The loss is (1 - w) L_EV + w L_ELM (+ the success-frame term when
+its head is on). A validation split, by episode, picks the decision threshold with the best balanced
+accuracy (the paper: "a threshold determined on a human validation dataset"). A model directory holds
+`model.safetensors` and `eval_model.json` (config, threshold, training summary).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from training.evaluation.configuration import EvalModelConfig, preset
+from training.evaluation.data import Examples
+from training.evaluation.metrics import balanced_accuracy, best_threshold
+from training.evaluation.modeling import EvalModel, losses
+
+MODEL_FILE = "model.safetensors"
+META_FILE = "eval_model.json"
+META_FORMAT = "playroom-eval-model"
+META_VERSION = 1
+
+
+@dataclass(frozen=True)
+class TrainEvalModelConfig:
+    """What `playroom eval model train` trains."""
+
+    data: tuple[str, ...]
+    """Example shard files or directories, or recorded session directories (`data.load_examples`)."""
+    out: str
+    """Model directory to write."""
+    preset: str = "small"
+    """Model preset (`configuration.PRESETS`)."""
+    overrides: dict = field(default_factory=dict)
+    """EvalModelConfig fields to override (e.g. {"success_frame_head": True})."""
+    steps: int = 400
+    """Optimiser steps."""
+    batch_size: int = 32
+    """Episodes per batch, half successes and half failures (appendix: 32)."""
+    lr: float = 1e-3
+    """Adam learning rate (appendix grid: 3e-3, 1e-3, 3e-4, 1e-4)."""
+    seed: int = 0
+    """Seeds the split, the batches, the ELM shuffles and the initial weights."""
+    validation_fraction: float = 0.15
+    """Share of episodes held out to choose the threshold."""
+    threads: int | None = None
+    """torch threads (None: torch's default)."""
+
+    def __post_init__(self) -> None:
+        if self.batch_size < 2 or self.batch_size % 2:
+            raise ValueError(f"TrainEvalModelConfig.batch_size: {self.batch_size}; need an even number >= 2")
+        if self.steps < 1:
+            raise ValueError(f"TrainEvalModelConfig.steps: {self.steps}; need at least 1")
+        if not 0.0 < self.validation_fraction < 1.0:
+            raise ValueError(
+                f"TrainEvalModelConfig.validation_fraction: {self.validation_fraction}; need (0, 1)"
+            )
+
+
+def pool_frames(frames: np.ndarray, factor: int) -> np.ndarray:
+    """Returns uint8 (..., H/f, W/f, 3): frames average-pooled by `factor` (done once, to save memory)."""
+    if factor == 1:
+        return frames
+    *lead, h, w, c = frames.shape
+    x = frames.reshape(*lead, h // factor, factor, w // factor, factor, c).astype(np.float32)
+    return np.round(x.mean(axis=(-4, -2))).astype(np.uint8)
+
+
+class BalancedBatches:
+    """Draws batches of `batch_size` indices, half from the successes and half from the failures."""
+
+    def __init__(self, label: np.ndarray, batch_size: int, rng: np.random.Generator) -> None:
+        self.positives = np.nonzero(np.asarray(label, bool))[0]
+        self.negatives = np.nonzero(~np.asarray(label, bool))[0]
+        if not len(self.positives) or not len(self.negatives):
+            raise ValueError(
+                f"balanced batches need both classes: {len(self.positives)} successes, "
+                f"{len(self.negatives)} failures; add failing episodes (e.g. random or idle solvers)"
+            )
+        self.half, self.rng = batch_size // 2, rng
+
+    def __next__(self) -> np.ndarray:
+        pos = self.rng.choice(self.positives, self.half)
+        neg = self.rng.choice(self.negatives, self.half)
+        return self.rng.permutation(np.concatenate([pos, neg]))
+
+    def __iter__(self):
+        return self
+
+
+def _batch(examples: Examples, index: np.ndarray) -> tuple[torch.Tensor, ...]:
+    return (
+        torch.from_numpy(examples.frames[index]),
+        torch.from_numpy(examples.instruction[index]),
+        torch.from_numpy(examples.answer[index]),
+        torch.from_numpy(examples.label[index].astype(np.float32)),
+        torch.from_numpy(examples.success_frame[index].astype(np.int64)),
+    )
+
+
+def split(n: int, fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (train, validation) indices of n episodes, shuffled by seed."""
+    order = np.random.default_rng([seed, 1]).permutation(n)
+    cut = max(1, int(round(n * fraction)))
+    return np.sort(order[cut:]), np.sort(order[:cut])
+
+
+@torch.no_grad()
+def predict(model: EvalModel, examples: Examples, batch_size: int = 64) -> np.ndarray:
+    """Returns float (N,): the model's success probability of every example."""
+    model.eval()
+    out = []
+    for start in range(0, len(examples), batch_size):
+        index = np.arange(start, min(start + batch_size, len(examples)))
+        frames, instruction, answer, _, _ = _batch(examples, index)
+        out.append(torch.sigmoid(model(frames, instruction, answer)["logit"]).numpy())
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+def train(config: TrainEvalModelConfig, examples: Examples | None = None, progress: bool = True) -> dict:
+    """Trains an evaluation model, writes it to `config.out` and returns its training summary."""
+    from training.evaluation.data import load_examples
+
+    if config.threads:
+        torch.set_num_threads(config.threads)
+    model_config = preset(config.preset, **config.overrides)
+    examples = load_examples(config.data) if examples is None else examples
+    examples = prepare(examples, model_config)
+    train_index, val_index = split(len(examples), config.validation_fraction, config.seed)
+    train_set, val_set = examples.subset(train_index), examples.subset(val_index)
+    torch.manual_seed(config.seed)
+    model = EvalModel(model_config)
+    optimiser = torch.optim.Adam(model.parameters(), lr=config.lr)
+    batches = BalancedBatches(train_set.label, config.batch_size, np.random.default_rng([config.seed, 2]))
+    generator = torch.Generator().manual_seed(config.seed)
+    history: list[dict] = []
+    start = time.perf_counter()
+    model.train()
+    for step in range(1, config.steps + 1):
+        terms = losses(model, *_batch(train_set, next(batches)), generator=generator)
+        optimiser.zero_grad()
+        terms["total"].backward()
+        optimiser.step()
+        if step % 25 == 0 or step == config.steps:
+            row = {k: round(float(v.detach()), 4) for k, v in terms.items() if k != "logit"} | {"step": step}
+            history.append(row)
+            if progress:
+                print(json.dumps(row), flush=True)
+    probability = predict(model, val_set)
+    threshold = best_threshold(val_set.label, probability) if len(set(val_set.label)) == 2 else 0.5
+    summary = {
+        "episodes": len(examples),
+        "train_episodes": len(train_set),
+        "validation_episodes": len(val_set),
+        "train_successes": int(train_set.label.sum()),
+        "threshold": threshold,
+        "validation_balanced_accuracy": balanced_accuracy(val_set.label, probability >= threshold),
+        "train_seconds": time.perf_counter() - start,
+        "history": history,
+        "train_config": asdict(config) | {"data": list(config.data)},
+    }
+    save(model, config.out, threshold, summary)
+    return summary
+
+
+def prepare(examples: Examples, config: EvalModelConfig) -> Examples:
+    """Returns examples shaped for a model: `num_frames` frames (subsampled evenly if more), pooled."""
+    frames = examples.frames
+    if frames.shape[1] != config.num_frames:
+        if frames.shape[1] < config.num_frames:
+            raise ValueError(
+                f"examples have {frames.shape[1]} frames; the model needs {config.num_frames}: regenerate them"
+            )
+        keep = np.round(np.linspace(0, frames.shape[1] - 1, config.num_frames)).astype(int)
+        frames = frames[:, keep]
+        # The success frame moves with the subsampling: first kept frame on or after it.
+        success = np.array(
+            [
+                config.num_frames if s >= examples.frames.shape[1] else int(np.searchsorted(keep, s))
+                for s in examples.success_frame
+            ],
+            np.int32,
+        )
+        examples = Examples(**(vars(examples) | {"success_frame": success}))
+    return Examples(**(vars(examples) | {"frames": pool_frames(frames, config.frame_pool)}))
+
+
+def save(model: EvalModel, directory: str | Path, threshold: float, summary: dict) -> None:
+    """Writes a model directory: weights (safetensors) and its JSON description."""
+    from safetensors.torch import save_file
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    state = {k: v.contiguous() for k, v in model.state_dict().items()}
+    save_file(state, str(directory / MODEL_FILE))
+    meta = {
+        "format": META_FORMAT,
+        "format_version": META_VERSION,
+        "config": model.config.to_dict(),
+        "threshold": threshold,
+        "summary": summary,
+    }
+    tmp = directory / (META_FILE + ".tmp")
+    tmp.write_text(json.dumps(meta, indent=1))
+    tmp.replace(directory / META_FILE)
+
+
+def load(directory: str | Path) -> tuple[EvalModel, float, dict]:
+    """Returns (model in eval mode, threshold, description) of a model directory; ValueError if it is not one."""
+    from safetensors.torch import load_file
+
+    directory = Path(directory)
+    meta_path = directory / META_FILE
+    if not meta_path.exists():
+        raise ValueError(
+            f"{directory}: no {META_FILE}; pass a directory written by `playroom eval model train`"
+        )
+    meta = json.loads(meta_path.read_text())
+    if meta.get("format") != META_FORMAT or meta.get("format_version") != META_VERSION:
+        raise ValueError(
+            f"{meta_path}: format {meta.get('format')!r} version {meta.get('format_version')!r}; "
+            f"this build reads {META_FORMAT!r} version {META_VERSION}"
+        )
+    model = EvalModel(EvalModelConfig.from_dict(meta["config"]))
+    model.load_state_dict(load_file(str(directory / MODEL_FILE)))
+    model.eval()
+    return model, float(meta["threshold"]), meta
+
+
+def score(directory: str | Path, examples: Examples) -> dict:
+    """Returns the model's probabilities, decisions and accuracy on labelled examples, overall and per agent."""
+    from training.evaluation.metrics import expected_calibration_error, r_squared, reliability_bins
+
+    model, threshold, _ = load(directory)
+    examples = prepare(examples, model.config)
+    probability = predict(model, examples)
+    decided = probability >= threshold
+    per_agent = {}
+    for agent in sorted(set(examples.agent.tolist())):
+        mask = examples.agent == agent
+        per_agent[agent] = {
+            "episodes": int(mask.sum()),
+            "measured_success": float(examples.label[mask].mean()),
+            "predicted_success": float(decided[mask].mean()),
+            "mean_probability": float(probability[mask].mean()),
+            "balanced_accuracy": balanced_accuracy(examples.label[mask], decided[mask]),
+        }
+    bins = reliability_bins(examples.label, probability)
+    measured = [a["measured_success"] for a in per_agent.values()]
+    predicted = [a["predicted_success"] for a in per_agent.values()]
+    r2 = r_squared(measured, predicted)
+    return {
+        "episodes": len(examples),
+        "successes": int(examples.label.sum()),
+        "threshold": threshold,
+        "balanced_accuracy": balanced_accuracy(examples.label, decided),
+        "accuracy": float(np.mean(decided == examples.label)),
+        "r2_across_agents": r2["trend_line"],
+        "r2_identity_across_agents": r2["identity"],
+        "trend_slope": r2["slope"],
+        "per_agent": per_agent,
+        "reliability_bins": bins,
+        "expected_calibration_error": expected_calibration_error(bins),
+        "probability": probability.tolist(),
+    }
+
+
+def train_and_score(config: TrainEvalModelConfig, held_out: Sequence[str], progress: bool = True) -> dict:
+    """Trains on `config.data` and scores on held-out example paths; returns both summaries."""
+    from training.evaluation.data import load_examples
+
+    summary = train(config, progress=progress)
+    return {"train": summary, "held_out": score(config.out, load_examples(held_out))}
