@@ -40,9 +40,10 @@ def blueprint() -> rrb.Blueprint:
 
 
 class Viewer:
-    """Logs a session's messages to Rerun; `mode` is "web" (prints a URL), "native" or "none"."""
+    """Logs a session's messages to Rerun; `mode` is "web" (prints a URL), "native", "file" (an .rrd at
+    `path`, for tests and later viewing) or "none"."""
 
-    def __init__(self, mode: str, web_port: int = 9090, grpc_port: int = 9876) -> None:
+    def __init__(self, mode: str, web_port: int = 9090, grpc_port: int = 9876, path: str = "") -> None:
         self.mode, self.url = mode, ""
         self._task = ("", "")
         self._last_step: tuple[str, int, int] | None = None
@@ -51,11 +52,18 @@ class Viewer:
         rr.init("playroom_live", spawn=False)
         if mode == "native":
             rr.spawn(port=grpc_port, default_blueprint=blueprint())
+        elif mode == "file":
+            rr.save(path, default_blueprint=blueprint())
         else:
             server_url = rr.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint())
             rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server_url)
             self.url = f"http://127.0.0.1:{web_port}/?url={server_url}"
         rr.send_blueprint(blueprint())
+
+    def close(self) -> None:
+        """Flushes what was logged (the "file" mode's .rrd is complete after this)."""
+        if self.mode != "none":
+            rr.disconnect()
 
     def __call__(self, kind: str, message: object) -> None:
         """Logs one message from `Session.listeners`."""
