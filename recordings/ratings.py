@@ -91,7 +91,9 @@ def parse_rating(value: Any, path: str = "rating") -> Rating:
     if not rating.rater.isprintable():
         raise RatingError(f"{path}.rater: control characters are not allowed, got {rating.rater!r:.60}")
     if not (math.isfinite(rating.time_unix_s) and rating.time_unix_s > 0):
-        raise RatingError(f"{path}.time_unix_s: expected seconds since the Unix epoch, got {rating.time_unix_s}")
+        raise RatingError(
+            f"{path}.time_unix_s: expected seconds since the Unix epoch, got {rating.time_unix_s}"
+        )
     if not rating.success and rating.success_step is not None:
         raise RatingError(
             f"{path}.success_step: must be null when success is false, got {rating.success_step}"
@@ -122,7 +124,9 @@ class SessionIndex:
         """Returns the directory of a finished episode; raises RatingError naming what is unknown."""
         if session_id not in self.sessions:
             known = sorted(self.sessions)[:10]
-            raise RatingError(f"session_id: {session_id!r:.80} is not a session under {self.root}; known: {known}")
+            raise RatingError(
+                f"session_id: {session_id!r:.80} is not a session under {self.root}; known: {known}"
+            )
         return self.sessions[session_id] / schema.episode_dir_name(episode_id)
 
     def num_steps(self, session_id: str, episode_id: int) -> int:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from rating_testlib import write_session
 
-sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/, where the shared browser helper lives
+sys.path.append(str(Path(__file__).parents[1]))  # tests/, where the shared browser helper lives
 from browser_testlib import headless_page  # noqa: E402
 
 from recordings.reader import SessionReader
