@@ -54,7 +54,9 @@ def register_eval_cli(ev_sub) -> None:
     report.add_argument("--out", default="out/report", help="directory for report.md, report.html, PNGs")
     report.add_argument("--probes", nargs="*", default=[], help="`playroom eval probes --json` outputs")
     report.add_argument("--sessions", default=None, help="recorded sessions (interactive evaluation)")
-    report.add_argument("--setter", default=None, help="recorded sessions for setter metrics (default: --sessions)")
+    report.add_argument(
+        "--setter", default=None, help="recorded sessions for setter metrics (default: --sessions)"
+    )
     report.add_argument("--eval-model", default=None, help="a trained evaluation model directory")
     report.add_argument("--eval-data", nargs="*", default=None, help="held-out examples to score it on")
     report.add_argument("--no-html", action="store_true", help="write only the Markdown")
@@ -139,7 +141,9 @@ def _score(args: argparse.Namespace) -> int:
     print(f"balanced accuracy {result['balanced_accuracy']:.4f} on {result['episodes']} episodes")
     print(f"R² across agents  {result['r2_across_agents']:.4f} (trend line)")
     for agent, row in result["per_agent"].items():
-        print(f"  {agent:14s} measured {row['measured_success']:.2f} predicted {row['predicted_success']:.2f}")
+        print(
+            f"  {agent:14s} measured {row['measured_success']:.2f} predicted {row['predicted_success']:.2f}"
+        )
     return 0
 
 

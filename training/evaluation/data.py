@@ -354,7 +354,9 @@ def recorded_label(episode) -> tuple[bool | None, int | None]:
     """
     from recordings.agreement import labels_by_item, majority
 
-    ratings = [r for r in (getattr(episode, "ratings", None) or []) if getattr(r, "role", "solver") == "solver"]
+    ratings = [
+        r for r in (getattr(episode, "ratings", None) or []) if getattr(r, "role", "solver") == "solver"
+    ]
     by_rater = labels_by_item(ratings)
     if by_rater:
         label = majority(next(iter(by_rater.values())).values())

@@ -22,9 +22,9 @@ def best_threshold(label: np.ndarray, probability: np.ndarray) -> float:
     """
     label, probability = np.asarray(label, bool), np.asarray(probability, float)
     candidates = np.unique(np.concatenate([[0.5], probability]))
-    scores = [balanced_accuracy(label, probability >= t) for t in candidates]
-    best = int(np.argmax(scores))
-    return float(candidates[best])
+    scores = np.array([balanced_accuracy(label, probability >= t) for t in candidates])
+    tied = candidates[scores == scores.max()]
+    return float((tied.min() + tied.max()) / 2)  # the middle of the best range, not its edge
 
 
 def reliability_bins(label: np.ndarray, probability: np.ndarray, bins: int = 10) -> list[dict]:

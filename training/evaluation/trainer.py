@@ -128,10 +128,18 @@ def predict(model: EvalModel, examples: Examples, batch_size: int = 64) -> np.nd
 
 def train(config: TrainEvalModelConfig, examples: Examples | None = None, progress: bool = True) -> dict:
     """Trains an evaluation model, writes it to `config.out` and returns its training summary."""
-    from training.evaluation.data import load_examples
-
+    threads = torch.get_num_threads()
     if config.threads:
         torch.set_num_threads(config.threads)
+    try:
+        return _train(config, examples, progress)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bool) -> dict:
+    from training.evaluation.data import load_examples
+
     model_config = preset(config.preset, **config.overrides)
     examples = load_examples(config.data) if examples is None else examples
     examples = prepare(examples, model_config)

@@ -1,0 +1,129 @@
+"""The evaluation model: input shapes, balanced batches, the ELM loss at chance, learning a separable set."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from training.evaluation.configuration import EvalModelConfig, preset
+from training.evaluation.data import Examples, select_frames, success_frame_index
+from training.evaluation.metrics import balanced_accuracy, best_threshold, r_squared, reliability_bins
+from training.evaluation.modeling import EvalModel, losses, shifted_instructions
+from training.evaluation.trainer import BalancedBatches, TrainEvalModelConfig, load, predict, score, train
+
+
+def _synthetic(n: int, frames: int, seed: int, separable: bool = True) -> Examples:
+    """Successes show bright frames, failures dark ones (when `separable`); instructions are random."""
+    rng = np.random.default_rng(seed)
+    label = np.arange(n) % 2 == 0
+    base = np.where(label, 170, 60)[:, None, None, None, None] if separable else 110
+    pixels = np.clip(base + rng.normal(0, 20, (n, frames, 72, 96, 3)), 0, 255).astype(np.uint8)
+    return Examples(
+        frames=pixels,
+        instruction=rng.integers(2, 500, (n, 16)).astype(np.int32),
+        answer=np.where(rng.random((n, 10)) < 0.5, 0, rng.integers(2, 500, (n, 10))).astype(np.int32),
+        label=label,
+        success_frame=np.where(label, frames - 1, frames).astype(np.int32),
+        agent=np.array(["good" if x else "bad" for x in label]),
+        source=np.array(["synthetic"] * n),
+    )
+
+
+def test_paper_sizes_and_sequence_length():
+    paper = preset("paper")
+    assert (paper.d_model, paper.heads, paper.layers, paper.mlp_hidden) == (512, 16, 16, (512, 512))
+    assert paper.sequence_length == 60  # 32 frames + 16 + 10 words + 2 dummies (appendix)
+    with pytest.raises(ValueError, match="heads"):
+        EvalModelConfig(d_model=100, heads=16)
+    with pytest.raises(ValueError, match="preset"):
+        preset("huge")
+
+
+def test_forward_shapes_and_config_round_trip():
+    config = preset("tiny", success_frame_head=True)
+    assert EvalModelConfig.from_dict(config.to_dict()) == config
+    model = EvalModel(config)
+    frames = torch.randint(0, 255, (3, config.num_frames, 72, 96, 3), dtype=torch.uint8)
+    out = model(frames, torch.randint(0, 500, (3, 16)), torch.zeros(3, 10, dtype=torch.long))
+    assert out["logit"].shape == (3,)
+    assert out["frame_logits"].shape == (3, config.num_frames + 1)
+
+
+def test_batches_hold_equal_successes_and_failures():
+    label = np.array([True] * 3 + [False] * 30)
+    batches = BalancedBatches(label, 8, np.random.default_rng(0))
+    for _ in range(20):
+        index = next(batches)
+        assert len(index) == 8 and label[index].sum() == 4
+    with pytest.raises(ValueError, match="both classes"):
+        BalancedBatches(np.ones(5, bool), 8, np.random.default_rng(0))
+
+
+def test_shifted_instructions_swap_only_the_chosen_rows():
+    ids = torch.arange(12).reshape(4, 3)
+    out, matched = shifted_instructions(ids, torch.tensor([True, False, True, True]))
+    assert torch.equal(out[1], ids[1]) and matched.tolist() == [0.0, 1.0, 0.0, 0.0]
+    assert sorted(out[[0, 2, 3], 0].tolist()) == [0, 6, 9]  # a permutation of the chosen rows
+
+
+def test_elm_loss_is_near_ln2_for_random_features():
+    torch.manual_seed(0)
+    model = EvalModel(preset("tiny"))
+    data = _synthetic(16, 4, seed=1, separable=False)
+    data.label[:] = True  # ELM is computed on the successes
+    terms = losses(
+        model,
+        torch.from_numpy(data.frames),
+        torch.from_numpy(data.instruction),
+        torch.from_numpy(data.answer),
+        torch.from_numpy(data.label.astype(np.float32)),
+        torch.from_numpy(data.success_frame.astype(np.int64)),
+        torch.Generator().manual_seed(0),
+    )
+    # Half matched, half shifted, and an untrained head near 0.5 for each: the loss is about ln 2.
+    assert abs(float(terms["elm"].detach()) - math.log(2)) < 0.1
+
+
+def test_a_tiny_run_learns_a_separable_set_and_round_trips(tmp_path):
+    data, held = _synthetic(48, 4, seed=2), _synthetic(24, 4, seed=3)
+    config = TrainEvalModelConfig(
+        data=(), out=str(tmp_path / "m"), preset="tiny", steps=30, batch_size=8, lr=3e-3, seed=0, threads=1
+    )
+    summary = train(config, examples=data, progress=False)
+    assert summary["train_episodes"] + summary["validation_episodes"] == 48
+    result = score(tmp_path / "m", held)
+    assert result["balanced_accuracy"] >= 0.9  # chance is 0.5
+    model, threshold, _ = load(tmp_path / "m")
+    from training.evaluation.trainer import prepare
+
+    again = predict(model, prepare(held, model.config))
+    assert np.array_equal(again, np.array(result["probability"], np.float32))  # saved weights reload exactly
+    assert set(result["per_agent"]) == {"good", "bad"}
+
+
+def test_examples_save_and_load_exactly(tmp_path):
+    data = _synthetic(4, 4, seed=4)
+    data.save(tmp_path / "x.npz")
+    back = Examples.load(tmp_path / "x.npz")
+    for key, value in vars(data).items():
+        assert np.array_equal(vars(back)[key], value), key
+
+
+def test_frame_selection_and_success_frame():
+    steps = select_frames(10, 41, 32)
+    assert steps[0] == 10 and steps[-1] == 41 and len(steps) == 32 and np.all(np.diff(steps) == 1)
+    assert success_frame_index(np.array([0, 10, 20, 30]), 15) == 2
+    assert success_frame_index(np.array([0, 10, 20, 30]), None) == 4
+
+
+def test_metrics():
+    assert balanced_accuracy([1, 1, 1, 0], [1, 1, 1, 1]) == 0.5  # always "success" is chance
+    assert balanced_accuracy([1, 0], [1, 0]) == 1.0
+    assert 0.2 < best_threshold([0, 0, 1, 1], [0.1, 0.2, 0.7, 0.9]) <= 0.7
+    bins = reliability_bins([0, 1, 1], [0.05, 0.95, 0.91], bins=10)
+    assert bins[0]["count"] == 1 and bins[9]["count"] == 2 and bins[9]["observed"] == 1.0
+    r = r_squared([0.0, 0.5, 1.0], [0.1, 0.6, 1.1])
+    assert r["trend_line"] == pytest.approx(1.0) and r["slope"] == pytest.approx(1.0)
