@@ -55,11 +55,15 @@ def register_cli(sub, bench) -> None:
     from training.evaluation.cli import register_eval_cli  # stdlib-only module: the parser stays light
 
     register_eval_cli(ev_sub)
+    from training.rl.cli import register_counterfactual_cli  # stdlib-only module too
+
+    register_counterfactual_cli(ev_sub)
 
     train = sub.add_parser("train", help="behavioural cloning of the paper's agent on recorded episodes")
     train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
     train.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory bit-identically")
     train.add_argument("--steps", type=int, help="stop at this step instead of the config's")
+    train.add_argument("--ray-address", help="GAIL configs (kind: gail): a Ray cluster (default: local Ray)")
     train.set_defaults(handler=_train)
 
     bt = bench.add_parser("train", help="agent training and inference speed per preset")
@@ -156,6 +160,10 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
+    from training.rl.cli import is_gail, train_gail
+
+    if is_gail(args):  # a `kind: gail` config or run: interactive training on Ray
+        return train_gail(args)
     from training.agent.trainer import main
 
     argv = ([args.config] if args.config else []) + (["--resume", args.resume] if args.resume else [])
@@ -164,8 +172,9 @@ def _train(args: argparse.Namespace) -> int:
 
 def _bench_train(args: argparse.Namespace) -> int:
     from training.agent.bench import run
+    from training.rl.bench import run as run_interactive
 
-    return _print_result(run(quick=args.quick), args.json)
+    return _print_result(run(quick=args.quick) | run_interactive(quick=args.quick), args.json)
 
 
 def _print_result(result: dict, as_json: bool) -> int:

@@ -1,0 +1,81 @@
+"""Interactive-training throughput for `playroom bench train`: actor environment steps and learner samples.
+
+`run(quick)` times, in this process and on the `small` agent and reward model:
+
+- `actor_env_steps_per_s`: an interactive actor (`OnlineActor`: the agent as setter and solver in a
+  rendered room, one forward pass each per step, the reward model once per unroll) in solver steps per second;
+- `learner_samples_per_s`: the agent learner step on a BC batch plus an RL batch (2 x B unrolls of T),
+  forward and backward, in frames per second; and `reward_learner_samples_per_s` likewise for the reward
+  model's demonstration plus agent batch.
+
+Medians over timed repeats after a warm-up; the BC half of the learner batch is random (its cost does not
+depend on the data), the RL half is real actor unrolls.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import torch
+
+from training.agent.bench import random_batch
+from training.agent.configuration import make_config
+from training.agent.modeling import Agent
+from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
+from training.rl.interactive import (
+    ActorConfig,
+    LearnerConfig,
+    OnlineActor,
+    agent_learner_step,
+    reward_learner_step,
+    stack_unrolls,
+)
+
+
+def run(quick: bool = False, preset: str = "small", threads: int | None = None) -> dict:
+    """Returns the interactive-training numbers (see the module docstring)."""
+    if threads:
+        torch.set_num_threads(threads)
+    torch.manual_seed(0)
+    T, B = (10, 2) if quick else (50, 4)
+    repeats = 2 if quick else 3
+    config = make_config(preset, "B.A")
+    agent, model = Agent(config), Discriminator(DISCRIMINATOR_PRESETS[preset])
+    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=10 * T), agent, model)
+    actor.unroll()  # warm-up: GL context, first room, allocator
+    unrolls, times = [], []
+    for _ in range(max(repeats, B)):
+        start = time.perf_counter()
+        unrolls.append(actor.unroll())
+        times.append(time.perf_counter() - start)
+    actor.close()
+    online = stack_unrolls(unrolls[:B])
+    bc = random_batch(config, B, T, torch.Generator().manual_seed(0))
+    agent.train()
+    optimizer = torch.optim.Adam(agent.parameters(), lr=1e-4, betas=(0.0, 0.999))
+    learner = _median_time(lambda: agent_learner_step(agent, optimizer, LearnerConfig(), bc, online), repeats)
+    model.train()
+    rm_optimizer = torch.optim.Adam(model.parameters(), lr=1e-4, betas=(0.9, 0.999))
+    generator = torch.Generator().manual_seed(0)
+    rm = _median_time(lambda: reward_learner_step(model, rm_optimizer, bc, online, generator), repeats)
+    return {
+        "interactive_preset": preset,
+        "actor_env_steps_per_s": T / statistics.median(times),
+        "learner_samples_per_s": 2 * B * T / learner,
+        "reward_learner_samples_per_s": 2 * B * T / rm,
+        "interactive_unroll": T,
+        "interactive_batch": f"2x{B}",
+        "interactive_threads": torch.get_num_threads(),
+    }
+
+
+def _median_time(step, repeats: int) -> float:
+    step()  # warm-up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        step()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))

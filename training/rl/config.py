@@ -1,0 +1,180 @@
+"""`GailTrainConfig`: one interactive GAIL run (agent, reward model, actors, learners), from YAML.
+
+A `playroom train CONFIG.yaml` whose YAML says `kind: gail` is one of these (without `kind`, or
+`kind: bc`, it is the BC trainer's `TrainConfig`). The paper's agents are flags of it (table "Agent
+Nomenclature"): BG (BC + GAIL, no auxiliary losses anywhere), BG·A (with LM and OV on the agent, LM and
+RandAugment on the discriminator), BGR·A (and setter replay in half the online episodes), G·A (GAIL alone,
+the discriminator regularised); `dagger` adds scripted-expert labels on the agent's own states.
+
+No torch here: the `playroom` parser may import this module.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+KIND = "gail"
+"""The `kind:` of a GAIL config YAML."""
+
+
+@dataclass(frozen=True)
+class GailTrainConfig:
+    """One interactive training run."""
+
+    data: tuple[str, ...]
+    """Recorded session directories: the demonstrations (BC, the reward model's positives, setter replay)."""
+    out: str
+    """Run directory (created; `--resume` continues it)."""
+    preset: str = "small"
+    """Agent size: a key of `training.agent.configuration.PRESETS`."""
+    variant: str = "B.A"
+    """Agent losses: B (no auxiliary losses) or B.A (LM and OV), as in BC."""
+    agent: dict = field(default_factory=dict)
+    """AgentConfig field overrides."""
+    discriminator: str = "small"
+    """Reward-model size: a key of `training.rl.discriminator.DISCRIMINATOR_PRESETS`."""
+    discriminator_overrides: dict = field(default_factory=dict)
+    """DiscriminatorConfig field overrides (e.g. lm_weight: 0, augment: false for BG)."""
+    bc: bool = True
+    """Train on the BC batch (False: G·A)."""
+    setter_replay: float = 0.0
+    """Fraction of online actors that replay a demonstration's room and setter (paper's BGR·A: half)."""
+    dagger: bool = False
+    """Online solvers' states get scripted-expert BC labels (DAgger; beyond the paper)."""
+    steps: int = 1000
+    """Agent-learner steps in total (the reward learner takes as many)."""
+    batch_size: int = 8
+    """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
+    unroll: int = 50
+    """T, steps per unroll (paper: 50)."""
+    lr: float = 1e-4
+    """Agent Adam learning rate (paper: 1e-4, BC and RL)."""
+    betas: tuple[float, float] = (0.0, 0.999)
+    """Agent Adam betas (paper: 0, 0.999)."""
+    reward_lr: float = 1e-4
+    """Discriminator Adam learning rate (paper: 1e-4)."""
+    reward_betas: tuple[float, float] = (0.9, 0.999)
+    """Discriminator Adam betas (paper: 0.9, 0.999)."""
+    gamma: float = 0.9
+    """Discount (paper: 0.9)."""
+    entropy_cost: float = 1e-5
+    """Entropy scale (paper: 1e-5)."""
+    episode_steps: int = 900
+    """Steps per interactive episode (30 s; the paper's 120 s is too long for a CPU actor)."""
+    online_actors: int = 2
+    """Interactive plus setter-replay actors."""
+    dataset_actors: int = 1
+    """Actors that cut demonstration unrolls into BC and reward-model batches."""
+    probe_every: int = 0
+    """Agent-learner steps between probe evaluations by the probe actor (0: no probe actor)."""
+    probe_episodes: int = 2
+    """Episodes per probe task per evaluation."""
+    queue_size: int = 4
+    """Capacity of each queue (batches or unrolls): actors wait when a learner falls behind."""
+    actor_cpus: float = 0.5
+    """CPUs Ray reserves per actor (fractions let a 2-core machine host every actor)."""
+    seed: int = 0
+    """Seeds the initial weights, the data order, rooms, prompts and sampling."""
+    checkpoint_every: int = 100
+    """Learner steps between checkpoints (the last step always writes one)."""
+    keep_checkpoints: int = 3
+    """Newest checkpoints kept per learner."""
+    log_every: int = 10
+    """Learner steps between metrics lines."""
+
+    def __post_init__(self) -> None:
+        from training.agent.configuration import make_config
+
+        object.__setattr__(self, "data", tuple(str(d) for d in self.data))
+        object.__setattr__(self, "betas", tuple(float(b) for b in self.betas))
+        object.__setattr__(self, "reward_betas", tuple(float(b) for b in self.reward_betas))
+        if not self.data:
+            raise ValueError("GailTrainConfig.data: empty; give at least one recorded session directory")
+        for name in (
+            "steps",
+            "batch_size",
+            "unroll",
+            "episode_steps",
+            "online_actors",
+            "dataset_actors",
+            "probe_episodes",
+            "queue_size",
+            "checkpoint_every",
+            "keep_checkpoints",
+            "log_every",
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"GailTrainConfig.{name}: {value!r}; need a positive integer")
+        if not 0.0 <= self.setter_replay <= 1.0:
+            raise ValueError(
+                f"GailTrainConfig.setter_replay: {self.setter_replay!r}; need a fraction in [0, 1]"
+            )
+        if self.probe_every < 0:
+            raise ValueError(
+                f"GailTrainConfig.probe_every: {self.probe_every}; need >= 0 (0 switches it off)"
+            )
+        if not (self.lr > 0 and self.reward_lr > 0 and 0 < self.gamma <= 1 and self.entropy_cost >= 0):
+            raise ValueError("GailTrainConfig: need lr, reward_lr > 0, gamma in (0, 1], entropy_cost >= 0")
+        if not self.actor_cpus >= 0:
+            raise ValueError(f"GailTrainConfig.actor_cpus: {self.actor_cpus!r}; need >= 0")
+        make_config(self.preset, self.variant, **self.agent)
+        self.discriminator_config()
+
+    @property
+    def replay_actors(self) -> int:
+        """Online actors that run setter replay."""
+        return round(self.online_actors * self.setter_replay)
+
+    def discriminator_config(self):
+        """Returns the resolved `DiscriminatorConfig`."""
+        from training.rl.discriminator import DISCRIMINATOR_PRESETS, DiscriminatorConfig
+
+        if self.discriminator not in DISCRIMINATOR_PRESETS:
+            raise ValueError(
+                f"GailTrainConfig.discriminator: {self.discriminator!r}; allowed: {sorted(DISCRIMINATOR_PRESETS)}"
+            )
+        base = DISCRIMINATOR_PRESETS[self.discriminator].to_dict()
+        return DiscriminatorConfig.from_dict({**base, **self.discriminator_overrides})
+
+    def to_dict(self) -> dict:
+        """Returns the config as plain JSON values, `kind` included."""
+        values = asdict(self)
+        return {"kind": KIND, **{k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}}
+
+    @classmethod
+    def from_dict(cls, values: dict, source: str = "GailTrainConfig") -> GailTrainConfig:
+        """Returns the config of `values` (a `kind: gail` mapping); unknown keys name the allowed ones."""
+        values = dict(values)
+        kind = values.pop("kind", KIND)
+        if kind != KIND:
+            raise ValueError(f"{source}: kind {kind!r}; this config is kind: {KIND}")
+        names = set(cls.__dataclass_fields__)
+        unknown = set(values) - names
+        if unknown:
+            raise ValueError(f"{source}: unknown fields {sorted(unknown)}; allowed: {sorted(names)}")
+        return cls(**values)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> GailTrainConfig:
+        """Returns the config of a YAML file."""
+        import yaml
+
+        values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+        if not isinstance(values, dict):
+            raise ValueError(f"{path}: need a mapping of GailTrainConfig fields")
+        return cls.from_dict(values, source=str(path))
+
+
+def config_kind(path: str | Path) -> str:
+    """Returns the `kind:` of a training YAML ("bc" when absent), for `playroom train` to dispatch on."""
+    import yaml
+
+    values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+    kind = values.get("kind", "bc") if isinstance(values, dict) else "bc"
+    if kind not in ("bc", KIND):
+        raise ValueError(
+            f"{path}: kind {kind!r}; allowed: bc (behavioural cloning), {KIND} (interactive GAIL)"
+        )
+    return kind

@@ -1,0 +1,463 @@
+"""Interactive GAIL training on Ray: actors, two learners, parameters through the object store, resume.
+
+Paper, appendix "Distributed Training Infrastructure", at the scale of one machine (or a cluster with
+`ray_address`):
+
+    DatasetActor      demonstration unrolls -> BC batches (setter and solver, half each) -> bc queue
+                                            -> solver batches (reward-model positives)  -> demo queue
+    OnlineActor x N   interactive or setter-replay episodes, rewards from the current reward model
+                                            -> solver unrolls -> agent queue and reward queue
+    AgentLearner      B BC unrolls + B online unrolls per step (2 x B), BC + V-trace (+ DAgger)
+    RewardLearner     B demonstration unrolls + B online unrolls per step, L_LM + 0.01 L_GAIL
+    ProbeActor        every `probe_every` agent versions, the six scripted probe tasks (logged)
+
+Learners `ray.put` their parameters after every step and hand the reference to the `ParameterServer`;
+actors fetch the newest at the start of each unroll (the paper's "sync parameters at the start of each
+unroll"). Queues are `ray.util.queue.Queue(maxsize=queue_size)`: an actor whose queue is full waits, so
+producers never outrun the learners; a learner that has finished closes its queue, so actors stop waiting
+on it. Every actor runs with OMP_NUM_THREADS=1 and one torch thread.
+
+Checkpoints: each learner writes its own, atomically, as the BC trainer does
+(`training.agent.trainer.save_checkpoint`): `RUN/agent/checkpoints/step_N/` (a `Policy` checkpoint:
+`--solver DIR` plays it; plus optimizer and trainer.json) and `RUN/reward_model/checkpoints/step_N/` (a
+`RewardModel` directory). `--resume` reloads both learners' weights, optimizers and step counters; the
+actors' episodes restart (asynchronous collection is not bit-identical, unlike BC).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from training.rl.config import GailTrainConfig
+
+ACTOR_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "LP_NUM_THREADS": "1"}
+"""Environment of every actor process: one BLAS thread, one llvmpipe thread."""
+TRAIN_CONFIG = "gail_config.json"
+
+
+def _single_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _numpy_state(module) -> dict[str, np.ndarray]:
+    return {k: v.detach().cpu().numpy().copy() for k, v in module.state_dict().items()}
+
+
+def _torch_state(state: dict[str, np.ndarray]):
+    import torch
+
+    return {k: torch.from_numpy(np.asarray(v)) for k, v in state.items()}
+
+
+def _deliver(item, queues: dict, server) -> None:
+    """Puts `item` into every open queue, waiting while one is full (backpressure); gives up on stop."""
+    import ray
+    from ray.util.queue import Full
+
+    pending = dict(queues)
+    while pending:
+        stop, closed = ray.get(server.status.remote())
+        if stop:
+            return
+        for name in list(pending):
+            if name in closed:
+                del pending[name]
+                continue
+            try:
+                pending[name].put_nowait(item)
+                del pending[name]
+            except Full:
+                pass
+        if pending:
+            time.sleep(0.05)
+
+
+class ParameterServer:
+    """Holds the newest parameter references and the run's stop and closed-queue flags."""
+
+    def __init__(self) -> None:
+        self.refs: dict[str, list] = {}
+        self.versions: dict[str, int] = {}
+        self.stop = False
+        self.closed: set[str] = set()
+
+    def push(self, name: str, version: int, ref: list) -> None:
+        """Records parameters `ref` (a one-element list, so the reference is not resolved) as `name`."""
+        self.refs[name], self.versions[name] = ref, version
+
+    def latest(self, name: str) -> tuple[int, list | None]:
+        return self.versions.get(name, -1), self.refs.get(name)
+
+    def status(self) -> tuple[bool, set[str]]:
+        return self.stop, self.closed
+
+    def close(self, queue: str) -> None:
+        self.closed.add(queue)
+
+    def request_stop(self) -> None:
+        self.stop = True
+
+
+class DatasetActor:
+    """Cuts demonstration unrolls into BC batches and reward-model positive batches."""
+
+    def __init__(self, config: GailTrainConfig, seed: int) -> None:
+        _single_thread()
+        from recordings.reader import SessionReader
+        from recordings.unroll import UnrollConfig
+        from training.agent.data import UnrollDataset
+
+        self.config, self.seed = config, seed
+        text = config.agent.get("text_tokens", 16)
+        episodes = [e for d in config.data for e in SessionReader(d)]
+        self.solver = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="solver"), text)
+        self.setter = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="setter"), text)
+        self.rng = np.random.default_rng([config.seed, seed])
+        self.batches = 0
+
+    def _batch(self, datasets):
+        import torch
+
+        from training.agent.data import collate
+
+        b = self.config.batch_size
+        items = [datasets[i % len(datasets)] for i in range(b)]
+        picked = [d[int(self.rng.integers(len(d)))] for d in items]
+        generator = torch.Generator().manual_seed(int(self.rng.integers(2**31)))
+        return collate(picked, self.solver.candidates, generator)
+
+    def run(self, server, queues: dict) -> int:
+        """Feeds the bc and demo queues until the run stops; returns the batches made."""
+        import ray
+
+        while not ray.get(server.status.remote())[0]:
+            _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
+            _deliver(self._batch([self.solver]), {"demo": queues["demo"]}, server)
+            self.batches += 1
+        return self.batches
+
+
+class OnlineRayActor:
+    """An interactive or setter-replay actor (`training.rl.interactive.OnlineActor`) feeding both learners."""
+
+    def __init__(self, config: GailTrainConfig, index: int, setter_replay: bool) -> None:
+        _single_thread()
+        import torch
+
+        from recordings.reader import SessionReader
+        from training.agent.configuration import make_config
+        from training.agent.modeling import Agent
+        from training.rl.discriminator import Discriminator
+        from training.rl.interactive import ActorConfig, OnlineActor
+
+        demos = [e for d in config.data for e in SessionReader(d)] if setter_replay else None
+        actor = ActorConfig(
+            unroll=config.unroll,
+            episode_steps=config.episode_steps,
+            setter_replay=setter_replay,
+            dagger=config.dagger,
+            seed=config.seed * 1000 + index,
+        )
+        torch.manual_seed(config.seed)
+        agent = Agent(make_config(config.preset, config.variant, **config.agent))
+        self.actor = OnlineActor(actor, agent, Discriminator(config.discriminator_config()), demos)
+        self.versions = {"agent": -1, "reward_model": -1}
+        self.steps = 0
+
+    def _sync(self, server) -> None:
+        import ray
+
+        for name in self.versions:
+            version, ref = ray.get(server.latest.remote(name))
+            if ref is not None and version > self.versions[name]:
+                state = _torch_state(ray.get(ref[0]))
+                module = self.actor.agent if name == "agent" else self.actor.reward_model.model
+                module.load_state_dict(state)
+                self.versions[name] = version
+
+    def run(self, server, queues: dict) -> dict:
+        """Plays unrolls until the run stops; returns steps played and finished episodes' returns."""
+        import ray
+
+        while not ray.get(server.status.remote())[0]:
+            self._sync(server)
+            unroll = self.actor.unroll()
+            unroll["agent_version"] = np.int64(self.versions["agent"])
+            self.steps += self.actor.config.unroll
+            _deliver(unroll, {"agent": queues["agent"], "reward": queues["reward"]}, server)
+        self.actor.close()
+        return {"env_steps": self.steps, "episodes": self.actor.episodes, "returns": self.actor.returns}
+
+
+class _Learner:
+    """What both learners share: a run directory, checkpoints, metrics and parameter pushes."""
+
+    name = ""
+
+    def _setup(self, config: GailTrainConfig, module, optimizer, resume: bool) -> None:
+        import torch
+        from safetensors.torch import load_file
+
+        from training.agent.trainer import _load_optimizer, _truncate_metrics
+
+        self.config, self.module, self.optimizer = config, module, optimizer
+        self.root = Path(config.out) / self.name
+        self.step = 0
+        last = self.root / "checkpoints" / "last"
+        if resume and last.is_file():
+            checkpoint = self.root / "checkpoints" / last.read_text(encoding="utf-8").strip()
+            from safetensors.torch import load_model
+
+            load_model(module, str(checkpoint / "model.safetensors"))
+            trainer = json.loads((checkpoint / "trainer.json").read_text(encoding="utf-8"))
+            tensors = load_file(str(checkpoint / "optimizer.safetensors"))
+            torch.set_rng_state(tensors.pop("torch_rng_state"))
+            _load_optimizer(optimizer, tensors, trainer["param_groups"])
+            self.step = int(trainer["step"])
+            _truncate_metrics(self.root / "metrics.jsonl", self.step)
+        self.root.mkdir(parents=True, exist_ok=True)
+
+    def _publish(self, server) -> None:
+        import ray
+
+        server.push.remote(self.name, self.step, [ray.put(_numpy_state(self.module))])
+
+    def _save(self) -> None:
+        from training.agent.trainer import save_checkpoint
+
+        save_checkpoint(
+            self.root, self.step, self.module, self.optimizer, (0, 0), self.config.keep_checkpoints
+        )
+
+    def _log(self, terms: dict, start: float) -> dict:
+        line = {"step": self.step, **{k: round(v, 6) for k, v in terms.items()}}
+        line["wall_s"] = round(time.perf_counter() - start, 3)
+        with open(self.root / "metrics.jsonl", "a", encoding="utf-8") as f:
+            f.write(json.dumps(line) + "\n")
+        return line
+
+
+class AgentLearner(_Learner):
+    """Updates the agent: BC on demonstration batches, V-trace on online solver unrolls."""
+
+    name = "agent"
+
+    def __init__(self, config: GailTrainConfig, resume: bool) -> None:
+        import torch
+
+        from training.agent.configuration import make_config
+        from training.agent.modeling import Agent
+
+        torch.manual_seed(config.seed)
+        agent = Agent(make_config(config.preset, config.variant, **config.agent)).train()
+        optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=config.betas)
+        self._setup(config, agent, optimizer, resume)
+
+    def start_step(self) -> int:
+        return self.step
+
+    def run(self, server, queues: dict) -> list[dict]:
+        """Trains to `config.steps`, publishing parameters each step; returns the metrics lines."""
+        from training.rl.interactive import LearnerConfig, agent_learner_step, stack_unrolls
+
+        config = self.config
+        learner = LearnerConfig(bc=config.bc, gamma=config.gamma, entropy_cost=config.entropy_cost)
+        self._publish(server)
+        lines, start = [], time.perf_counter()
+        while self.step < config.steps:
+            bc = queues["bc"].get() if config.bc else None
+            online = stack_unrolls([queues["agent"].get() for _ in range(config.batch_size)])
+            terms = agent_learner_step(self.module, self.optimizer, learner, bc, online)
+            self.step += 1
+            self._publish(server)
+            if self.step % config.log_every == 0 or self.step == config.steps:
+                lines.append(self._log(terms, start))
+            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
+                self._save()
+        server.close.remote("bc")
+        server.close.remote("agent")
+        return lines
+
+
+class RewardLearner(_Learner):
+    """Updates the reward model: LM on demonstrations, GAIL on demonstrations against the agent's unrolls."""
+
+    name = "reward_model"
+
+    def __init__(self, config: GailTrainConfig, resume: bool) -> None:
+        import torch
+
+        from training.rl.discriminator import Discriminator
+
+        torch.manual_seed(config.seed + 1)
+        model = Discriminator(config.discriminator_config()).train()
+        optimizer = torch.optim.Adam(model.parameters(), lr=config.reward_lr, betas=config.reward_betas)
+        self._setup(config, model, optimizer, resume)
+        self.generator = torch.Generator().manual_seed(config.seed * 1_000_003 + self.step)
+
+    def run(self, server, queues: dict) -> list[dict]:
+        """Trains to `config.steps`; returns the metrics lines."""
+        from training.rl.interactive import reward_learner_step, stack_unrolls
+
+        config = self.config
+        self._publish(server)
+        lines, start = [], time.perf_counter()
+        while self.step < config.steps:
+            demo = queues["demo"].get()
+            online = stack_unrolls([queues["reward"].get() for _ in range(config.batch_size)])
+            terms = reward_learner_step(self.module, self.optimizer, demo, online, self.generator)
+            self.step += 1
+            self._publish(server)
+            if self.step % config.log_every == 0 or self.step == config.steps:
+                lines.append(self._log(terms, start))
+            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
+                self._save()
+        server.close.remote("demo")
+        server.close.remote("reward")
+        return lines
+
+
+class ProbeActor:
+    """Runs the scripted probe tasks on the newest agent every `probe_every` versions (logged)."""
+
+    def __init__(self, config: GailTrainConfig) -> None:
+        _single_thread()
+        self.config = config
+        self.path = Path(config.out) / "probes.jsonl"
+
+    def run(self, server) -> int:
+        """Evaluates new agent versions until the run stops; returns how many it evaluated."""
+        import ray
+
+        from training.agent.configuration import make_config
+        from training.agent.modeling import Agent
+        from training.agent.policy import save_agent
+
+        config, evaluated = self.config, 0
+        done = -config.probe_every  # so that the first version (step 0) is evaluated
+        agent = Agent(make_config(config.preset, config.variant, **config.agent))
+        directory = Path(config.out) / "probe_agent"
+        while not ray.get(server.status.remote())[0]:
+            version, ref = ray.get(server.latest.remote("agent"))
+            if ref is None or version < done + config.probe_every:
+                time.sleep(0.5)
+                continue
+            agent.load_state_dict(_torch_state(ray.get(ref[0])))
+            save_agent(agent, directory)
+            scores = probe_scores(str(directory), config.probe_episodes, config.seed)
+            with open(self.path, "a", encoding="utf-8") as f:
+                f.write(json.dumps({"agent_step": version, **scores}) + "\n")
+            done, evaluated = version, evaluated + 1
+        return evaluated
+
+
+def probe_scores(solver: str, episodes: int, seed: int) -> dict[str, float]:
+    """Returns the success rate of each of the six probe tasks for a checkpoint directory."""
+    from training.probe_eval import PROBE_KINDS, ProbeJob, play_probe
+
+    return {
+        kind: float(np.mean([play_probe(ProbeJob(kind, i, seed, solver)).success for i in range(episodes)]))
+        for kind in PROBE_KINDS
+    }
+
+
+def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str | None = None) -> dict:
+    """Runs (or, with `resume`, continues) interactive training on Ray; returns both learners' metrics."""
+    import ray
+    from ray.util.queue import Queue
+
+    run = Path(config.out)
+    record = config.to_dict()
+    if resume and (run / TRAIN_CONFIG).is_file():
+        saved = json.loads((run / TRAIN_CONFIG).read_text(encoding="utf-8"))
+        keys = ("preset", "variant", "agent", "discriminator", "discriminator_overrides")
+        if any(saved.get(k) != record.get(k) for k in keys):
+            raise ValueError(
+                f"{run}: trained with other agent or reward-model sizes; resume with the same config"
+            )
+    elif (run / "agent" / "checkpoints").exists():
+        raise FileExistsError(f"{run}: already has checkpoints; pass --resume or a new out directory")
+    run.mkdir(parents=True, exist_ok=True)
+    (run / TRAIN_CONFIG).write_text(json.dumps(record, indent=1, sort_keys=True), encoding="utf-8")
+
+    started = not ray.is_initialized()
+    if started:
+        env = {"env_vars": ACTOR_ENV}
+        if ray_address:
+            ray.init(address=ray_address, runtime_env=env)
+        else:
+            ray.init(num_cpus=2, runtime_env=env, include_dashboard=False, log_to_driver=False)
+    try:
+        options = {"num_cpus": config.actor_cpus, "runtime_env": {"env_vars": ACTOR_ENV}}
+        server = ray.remote(ParameterServer).options(num_cpus=0).remote()
+        queue_opts = {"num_cpus": 0}
+        queues = {n: Queue(maxsize=config.queue_size, actor_options=queue_opts) for n in ("bc", "demo")}
+        for n in ("agent", "reward"):  # online unrolls: a learner step takes B of them
+            queues[n] = Queue(maxsize=config.queue_size * config.batch_size, actor_options=queue_opts)
+        agent_learner = ray.remote(AgentLearner).options(**options).remote(config, resume)
+        reward_learner = ray.remote(RewardLearner).options(**options).remote(config, resume)
+        datasets = [
+            ray.remote(DatasetActor).options(**options).remote(config, i)
+            for i in range(config.dataset_actors)
+        ]
+        online = [
+            ray.remote(OnlineRayActor).options(**options).remote(config, i, i < config.replay_actors)
+            for i in range(config.online_actors)
+        ]
+        learning = [agent_learner.run.remote(server, queues), reward_learner.run.remote(server, queues)]
+        acting = [d.run.remote(server, queues) for d in datasets] + [
+            a.run.remote(server, queues) for a in online
+        ]
+        probing = []
+        if config.probe_every:
+            probing = [ray.remote(ProbeActor).options(**options).remote(config).run.remote(server)]
+        agent_lines, reward_lines = ray.get(learning)
+        server.request_stop.remote()
+        results = ray.get(acting + probing)
+        online_results = results[len(datasets) : len(datasets) + len(online)]
+        return {
+            "agent": agent_lines,
+            "reward_model": reward_lines,
+            "env_steps": int(sum(r["env_steps"] for r in online_results)),
+            "episodes": int(sum(r["episodes"] for r in online_results)),
+            "returns": [x for r in online_results for x in r["returns"]],
+        }
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def resume_gail(run: str | Path, steps: int | None = None, ray_address: str | None = None) -> dict:
+    """Continues a run from its directory alone (its saved config), optionally to a new step count."""
+    saved = json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8"))
+    values = {**saved, "out": str(run), **({"steps": steps} if steps else {})}
+    return train_gail(GailTrainConfig.from_dict(values), resume=True, ray_address=ray_address)
+
+
+def main(config_path: str | None, resume: str | None, steps: int | None, ray_address: str | None) -> int:
+    """`playroom train GAIL.yaml | --resume RUN_DIR [--steps N] [--ray-address ADDR]`."""
+    if resume:
+        result = resume_gail(resume, steps, ray_address)
+    else:
+        config = GailTrainConfig.from_yaml(config_path)
+        if steps:
+            config = GailTrainConfig(**{**asdict(config), "steps": steps})
+        result = train_gail(config, ray_address=ray_address)
+    last = (result["agent"] or [{}])[-1]
+    print(
+        json.dumps(
+            {
+                "agent": last,
+                "reward_model": (result["reward_model"] or [{}])[-1],
+                "env_steps": result["env_steps"],
+            }
+        )
+    )
+    return 0
