@@ -7,29 +7,13 @@ import math
 import numpy as np
 import pytest
 import torch
+from eval_model_testlib import synthetic_examples
 
 from training.evaluation.configuration import EvalModelConfig, preset
 from training.evaluation.data import Examples, select_frames, success_frame_index
 from training.evaluation.metrics import balanced_accuracy, best_threshold, r_squared, reliability_bins
 from training.evaluation.modeling import EvalModel, losses, shifted_instructions
 from training.evaluation.trainer import BalancedBatches, TrainEvalModelConfig, load, predict, score, train
-
-
-def _synthetic(n: int, frames: int, seed: int, separable: bool = True) -> Examples:
-    """Successes show bright frames, failures dark ones (when `separable`); instructions are random."""
-    rng = np.random.default_rng(seed)
-    label = np.arange(n) % 2 == 0
-    base = np.where(label, 170, 60)[:, None, None, None, None] if separable else 110
-    pixels = np.clip(base + rng.normal(0, 20, (n, frames, 72, 96, 3)), 0, 255).astype(np.uint8)
-    return Examples(
-        frames=pixels,
-        instruction=rng.integers(2, 500, (n, 16)).astype(np.int32),
-        answer=np.where(rng.random((n, 10)) < 0.5, 0, rng.integers(2, 500, (n, 10))).astype(np.int32),
-        label=label,
-        success_frame=np.where(label, frames - 1, frames).astype(np.int32),
-        agent=np.array(["good" if x else "bad" for x in label]),
-        source=np.array(["synthetic"] * n),
-    )
 
 
 def test_paper_sizes_and_sequence_length():
@@ -72,7 +56,7 @@ def test_shifted_instructions_swap_only_the_chosen_rows():
 def test_elm_loss_is_near_ln2_for_random_features():
     torch.manual_seed(0)
     model = EvalModel(preset("tiny"))
-    data = _synthetic(16, 4, seed=1, separable=False)
+    data = synthetic_examples(16, 4, seed=1, separable=False)
     data.label[:] = True  # ELM is computed on the successes
     terms = losses(
         model,
@@ -88,7 +72,7 @@ def test_elm_loss_is_near_ln2_for_random_features():
 
 
 def test_a_tiny_run_learns_a_separable_set_and_round_trips(tmp_path):
-    data, held = _synthetic(48, 4, seed=2), _synthetic(24, 4, seed=3)
+    data, held = synthetic_examples(48, 4, seed=2), synthetic_examples(24, 4, seed=3)
     config = TrainEvalModelConfig(
         data=(), out=str(tmp_path / "m"), preset="tiny", steps=30, batch_size=8, lr=3e-3, seed=0, threads=1
     )
@@ -105,7 +89,7 @@ def test_a_tiny_run_learns_a_separable_set_and_round_trips(tmp_path):
 
 
 def test_examples_save_and_load_exactly(tmp_path):
-    data = _synthetic(4, 4, seed=4)
+    data = synthetic_examples(4, 4, seed=4)
     data.save(tmp_path / "x.npz")
     back = Examples.load(tmp_path / "x.npz")
     for key, value in vars(data).items():

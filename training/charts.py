@@ -1,0 +1,176 @@
+"""PNG charts for the evaluation report, drawn with OpenCV (a dependency already; matplotlib is not).
+
+Three kinds: grouped bars with 95% interval whiskers and optional reference markers (probe tasks beside
+the paper's rows, sessions by prompt), a reliability diagram (calibration), and a scatter of predicted
+against measured success rates with the identity line (agents). Every function writes one PNG and returns
+its path; values are rates in [0, 1].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+WIDTH, HEIGHT = 900, 420
+MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, MARGIN_BOTTOM = 60, 20, 40, 90
+PALETTE = (
+    (214, 120, 31), (44, 160, 44), (40, 39, 214), (189, 103, 148), (75, 86, 140), (194, 119, 227),
+    (127, 127, 127), (34, 189, 188), (207, 190, 23),
+)  # fmt: skip
+"""BGR colours of the series, in order."""
+FONT = 0  # cv2.FONT_HERSHEY_SIMPLEX
+
+
+def _canvas(title: str):
+    import cv2
+
+    image = np.full((HEIGHT, WIDTH, 3), 255, np.uint8)
+    cv2.putText(image, title, (MARGIN_LEFT, 26), FONT, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
+    return image
+
+
+def _axes(image, y_label: str = "success") -> tuple[int, int, int, int]:
+    import cv2
+
+    x0, x1 = MARGIN_LEFT, WIDTH - MARGIN_RIGHT
+    y0, y1 = HEIGHT - MARGIN_BOTTOM, MARGIN_TOP
+    for v in np.linspace(0, 1, 6):
+        y = int(round(y0 + (y1 - y0) * v))
+        cv2.line(image, (x0, y), (x1, y), (225, 225, 225), 1)
+        cv2.putText(image, f"{v:.1f}", (8, y + 4), FONT, 0.4, (80, 80, 80), 1, cv2.LINE_AA)
+    cv2.line(image, (x0, y0), (x1, y0), (0, 0, 0), 1)
+    cv2.line(image, (x0, y0), (x0, y1), (0, 0, 0), 1)
+    cv2.putText(image, y_label, (8, MARGIN_TOP - 8), FONT, 0.4, (80, 80, 80), 1, cv2.LINE_AA)
+    return x0, x1, y0, y1
+
+
+def _write(image, path: str | Path) -> str:
+    import cv2
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(path), image):
+        raise ValueError(f"chart: could not write {path}")
+    return str(path)
+
+
+def _legend(image, names: Sequence[str], x: int, y: int, markers: Sequence[str] = ()) -> None:
+    import cv2
+
+    for i, name in enumerate(names):
+        colour = PALETTE[i % len(PALETTE)]
+        cv2.rectangle(image, (x, y + 14 * i - 8), (x + 10, y + 14 * i + 2), colour, -1)
+        cv2.putText(image, name[:28], (x + 14, y + 14 * i + 2), FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+    for j, name in enumerate(markers):
+        yy = y + 14 * (len(names) + j)
+        cv2.drawMarker(image, (x + 5, yy - 3), (0, 0, 0), [1, 3, 4, 2][j % 4], 9, 1)
+        cv2.putText(image, name[:28], (x + 14, yy + 2), FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+
+
+def bar_chart(
+    path: str | Path,
+    title: str,
+    groups: Sequence[str],
+    series: dict[str, Sequence[tuple[float, float, float] | None]],
+    references: dict[str, Sequence[float | None]] | None = None,
+) -> str:
+    """Writes grouped bars: `series[name][g]` = (rate, ci low, ci high) or None; `references` as markers."""
+    import cv2
+
+    image = _canvas(title)
+    x0, x1, y0, y1 = _axes(image)
+    names = list(series)
+    legend_w = 190
+    plot_x1 = x1 - legend_w
+    group_w = (plot_x1 - x0) / max(1, len(groups))
+    bar_w = group_w * 0.8 / max(1, len(names))
+
+    def y_of(v: float) -> int:
+        return int(round(y0 + (y1 - y0) * float(np.clip(v, 0, 1))))
+
+    for g, group in enumerate(groups):
+        gx = x0 + g * group_w + group_w * 0.1
+        for s, name in enumerate(names):
+            value = series[name][g]
+            if value is None:
+                continue
+            rate, low, high = value
+            left, right = int(gx + s * bar_w), int(gx + (s + 1) * bar_w) - 2
+            cv2.rectangle(image, (left, y_of(rate)), (right, y0), PALETTE[s % len(PALETTE)], -1)
+            mid = (left + right) // 2
+            cv2.line(image, (mid, y_of(low)), (mid, y_of(high)), (0, 0, 0), 1)
+            for yv in (low, high):
+                cv2.line(image, (mid - 3, y_of(yv)), (mid + 3, y_of(yv)), (0, 0, 0), 1)
+        for r, values in enumerate((references or {}).values()):
+            if values[g] is not None:
+                cx = int(gx + group_w * 0.8 * (r + 1) / (len(references) + 1))
+                cv2.drawMarker(image, (cx, y_of(values[g])), (0, 0, 0), [1, 3, 4, 2][r % 4], 9, 1)
+        label = group[:14]
+        cv2.putText(image, label, (int(gx), y0 + 16 + 12 * (g % 2)), FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+    _legend(image, names, plot_x1 + 14, MARGIN_TOP + 10, list(references or {}))
+    return _write(image, path)
+
+
+def reliability_chart(path: str | Path, title: str, bins: Sequence[dict]) -> str:
+    """Writes a reliability diagram: observed success rate per predicted-probability bin, and the diagonal."""
+    import cv2
+
+    image = _canvas(title)
+    x0, x1, y0, y1 = _axes(image, "observed")
+    x1 = x0 + (y0 - y1)  # square plot
+
+    def point(p: float, o: float) -> tuple[int, int]:
+        return int(round(x0 + (x1 - x0) * p)), int(round(y0 + (y1 - y0) * o))
+
+    cv2.line(image, point(0, 0), point(1, 1), (160, 160, 160), 1, cv2.LINE_AA)
+    total = max(1, sum(b["count"] for b in bins))
+    for b in bins:
+        if not b["count"]:
+            continue
+        left, _ = point(b["low"], 0)
+        right, _ = point(b["high"], 0)
+        _, top = point(0, b["observed"])
+        cv2.rectangle(image, (left + 1, top), (right - 1, y0), PALETTE[0], -1)
+        cv2.circle(image, point(b["mean_predicted"], b["observed"]), 3, (0, 0, 0), -1)
+        share = b["count"] / total
+        cv2.putText(image, f"{share:.0%}", (left + 2, y0 + 14), FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA)
+    for v in np.linspace(0, 1, 6):
+        cv2.putText(
+            image, f"{v:.1f}", (point(v, 0)[0] - 8, y0 + 30), FONT, 0.35, (80, 80, 80), 1, cv2.LINE_AA
+        )
+    cv2.putText(
+        image,
+        "predicted probability (share of episodes under each bin)",
+        (x0, y0 + 48),
+        FONT,
+        0.4,
+        (0, 0, 0),
+        1,
+    )
+    return _write(image, path)
+
+
+def scatter_chart(path: str | Path, title: str, points: dict[str, tuple[float, float]]) -> str:
+    """Writes predicted (y) against measured (x) success rates per agent, with the identity line."""
+    import cv2
+
+    image = _canvas(title)
+    x0, x1, y0, y1 = _axes(image, "predicted")
+    x1 = x0 + (y0 - y1)
+
+    def point(m: float, p: float) -> tuple[int, int]:
+        return int(round(x0 + (x1 - x0) * m)), int(round(y0 + (y1 - y0) * p))
+
+    cv2.line(image, point(0, 0), point(1, 1), (160, 160, 160), 1, cv2.LINE_AA)
+    for i, (measured, predicted) in enumerate(points.values()):
+        colour = PALETTE[i % len(PALETTE)]
+        cv2.circle(image, point(measured, predicted), 5, colour, -1)
+    _legend(image, list(points), x1 + 30, MARGIN_TOP + 10)
+    for v in np.linspace(0, 1, 6):
+        cv2.putText(
+            image, f"{v:.1f}", (point(v, 0)[0] - 8, y0 + 16), FONT, 0.35, (80, 80, 80), 1, cv2.LINE_AA
+        )
+    cv2.putText(image, "measured success rate (task checks)", (x0, y0 + 36), FONT, 0.4, (0, 0, 0), 1)
+    return _write(image, path)
