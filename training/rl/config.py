@@ -40,8 +40,11 @@ class GailTrainConfig:
     """Train on the BC batch (False: G·A)."""
     setter_replay: float = 0.0
     """Fraction of online actors that replay a demonstration's room and setter (paper's BGR·A: half)."""
+    rl: bool = True
+    """Train on the RL batch by V-trace with the reward model's reward (False with `dagger`: B·A + DAgger)."""
     dagger: bool = False
-    """Online solvers' states get scripted-expert BC labels (DAgger; beyond the paper)."""
+    """Online solvers' states get scripted-expert BC labels (DAgger; beyond the paper). The expert must
+    understand the instruction, so pair it with setter replay."""
     steps: int = 1000
     """Agent-learner steps in total (the reward learner takes as many)."""
     batch_size: int = 8
@@ -117,6 +120,10 @@ class GailTrainConfig:
             )
         if not (self.lr > 0 and self.reward_lr > 0 and 0 < self.gamma <= 1 and self.entropy_cost >= 0):
             raise ValueError("GailTrainConfig: need lr, reward_lr > 0, gamma in (0, 1], entropy_cost >= 0")
+        if not (self.bc or self.rl or self.dagger):
+            raise ValueError(
+                "GailTrainConfig: bc, rl and dagger are all false; nothing would train the agent"
+            )
         if not self.actor_cpus >= 0:
             raise ValueError(f"GailTrainConfig.actor_cpus: {self.actor_cpus!r}; need >= 0")
         make_config(self.preset, self.variant, **self.agent)

@@ -268,7 +268,9 @@ class AgentLearner(_Learner):
         from training.rl.interactive import LearnerConfig, agent_learner_step, stack_unrolls
 
         config = self.config
-        learner = LearnerConfig(bc=config.bc, gamma=config.gamma, entropy_cost=config.entropy_cost)
+        learner = LearnerConfig(
+            bc=config.bc, rl=config.rl, gamma=config.gamma, entropy_cost=config.entropy_cost
+        )
         self._publish(server)
         lines, start = [], time.perf_counter()
         while self.step < config.steps:

@@ -329,8 +329,8 @@ def agent_learner_step(
         losses = compute_losses(agent, bc, agent.initial_state(bc.valid.shape[0]))
         total = total + losses.total
         terms.update({k: v for k, v in losses.terms.items() if k != "total"})
+    T = online.reward.shape[1] if online is not None else 0
     if config.rl and online is not None:
-        T = online.reward.shape[1]
         output = agent(online.inputs, online.state)
         heads = agent.policy(output, online.inputs, _pad_actions(online.actions))
         target = action_log_prob(heads)[:, :T].T  # [T, B]
@@ -352,16 +352,16 @@ def agent_learner_step(
         )
         terms["rl/reward"] = online.reward.mean()
         terms["rl/log_rho"] = (target.detach() - online.behaviour_log_prob.T).mean()
-        if online.expert is not None:
-            cut = AgentInputs(*(x[:, :T] for x in online.inputs))
-            labelled = Batch(
-                inputs=cut, actions=online.expert, valid=torch.ones_like(online.reward, dtype=torch.bool)
-            )
-            nll = behavioural_cloning(agent, agent(cut, online.state), labelled)
-            dagger = agent.config.motor_weight * sum(nll[k] for k in MOTOR_TERMS)
-            dagger = dagger + agent.config.language_weight * sum(nll[k] for k in LANGUAGE_TERMS)
-            total = total + dagger
-            terms["dagger/bc"] = dagger
+    if online is not None and online.expert is not None:
+        cut = AgentInputs(*(x[:, :T] for x in online.inputs))
+        labelled = Batch(
+            inputs=cut, actions=online.expert, valid=torch.ones_like(online.reward, dtype=torch.bool)
+        )
+        nll = behavioural_cloning(agent, agent(cut, online.state), labelled)
+        dagger = agent.config.motor_weight * sum(nll[k] for k in MOTOR_TERMS)
+        dagger = dagger + agent.config.language_weight * sum(nll[k] for k in LANGUAGE_TERMS)
+        total = total + dagger
+        terms["dagger/bc"] = dagger
     terms["total"] = total
     optimizer.zero_grad(set_to_none=True)
     if total.requires_grad:

@@ -1,0 +1,35 @@
+# BGR·A: BG·A with setter replay in half the online episodes (one interactive actor, one setter-replay
+# actor): the paper's best agent.
+# Record demonstrations first: playroom generate --episodes 100 --out runs/demos --workers 2
+# then: playroom train configs/train/bgra_small.yaml   (resume: playroom train --resume RUN; a cluster: --ray-address)
+# Deviations for 2 CPU cores (paper values in appendix "Reinforcement Learning"): B = 4 (paper 192),
+# 30 s interactive episodes (paper 120 s), 2 online actors (paper 2,000 x 4 environments).
+kind: gail
+out: runs/bgra_small
+variant: B.A
+discriminator_overrides: {}
+bc: true
+rl: true
+setter_replay: 0.5
+dagger: false
+data: [runs/demos/session-0000, runs/demos/session-0001, runs/demos/session-0002, runs/demos/session-0003]
+preset: small
+discriminator: small
+steps: 2000
+batch_size: 4
+unroll: 50
+lr: 1.0e-4
+reward_lr: 1.0e-4
+gamma: 0.9
+entropy_cost: 1.0e-5
+episode_steps: 900
+online_actors: 2
+dataset_actors: 1
+probe_every: 500
+probe_episodes: 2
+queue_size: 4
+actor_cpus: 0.5
+seed: 0
+checkpoint_every: 100
+keep_checkpoints: 3
+log_every: 10

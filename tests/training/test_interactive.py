@@ -1,0 +1,164 @@
+"""Interactive training without Ray: online unrolls in IMPALA's layout with the LSTM state at their start,
+setter replay from a recording, and both learner steps (BC + V-trace, GAIL-only, DAgger; LM + GAIL)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from recordings.reader import SessionReader
+from recordings.unroll import UnrollConfig
+from training.agent.configuration import TINY, make_config
+from training.agent.data import UnrollDataset, collate
+from training.agent.heads import action_log_prob
+from training.agent.modeling import Agent
+from training.generate import GenerateConfig, generate, session_of
+from training.rl.config import GailTrainConfig
+from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
+from training.rl.interactive import (
+    ActorConfig,
+    LearnerConfig,
+    OnlineActor,
+    _pad_actions,
+    agent_learner_step,
+    reward_learner_step,
+    stack_unrolls,
+)
+
+T = 6
+
+
+@pytest.fixture(scope="module")
+def episodes(tmp_path_factory):
+    root = tmp_path_factory.mktemp("rl_demos")
+    generate(
+        GenerateConfig(out=str(root), episodes=2, seed=0, prompts=("lift",), max_seconds=10), progress=False
+    )
+    return list(SessionReader(root / session_of(0)))
+
+
+@pytest.fixture(scope="module")
+def unrolls(episodes):
+    torch.manual_seed(0)
+    agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
+    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=8, dagger=True, seed=3), agent, model)
+    out = [actor.unroll() for _ in range(3)]
+    actor.close()
+    return agent, model, out
+
+
+def test_unrolls_have_a_bootstrap_step_and_the_lstm_state_at_their_start(unrolls):
+    agent, _, (a, b, _) = unrolls
+    assert a["rgb"].shape[0] == T + 1 and a["move"].shape == (T,) and a["reward"].shape == (T,)
+    assert a["first"][0] and not a["first"][1:].any()
+    assert b["first"].tolist() == [False, False, True, False, False, False, False]  # episodes of 8 steps
+    for key in ("rgb", "other", "prev_word", "step_features", "first"):
+        np.testing.assert_array_equal(a[key][T], b[key][0])  # the bootstrap step begins the next unroll
+    batch = stack_unrolls([a])
+    output = agent(batch.inputs, batch.state)
+    first_t = type(batch.inputs)(*(x[:, :T] for x in batch.inputs))
+    state = agent(first_t, batch.state).state
+    torch.testing.assert_close(state.h[0], torch.from_numpy(b["h"]), rtol=0, atol=1e-6)
+    heads = agent.policy(output, batch.inputs, _pad_actions(batch.actions))
+    torch.testing.assert_close(action_log_prob(heads)[:, :T], batch.behaviour_log_prob, rtol=0, atol=1e-5)
+    assert (a["reward"] > 0).all()  # softplus: the GAIL reward is positive
+
+
+def test_setter_replay_rebuilds_the_room_and_replays_the_setter(episodes):
+    torch.manual_seed(0)
+    episode = episodes[0]
+    actor = OnlineActor(
+        ActorConfig(unroll=T, episode_steps=10_000, setter_replay=True, seed=1),
+        Agent(TINY),
+        Discriminator(DISCRIMINATOR_PRESETS["tiny"]),
+        [episode],
+    )
+    assert actor.world.spec.to_json() == episode.start.roomspec_json
+    recorded = episode.table(["setter.pos_m", "setter.yaw_rad"])
+    actor.unroll()
+    actor.unroll()
+    steps = actor.world.step_count
+    pos = np.asarray(recorded.column("setter.pos_m").to_pylist()[steps], np.float32)[:2]
+    yaw = recorded.column("setter.yaw_rad").to_pylist()[steps]
+    np.testing.assert_allclose(actor.world.pose("setter").pos_m, pos, atol=0.05)
+    assert actor.world.pose("setter").yaw_rad == pytest.approx(yaw, abs=0.05)
+    actor.close()
+
+
+def _bc_batch(episodes, batch):
+    dataset = UnrollDataset(episodes, UnrollConfig(length=T, role="solver"))
+    items = [dataset[i % len(dataset)] for i in range(batch)]
+    return collate(items, dataset.candidates, torch.Generator().manual_seed(0))
+
+
+def _changed(module, before):
+    return any(not torch.equal(before[k], v) for k, v in module.state_dict().items())
+
+
+def test_the_agent_learner_takes_a_bc_and_an_rl_batch(episodes, unrolls):
+    torch.manual_seed(0)
+    agent = Agent(TINY).train()
+    optimizer = torch.optim.Adam(agent.parameters(), lr=1e-3, betas=(0.0, 0.999))
+    online, bc = stack_unrolls(unrolls[2][:2]), _bc_batch(episodes, 2)
+    before = {k: v.clone() for k, v in agent.state_dict().items()}
+    terms = agent_learner_step(agent, optimizer, LearnerConfig(), bc, online)
+    assert _changed(agent, before)
+    for key in ("bc/motor", "lm", "rl/policy_gradient", "rl/baseline", "rl/entropy", "dagger/bc", "total"):
+        assert np.isfinite(terms[key]), key
+    gail_only = agent_learner_step(
+        agent, optimizer, LearnerConfig(bc=False), bc, online._replace(expert=None)
+    )
+    assert "bc/motor" not in gail_only and "rl/policy_gradient" in gail_only and "dagger/bc" not in gail_only
+    dagger_only = agent_learner_step(agent, optimizer, LearnerConfig(bc=False, rl=False), None, online)
+    assert set(dagger_only) == {"dagger/bc", "total"}
+
+
+def test_the_reward_learner_takes_a_demonstration_and_an_agent_batch(episodes, unrolls):
+    torch.manual_seed(0)
+    model = Discriminator(DISCRIMINATOR_PRESETS["tiny"]).train()
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-3, betas=(0.9, 0.999))
+    before = {k: v.clone() for k, v in model.state_dict().items()}
+    terms = reward_learner_step(
+        model,
+        optimizer,
+        _bc_batch(episodes, 2),
+        stack_unrolls(unrolls[2][:2]),
+        torch.Generator().manual_seed(0),
+    )
+    assert _changed(model, before)
+    assert terms["rm/total"] == pytest.approx(terms["rm/lm"] + 0.01 * terms["rm/gail"], rel=1e-5)
+
+
+def test_gail_configs_validate_and_name_the_field(tmp_path):
+    with pytest.raises(ValueError, match="setter_replay"):
+        GailTrainConfig(data=("x",), out="y", setter_replay=1.5)
+    with pytest.raises(ValueError, match="nothing would train"):
+        GailTrainConfig(data=("x",), out="y", bc=False, rl=False)
+    with pytest.raises(ValueError, match="discriminator"):
+        GailTrainConfig(data=("x",), out="y", discriminator="huge")
+    path = tmp_path / "c.yaml"
+    path.write_text("kind: gail\ndata: [x]\nout: y\nstep: 3\n")
+    with pytest.raises(ValueError, match="unknown fields"):
+        GailTrainConfig.from_yaml(path)
+    config = GailTrainConfig(data=("x",), out="y", setter_replay=0.5, online_actors=2)
+    assert config.replay_actors == 1
+    assert GailTrainConfig.from_dict(json.loads(json.dumps(config.to_dict()))) == config
+
+
+@pytest.mark.parametrize("name", ["bg", "bga", "bgra", "ga", "dagger"])
+def test_the_ablation_configs_are_the_papers_agents(name):
+    config = GailTrainConfig.from_yaml(f"configs/train/{name}_small.yaml")
+    agent = make_config(config.preset, config.variant, **config.agent)
+    disc = config.discriminator_config()
+    expected = {  # (BC, RL, setter replay, aux on the agent, LM on the reward model, DAgger)
+        "bg": (True, True, 0.0, False, False, False),
+        "bga": (True, True, 0.0, True, True, False),
+        "bgra": (True, True, 0.5, True, True, False),
+        "ga": (False, True, 0.0, False, True, False),
+        "dagger": (True, False, 1.0, True, True, True),
+    }[name]
+    got = (config.bc, config.rl, config.setter_replay, agent.lm_weight > 0, disc.lm_weight > 0, config.dagger)
+    assert got == expected
