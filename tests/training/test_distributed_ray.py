@@ -1,0 +1,84 @@
+"""Interactive GAIL training on a real local 2-CPU Ray: a short job changes both models' parameters, writes
+checkpoints for each learner, and resumes from the run directory; `playroom train` dispatches on `kind`."""
+
+from __future__ import annotations
+
+import json
+from argparse import Namespace
+
+import pytest
+import torch
+
+from training.agent.configuration import make_config
+from training.agent.modeling import Agent
+from training.agent.policy import Policy, load_agent
+from training.generate import GenerateConfig, generate, session_of
+from training.rl.cli import is_gail
+from training.rl.config import GailTrainConfig
+from training.rl.discriminator import RewardModel
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ray_demos")
+    generate(
+        GenerateConfig(out=str(root), episodes=2, seed=0, prompts=("lift",), max_seconds=10), progress=False
+    )
+    return root / session_of(0)
+
+
+def _config(session, out, **overrides):
+    values = dict(
+        data=(str(session),), out=str(out), preset="tiny", discriminator="tiny", steps=2, batch_size=2,
+        unroll=6, episode_steps=10, online_actors=2, setter_replay=0.5, checkpoint_every=1, log_every=1,
+        actor_cpus=0.25, seed=3,
+    )  # fmt: skip
+    return GailTrainConfig(**{**values, **overrides})
+
+
+def test_playroom_train_dispatches_on_kind(tmp_path):
+    gail = tmp_path / "g.yaml"
+    gail.write_text("kind: gail\ndata: [x]\nout: y\n")
+    bc = tmp_path / "b.yaml"
+    bc.write_text("data: [x]\nout: y\n")
+    assert is_gail(Namespace(config=str(gail), resume=None))
+    assert not is_gail(Namespace(config=str(bc), resume=None))
+    bad = tmp_path / "k.yaml"
+    bad.write_text("kind: ppo\n")
+    with pytest.raises(ValueError, match="kind 'ppo'"):
+        is_gail(Namespace(config=str(bad), resume=None))
+
+
+@pytest.mark.slow
+def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
+    from training.rl.distributed import resume_gail, train_gail
+
+    run = tmp_path / "run"
+    config = _config(session, run)
+    result = train_gail(config)
+    assert [line["step"] for line in result["agent"]] == [1, 2]
+    assert [line["step"] for line in result["reward_model"]] == [1, 2]
+    assert result["env_steps"] >= 2 * 2 * 6 and "rl/policy_gradient" in result["agent"][-1]
+    assert is_gail(Namespace(config=None, resume=str(run)))
+
+    torch.manual_seed(config.seed)
+    initial = Agent(make_config("tiny", "B.A"))
+    trained, _ = load_agent(run / "agent" / "checkpoints" / "step_00000002")
+    assert any(
+        not torch.equal(a, b)
+        for a, b in zip(initial.state_dict().values(), trained.state_dict().values(), strict=True)
+    )
+    Policy.load(run / "agent" / "checkpoints" / "step_00000002")  # a playable policy checkpoint
+    RewardModel.load(run / "reward_model" / "checkpoints" / "step_00000002")
+    with pytest.raises(FileExistsError, match="resume"):
+        train_gail(config)
+
+    resumed = resume_gail(run, steps=3)
+    assert [line["step"] for line in resumed["agent"]] == [3]
+    assert (run / "agent" / "checkpoints" / "last").read_text() == "step_00000003"
+    trainer = json.loads(
+        (run / "reward_model" / "checkpoints" / "step_00000003" / "trainer.json").read_text()
+    )
+    assert trainer["step"] == 3
+    lines = (run / "agent" / "metrics.jsonl").read_text().splitlines()
+    assert [json.loads(line)["step"] for line in lines] == [1, 2, 3]
