@@ -5,7 +5,11 @@
    times (mean, and the 1st percentile of rates over 1-s windows); frame latency (server publish to client
    receive), dropped frames (gaps in step numbers), client CPU and instruction-to-observation steps from
    the client.
-2. Capacity: sessions are opened one at a time until one of them falls below 30 Hz - 0.5%.
+2. Resets: two sessions; one starts new episodes (alternately `NewEpisode` and `EndEpisode` with a
+   verdict, through the server's request handling) while the largest gap between the other's steps is
+   measured around each reset (`loop_gap_ms_max_during_reset`; 33.3 ms is on time), beside its gaps
+   between resets (`loop_gap_ms_max_between_resets`).
+3. Capacity: sessions are opened one at a time until one of them falls below 30 Hz - 0.5%.
 """
 
 from __future__ import annotations
@@ -111,6 +115,7 @@ def run_bench(
             "late_ticks": server.stepper.late_ticks,
         }
         say(json.dumps(result))
+        result.update(_reset_stall(server, 4 if quick else 12, say))
         result["max_sessions_at_30hz"] = _capacity(server, 2.0 if quick else 5.0, 6 if quick else 8, say)
         return result
     finally:
@@ -126,6 +131,46 @@ def _session_times(server: AgentServer) -> list[float]:
     # Drop the first second (room build, client attaching) and the last (closing).
     times = list(session.tick_times) if session is not None else []
     return [t for t in times if times[0] + 1.0 <= t <= times[-1] - 1.0] if times else []
+
+
+def _reset_stall(server: AgentServer, resets: int, say: Callable[[str], None]) -> dict:
+    """Returns the largest step gap (ms) of one session while another starts new episodes, and between."""
+    for session_id in list(server.sessions):
+        server._close_session(session_id)
+    watched = server.open_session(live.OpenSession("benchA", seed=1))
+    resetting = server.open_session(live.OpenSession("benchB", seed=2))
+    time.sleep(1.0)
+    windows, began = [], time.perf_counter()
+    for k in range(resets):
+        sid = resetting.session_id
+        request = live.NewEpisode(sid) if k % 2 == 0 else live.EndEpisode(sid, verdict=True)
+        t0 = time.perf_counter()
+        server._handle(resetting, request)
+        windows.append((t0, time.perf_counter()))
+        time.sleep(1.0)
+    ticks = np.asarray([t for t in list(watched.tick_times) if t >= began])
+    jobs = [(wall, cpu) for t, wall, cpu in list(server.stepper.job_ms) if t >= began]
+    # A gap belongs to a reset when the step that ends it came during the reset or within 0.2 s after.
+    gaps_ms, ends = np.diff(ticks) * 1e3, ticks[1:]
+    during = np.zeros(len(ends), bool)
+    for t0, t1 in windows:
+        during |= (ends >= t0) & (ends <= t1 + 0.2)
+    out = {
+        "resets": resets,
+        "reset_ms_max": round(max(1e3 * (t1 - t0) for t0, t1 in windows), 3),
+        # The reset's work on the stepper thread, which every session waits for: wall and CPU time.
+        "reset_stepper_ms_max": round(max(wall for wall, _ in jobs), 3) if jobs else None,
+        "reset_stepper_cpu_ms_max": round(max(cpu for _, cpu in jobs), 3) if jobs else None,
+        "reset_stepper_cpu_ms_median": round(float(np.median([cpu for _, cpu in jobs])), 3) if jobs else None,
+        "loop_gap_ms_max_during_reset": round(float(gaps_ms[during].max()), 3) if during.any() else None,
+        "loop_gap_ms_max_between_resets": round(float(gaps_ms[~during].max()), 3)
+        if (~during).any()
+        else None,
+    }
+    say(f"resets: {json.dumps(out)}")
+    for session in (watched, resetting):
+        server._close_session(session.session_id)
+    return out
 
 
 def _capacity(server: AgentServer, window_s: float, most: int, say: Callable[[str], None]) -> int:

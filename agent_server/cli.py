@@ -91,8 +91,8 @@ def _serve(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, lambda *_: server.request_stop())
     try:
         server.start()
-    except Exception as exc:  # zenoh: address in use, bad config file
-        print(f"playroom serve: could not listen on {config.listen}: {exc}", file=sys.stderr)
+    except Exception as exc:  # zenoh: address in use, a bad config file; a policy that does not load
+        print(f"playroom serve: could not start on {config.listen}: {exc}", file=sys.stderr)
         server.stop()
         return 1
     print(f"playroom serve: server {server.server_id} on {config.listen}", flush=True)

@@ -29,6 +29,9 @@ class Stepper:
         self.sessions: dict[str, Any] = {}
         self.late_ticks = 0
         self.tick_ms: collections.deque[float] = collections.deque(maxlen=10_000)
+        self.job_ms: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=10_000)
+        """(start perf_counter s, wall ms, this thread's CPU ms) of each job: what it cost every session's
+        loop (CPU time is what the job itself needed, whatever else the machine was doing)."""
         self._jobs: collections.deque = collections.deque()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="stepper", daemon=True)
@@ -56,10 +59,14 @@ class Stepper:
     def _run_jobs(self) -> None:
         while self._jobs:
             job, future = self._jobs.popleft()
+            began, cpu = time.perf_counter(), time.thread_time()
             try:
                 future.set_result(job())
             except Exception as exc:  # goes back to the requester, as an error reply
                 future.set_exception(exc)
+            finally:
+                now = time.perf_counter()
+                self.job_ms.append((began, (now - began) * 1e3, (time.thread_time() - cpu) * 1e3))
 
     def _run(self) -> None:
         period = self.period_s

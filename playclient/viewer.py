@@ -41,7 +41,8 @@ def blueprint() -> rrb.Blueprint:
 
 class Viewer:
     """Logs a session's messages to Rerun; `mode` is "web" (prints a URL), "native", "file" (an .rrd at
-    `path`, for tests and later viewing) or "none"."""
+    `path`, for tests and later viewing) or "none". In "web" mode a `path` also saves the stream the web
+    viewer is served to that .rrd (its text logs are drawn on a canvas; tests read them back from here)."""
 
     def __init__(self, mode: str, web_port: int = 9090, grpc_port: int = 9876, path: str = "") -> None:
         self.mode, self.url = mode, ""
@@ -55,7 +56,14 @@ class Viewer:
         elif mode == "file":
             rr.save(path, default_blueprint=blueprint())
         else:
-            server_url = rr.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint())
+            if path:
+                # The gRPC server lives with the recording that starts it: give it one of its own, and send
+                # the session's stream both to it (as a client) and to the file.
+                self._server = rr.RecordingStream("playroom_live_server")
+                server_url = rr.serve_grpc(grpc_port=grpc_port, recording=self._server)
+                rr.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=blueprint())
+            else:
+                server_url = rr.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint())
             rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server_url)
             self.url = f"http://127.0.0.1:{web_port}/?url={server_url}"
         rr.send_blueprint(blueprint())
