@@ -4,7 +4,7 @@ Paper, appendix "Distributed Training Infrastructure", at the scale of one machi
 `ray_address`):
 
     DatasetActor      demonstration unrolls -> BC batches (setter and solver, half each) -> bc queue
-                                            -> solver batches (reward-model positives)  -> demo queue
+                                            -> solver batches, no-ops kept (positives)  -> demo queue
     OnlineActor x N   interactive or setter-replay episodes, rewards from the current reward model
                                             -> solver unrolls -> agent queue and reward queue
     AgentLearner      B BC unrolls + B online unrolls per step (2 x B), BC + V-trace (+ DAgger)
@@ -119,6 +119,10 @@ class DatasetActor:
         episodes = [e for d in config.data for e in SessionReader(d)]
         self.solver = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="solver"), text)
         self.setter = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="setter"), text)
+        # The reward model's positives keep every step, as the agent's online unrolls do: with no-op runs
+        # condensed (BC's preprocessing) the discriminator could tell them apart by their pace alone.
+        full = UnrollConfig(length=config.unroll, role="solver", condense_noops=False)
+        self.solver_full = UnrollDataset(episodes, full, text)
         self.rng = np.random.default_rng([config.seed, seed])
         self.batches = 0
 
@@ -139,7 +143,7 @@ class DatasetActor:
 
         while not ray.get(server.status.remote())[0]:
             _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
-            _deliver(self._batch([self.solver]), {"demo": queues["demo"]}, server)
+            _deliver(self._batch([self.solver_full]), {"demo": queues["demo"]}, server)
             self.batches += 1
         return self.batches
 
