@@ -22,6 +22,7 @@ from training.rl.discriminator import (
     load_discriminator,
     reward_from_logit,
     save_discriminator,
+    step_inputs,
 )
 
 TINY_D = DiscriminatorConfig(
@@ -140,6 +141,13 @@ def test_per_step_reward_matches_the_unroll_reward():
         r, state = reward_model.reward(step, state)
         stepped.append(r)
     torch.testing.assert_close(torch.tensor(stepped), batched, rtol=1e-4, atol=1e-5)
+    one = step_inputs(inputs.rgb[0, 3].numpy(), inputs.other[0, 3].numpy(), 0, first=True)
+    assert reward_model.reward(one, state)[0] == pytest.approx(
+        reward_model.rewards(
+            DiscInputs(*(x[:, 3:4] for x in inputs._replace(first=torch.ones(1, 18, dtype=torch.bool))))
+        )[0, 0].item(),
+        rel=1e-4,
+    )
 
 
 def test_save_and_load_round_trip_exactly(tmp_path):

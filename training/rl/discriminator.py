@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from safetensors.torch import load_model, save_model
@@ -199,6 +200,21 @@ class DiscInputs(NamedTuple):
     """int64 (B, T): the solver's word of the previous step (PAD if none)."""
     first: torch.Tensor
     """bool (B, T): an episode begins here (the buffer is cut)."""
+
+
+def step_inputs(rgb, other, prev_word: int, first: bool) -> DiscInputs:
+    """Returns one observation as (1, 1, ...) `DiscInputs` for `RewardModel.reward`.
+
+    rgb uint8 (H, W, 3): the solver's view; other int (16,): the solver's text buffer of the setter's words
+    (a `Policy`'s `heard.array()`); prev_word: the solver's word of the previous step (PAD if none);
+    first: the episode's first step.
+    """
+    return DiscInputs(
+        rgb=torch.from_numpy(np.ascontiguousarray(rgb, np.uint8))[None, None],
+        other=torch.as_tensor(np.asarray(other, np.int64))[None, None],
+        prev_word=torch.tensor([[int(prev_word)]]),
+        first=torch.tensor([[bool(first)]]),
+    )
 
 
 class DiscOutput(NamedTuple):
