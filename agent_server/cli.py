@@ -26,6 +26,9 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     """Adds the `playroom serve` options (also used by `playroom play`'s embedded server)."""
     parser.add_argument("--listen", default="tcp/127.0.0.1:7447", help="Zenoh endpoint (default: loopback)")
     parser.add_argument(
+        "--connect", default="", help="also connect to this Zenoh router, e.g. tls/router.lan:7447"
+    )
+    parser.add_argument(
         "--allow-remote", action="store_true", help="allow a non-loopback --listen (use with --zenoh-config)"
     )
     parser.add_argument("--zenoh-config", default="", help="Zenoh JSON5 config file (TLS, user/password)")
@@ -61,6 +64,7 @@ def config_from_args(args: argparse.Namespace):
         raise ValueError(f"--viewer-size: {args.viewer_size!r}; need WxH, e.g. 320x240") from None
     return ServerConfig(
         listen=args.listen,
+        connect=args.connect,
         allow_remote=args.allow_remote,
         zenoh_config=args.zenoh_config,
         policy=args.policy,

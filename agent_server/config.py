@@ -25,6 +25,9 @@ class ServerConfig:
 
     listen: str = "tcp/127.0.0.1:7447"
     """Zenoh endpoint to listen on; loopback by default (see `allow_remote`)."""
+    connect: str = ""
+    """A Zenoh router (or peer) to connect to as well, e.g. tls/router.lan:7447, so clients that reach the
+    router find this server (docs/networking.md); empty for none."""
     allow_remote: bool = False
     """Must be True to listen on a non-loopback endpoint (`--allow-remote`), so a typo never exposes a server."""
     zenoh_config: str = ""
@@ -56,6 +59,10 @@ class ServerConfig:
         if not isinstance(self.listen, str) or "/" not in self.listen:
             raise ValueError(
                 f"ServerConfig.listen: {self.listen!r}; need a Zenoh endpoint like tcp/127.0.0.1:7447"
+            )
+        if self.connect and "/" not in self.connect:
+            raise ValueError(
+                f"ServerConfig.connect: {self.connect!r}; need a Zenoh endpoint like tls/router.lan:7447"
             )
         if not is_loopback(self.listen) and not self.allow_remote:
             raise ValueError(

@@ -73,7 +73,9 @@ class AgentServer:
             from training.policies import load_policy
 
             load_policy(cfg.policy)
-        self._z = zenoh.open(zenoh_config("peer", listen=cfg.listen, config_file=cfg.zenoh_config))
+        self._z = zenoh.open(
+            zenoh_config("peer", listen=cfg.listen, connect=cfg.connect, config_file=cfg.zenoh_config)
+        )
         z, sid = self._z, self.server_id
         self.stepper.start()
         self._keep = [
@@ -82,7 +84,8 @@ class AgentServer:
             z.liveliness().declare_subscriber("playroom/live/client/**", self._on_client, history=True),
             z.liveliness().declare_token(live.KEY_SERVER_ALIVE.format(server=sid)),
         ]
-        log.info("agent server %s listening on %s (policy %s)", sid, cfg.listen, cfg.policy)
+        via = f", connected to {cfg.connect}" if cfg.connect else ""
+        log.info("agent server %s listening on %s%s (policy %s)", sid, cfg.listen, via, cfg.policy)
         if not is_loopback(cfg.listen) and not cfg.zenoh_config:
             log.warning(
                 "listening off loopback without --zenoh-config: no TLS, no user/password; anyone may connect"

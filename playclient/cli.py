@@ -33,6 +33,9 @@ def register_cli(sub, bench) -> None:
     )
     play.add_argument("--seed", type=int, default=None, help="room seed of the first episode")
     play.add_argument("--role", choices=("setter", "solver"), default="setter", help="the role you play")
+    play.add_argument(
+        "--server", default="", help="the server's id, behind a router with several (default: any)"
+    )
     play.add_argument("--join", default="", help="join this session id in --role (two people, one room)")
     play.add_argument("--script", default="", help="run timed lines from FILE ('SECONDS LINE'), then quit")
     play.add_argument("--record", default="out/sessions", help="the embedded server records here")
@@ -98,6 +101,7 @@ def _play(args: argparse.Namespace) -> int:
                 join=args.join,
                 timeout=60.0,
                 config_file=args.zenoh_config,
+                server_id=args.server,
             )
         except SessionError as exc:
             print(f"playroom play: {exc}", file=sys.stderr)

@@ -22,6 +22,9 @@ import zenoh
 
 from recordings import live, protocol
 
+GONE_CONFIRM_S = 0.5
+"""After a liveliness token drops, wait this long and ask again before declaring the server gone."""
+
 
 class SessionError(RuntimeError):
     """The server refused a request (its reason is the text) or did not answer."""
@@ -99,11 +102,13 @@ class Session:
         join: str = "",
         timeout: float = 15.0,
         config_file: str = "",
+        server_id: str = "",
     ) -> Session:
-        """Connects to the server at `endpoint` and opens a session (or joins session `join` as `human_role`)."""
+        """Connects to `endpoint` (a server, or a Zenoh router many servers reach) and opens a session on
+        server `server_id` (default: the first that answers), or joins session `join` as `human_role`."""
         z = _open(endpoint, config_file, timeout)
         try:
-            server_id = _find_server(z, timeout)
+            server_id = _find_server(z, timeout, server_id or (join.rsplit("-", 1)[0] if join else ""))
             client_id = "c" + secrets.token_hex(4)
             if join:
                 request = live.JoinSession(join, client_id, human_role)
@@ -240,9 +245,21 @@ class Session:
         self._notify("step", step)
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
-        if sample.kind != zenoh.SampleKind.DELETE or self.closed:
+        if sample.kind == zenoh.SampleKind.DELETE and not self.closed and not self.gone:
+            # Confirm off zenoh's callback thread: a route change (peers meeting behind a router) can
+            # drop and re-announce a token, which is no reason to give up.
+            key = str(sample.key_expr)
+            threading.Thread(target=self._confirm_gone, args=(key,), daemon=True).start()
+
+    def _confirm_gone(self, key: str) -> None:
+        time.sleep(GONE_CONFIRM_S)
+        try:
+            if any(r.ok is not None for r in self._z.liveliness().get(key, timeout=GONE_CONFIRM_S)):
+                return
+        except Exception:  # the session is closing, or zenoh is down: either way the token is gone
+            pass
+        if self.closed:
             return
-        key = str(sample.key_expr)
         if key.startswith(live.KEY_SERVER_ALIVE.format(server="")):
             reason = f"server gone: server {self.server_id} stopped, crashed or became unreachable"
         else:
@@ -322,16 +339,18 @@ def _port_open(endpoint: str) -> bool:
         return False
 
 
-def _find_server(z: zenoh.Session, timeout: float) -> str:
+def _find_server(z: zenoh.Session, timeout: float, server_id: str = "") -> str:
+    """Returns the id of server `server_id` (any server when empty) once its liveliness token is seen."""
+    if server_id and not live.is_id(server_id):
+        raise SessionError(f"server id {server_id!r}: need ASCII letters and digits")
     deadline = time.monotonic() + timeout
     while True:
-        for reply in z.liveliness().get(live.KEY_SERVER_ALIVE.format(server="*"), timeout=1.0):
+        for reply in z.liveliness().get(live.KEY_SERVER_ALIVE.format(server=server_id or "*"), timeout=1.0):
             if reply.ok is not None:
                 return str(reply.ok.key_expr).rsplit("/", 1)[-1]
         if time.monotonic() > deadline:
-            raise SessionError(
-                f"no Playroom server answered within {timeout} s; is `playroom serve` running there?"
-            )
+            which = f"server {server_id!r}" if server_id else "Playroom server"
+            raise SessionError(f"no {which} answered within {timeout} s; is `playroom serve` running there?")
         time.sleep(0.1)
 
 

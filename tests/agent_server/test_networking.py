@@ -136,3 +136,32 @@ def test_tls_with_user_password_admits_the_right_credentials_only(tmp_path, tls_
         )
         assert result.returncode == 1 and "refused the connection" in result.stderr, result.stderr
         assert process.poll() is None, server_log(tmp_path)
+
+
+def test_servers_and_clients_meet_through_a_router(tmp_path):
+    """A Zenoh router (zenoh's own, in router mode, as `zenohd` runs it) between two servers and a client."""
+    import zenoh
+
+    router_endpoint = f"tcp/127.0.0.1:{free_port()}"
+    config = zenoh.Config()
+    config.insert_json5("mode", '"router"')
+    config.insert_json5("listen/endpoints", json.dumps([router_endpoint]))
+    config.insert_json5("scouting/multicast/enabled", "false")
+    router = zenoh.open(config)
+    try:
+        via = ("--connect", router_endpoint)
+        with (
+            running_server(tmp_path / "a", *via, server_id="alpha"),
+            running_server(tmp_path / "b", *via, server_id="beta") as (process, _),
+        ):
+            with Session.connect(router_endpoint, server_id="beta", seed=3, timeout=60.0) as s:
+                assert s.session_id.startswith("beta-")
+                s.wait_for(lambda st: st.step >= 2, timeout=20)
+                reply = s.say("go to the door")
+                heard = s.wait_for(lambda st: st.heard.get("solver") == "go to the door", timeout=10)
+                assert heard.step - reply.step == 1
+            with pytest.raises(SessionError, match="no server 'gamma' answered"):
+                Session.connect(router_endpoint, server_id="gamma", timeout=3.0)
+            assert process.poll() is None, server_log(tmp_path / "b")
+    finally:
+        router.close()
