@@ -22,6 +22,8 @@ import zenoh
 
 from recordings import live, protocol
 
+RECENT_STEPS = 150
+"""Steps `wait_for` can look back over (5 s at 30 Hz), in case the caller wakes late."""
 GONE_CONFIRM_S = 0.5
 """After a liveliness token drops, wait this long and ask again before declaring the server gone."""
 
@@ -71,6 +73,8 @@ class Session:
         """Why the session is gone ("" while it lives): every later request and wait raises `ServerGone`."""
         self._cond = threading.Condition()
         self._last_step: tuple[int, int] | None = None
+        self._received = 0
+        self._recent: collections.deque[tuple[int, live.LiveStep]] = collections.deque(maxlen=RECENT_STEPS)
         sid = self.session_id
         self._keep = [
             z.declare_subscriber(live.KEY_VIEWER.format(session=sid), self._on_view),
@@ -200,19 +204,23 @@ class Session:
 
     # ------------------------------------------------------------------------------- observing
     def wait_for(self, predicate: Callable[[live.LiveStep], bool], timeout: float = 5.0) -> live.LiveStep:
-        """Returns the first step (from now on, or the latest) for which `predicate` holds; TimeoutError if
-        none comes in time, `ServerGone` as soon as the server or session disappears."""
+        """Returns the first step (the latest, or one received from now on) for which `predicate` holds;
+        TimeoutError if none comes in time, `ServerGone` as soon as the server or session disappears.
+
+        Every step received while waiting is tested, not only the newest when the caller wakes: a step
+        that holds for one step only (what the solver heard) is not missed when steps arrive in a burst.
+        """
         deadline = time.monotonic() + timeout
         with self._cond:
-            seen = None
+            step, checked = self.latest, self._received - 1  # the latest counts too
             while True:
                 if self.gone:
                     raise ServerGone(self.gone)
-                step = self.latest
-                if step is not None and step is not seen:
-                    seen = step
-                    if predicate(step):
-                        return step
+                for number, candidate in list(self._recent):
+                    if number > checked:
+                        checked, step = number, candidate
+                        if predicate(candidate):
+                            return candidate
                 left = deadline - time.monotonic()
                 if left <= 0:
                     raise TimeoutError(
@@ -241,6 +249,8 @@ class Session:
             self.frames_received += 1
         with self._cond:
             self.latest = step
+            self._received += 1
+            self._recent.append((self._received, step))
             self._cond.notify_all()
         self._notify("step", step)
 
