@@ -111,3 +111,21 @@ def test_metrics():
     assert bins[0]["count"] == 1 and bins[9]["count"] == 2 and bins[9]["observed"] == 1.0
     r = r_squared([0.0, 0.5, 1.0], [0.1, 0.6, 1.1])
     assert r["trend_line"] == pytest.approx(1.0) and r["slope"] == pytest.approx(1.0)
+
+
+def test_temporal_shift_moves_an_eighth_of_the_channels_each_way():
+    from training.evaluation.modeling import TemporalShift
+
+    x = torch.arange(2 * 3 * 16, dtype=torch.float32).reshape(6, 16, 1, 1)  # (B*F, C, 1, 1), B=2, F=3
+    y = TemporalShift(3)(x).reshape(2, 3, 16)
+    frames = x.reshape(2, 3, 16)
+    assert torch.equal(y[:, 1:, :2], frames[:, :-1, :2]) and not y[:, 0, :2].any()  # from the previous frame
+    assert torch.equal(y[:, :-1, 2:4], frames[:, 1:, 2:4]) and not y[:, -1, 2:4].any()  # from the next frame
+    assert torch.equal(y[:, :, 4:], frames[:, :, 4:])
+    model = EvalModel(preset("tiny", temporal_shift=True))
+    out = model(
+        torch.zeros(2, 4, 72, 96, 3, dtype=torch.uint8),
+        torch.ones(2, 16, dtype=torch.long),
+        torch.zeros(2, 10),
+    )
+    assert out["logit"].shape == (2,)

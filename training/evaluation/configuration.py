@@ -32,6 +32,8 @@ class EvalModelConfig:
     """"resnet50" (bottleneck blocks 3-4-6-3, the paper's) or "cnn" (basic residual stages below)."""
     cnn_channels: tuple[int, ...] = (16, 32, 64)
     """Channels of the "cnn" stages (each halves the resolution)."""
+    temporal_shift: bool = False
+    """Temporal shift modules in the "cnn" blocks (the paper's TSM variants, e.g. RCT·S·SF)."""
     d_model: int = 512
     """Width of the embeddings and the transformer (appendix: 512)."""
     heads: int = 16

@@ -20,9 +20,32 @@ FRAME_HEIGHT, FRAME_WIDTH = 72, 96
 SEGMENT_DUMMY, SEGMENT_VIDEO, SEGMENT_INSTRUCTION, SEGMENT_ANSWER = range(4)
 
 
-class _Basic(nn.Module):
-    def __init__(self, inputs: int, channels: int, stride: int) -> None:
+class TemporalShift(nn.Module):
+    """Shifts 1/8 of the channels one frame back and 1/8 one frame forward in time (TSM, lin2019tsm).
+
+    The paper's TSM ResNet variants (appendix "Evaluation models": "a TSM ResNet, which adds a temporal
+    shift module inside the residual block") let each frame's features see its neighbours'.
+    """
+
+    def __init__(self, num_frames: int, fold_div: int = 8) -> None:
         super().__init__()
+        self.num_frames, self.fold_div = num_frames, fold_div
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        n, c, h, w = x.shape
+        x = x.reshape(n // self.num_frames, self.num_frames, c, h, w)  # (B, F, C, H, W)
+        fold = c // self.fold_div
+        out = torch.zeros_like(x)
+        out[:, 1:, :fold] = x[:, :-1, :fold]  # from the previous frame
+        out[:, :-1, fold : 2 * fold] = x[:, 1:, fold : 2 * fold]  # from the next frame
+        out[:, :, 2 * fold :] = x[:, :, 2 * fold :]
+        return out.reshape(n, c, h, w)
+
+
+class _Basic(nn.Module):
+    def __init__(self, inputs: int, channels: int, stride: int, shift: TemporalShift | None = None) -> None:
+        super().__init__()
+        self.shift = shift
         self.conv1 = nn.Conv2d(inputs, channels, 3, stride, 1, bias=False)
         self.norm1 = nn.GroupNorm(1, channels)
         self.conv2 = nn.Conv2d(channels, channels, 3, 1, 1, bias=False)
@@ -32,7 +55,8 @@ class _Basic(nn.Module):
         )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        y = self.norm2(self.conv2(F.relu(self.norm1(self.conv1(x)))))
+        y = x if self.shift is None else self.shift(x)  # shift on the residual branch, as TSM does
+        y = self.norm2(self.conv2(F.relu(self.norm1(self.conv1(y)))))
         return F.relu(y + (x if self.skip is None else self.skip(x)))
 
 
@@ -70,7 +94,8 @@ def vision_network(config: EvalModelConfig) -> nn.Module:
     else:
         layers, inputs = [], 3
         for channels in config.cnn_channels:
-            layers.append(_Basic(inputs, channels, 2))
+            shift = TemporalShift(config.num_frames) if config.temporal_shift else None
+            layers.append(_Basic(inputs, channels, 2, shift))
             inputs = channels
     layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(inputs, config.d_model)]
     return nn.Sequential(*layers)
