@@ -97,3 +97,53 @@ def test_repository_train_preset_parses():
         1e-4,
         0.0,
     )
+
+
+def test_periodic_evaluation_never_moves_the_training(session, tmp_path):
+    train(_config(session, tmp_path / "plain", timeline=False))
+    lines = train(
+        _config(session, tmp_path / "evaluated", eval_every=2, validation_data=(str(session),), timeline=True)
+    )
+    assert [("val/total" in line, "val/bc/move" in line) for line in lines] == [
+        (False, False),
+        (True, True),
+    ] * 2
+    assert lines[1]["val/total"] == lines[1]["val/total"]  # not NaN
+    a, _ = load_agent(tmp_path / "plain" / "checkpoints" / "step_00000004")
+    b, _ = load_agent(tmp_path / "evaluated" / "checkpoints" / "step_00000004")
+    for (name, x), (_, y) in zip(a.state_dict().items(), b.state_dict().items(), strict=True):
+        torch.testing.assert_close(y, x, rtol=0, atol=0, msg=name)
+    timeline = tmp_path / "evaluated" / "timeline" / "from_step_00000000.rrd"
+    assert timeline.is_file() and timeline.stat().st_size > 0
+
+
+def test_validation_losses_are_a_function_of_the_weights(session):
+    from training.agent.modeling import Agent
+    from training.agent.periodic_eval import validation_losses
+
+    config = _config(session, "unused")
+    torch.manual_seed(0)
+    agent = Agent(config.agent_config())
+    dataset = UnrollDataset(list(SessionReader(session)), UnrollConfig(length=8, role="solver"))
+    first, second = validation_losses(agent, dataset, 4), validation_losses(agent, dataset, 4)
+    assert first == second and agent.training
+    assert abs(first["val/lm"] - 0.6931) < 0.05  # untrained: language matching at chance
+
+
+@pytest.mark.slow
+def test_periodic_probe_run(session, tmp_path):
+    solver = train(
+        _config(session, tmp_path / "solver", steps=1, eval_every=1, eval_probe_episodes=1,
+                eval_probe_kinds=("existence",))
+    )  # fmt: skip
+    assert solver[-1]["probe/existence"] in (0.0, 1.0) and solver[-1]["probe/mean"] in (0.0, 1.0)
+
+
+def test_periodic_setter_metrics_beside_the_recorded_setter(session, tmp_path):
+    setter = train(
+        _config(session, tmp_path / "setter", steps=1, role="setter", eval_every=1,
+                validation_data=(str(session),), eval_setter_episodes=1, eval_setter_steps=20)
+    )  # fmt: skip
+    line = setter[-1]
+    assert line["setter/recorded/mean_utterances_per_episode"] >= 1.0  # the scripted setter spoke
+    assert "setter/agent/mean_utterances_per_episode" in line and "val/bc/word" in line

@@ -76,6 +76,22 @@ class TrainConfig:
     """Newest checkpoints kept; older ones are deleted."""
     log_every: int = 10
     """Steps between metrics lines."""
+    validation_data: tuple[str, ...] = ()
+    """Held-out session directories: BC validation losses (and setter metrics) every `eval_every` steps."""
+    eval_every: int = 0
+    """Steps between periodic evaluations (0: none); each one also writes a checkpoint."""
+    eval_probe_episodes: int = 0
+    """Episodes per probe task in each periodic evaluation (0: no probe run; solver runs only)."""
+    eval_probe_kinds: tuple[str, ...] = ("colour", "existence", "count", "go", "lift", "position")
+    """Probe tasks of the periodic probe run (paper's six by default)."""
+    eval_setter_episodes: int = 8
+    """Held-out episodes the checkpoint plays as setter in each evaluation (setter runs only)."""
+    eval_setter_steps: int = 300
+    """Steps each setter evaluation episode may take before its first utterance (10 s at 30 Hz)."""
+    eval_workers: int = 1
+    """Processes for the periodic probe run."""
+    timeline: bool = True
+    """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", tuple(str(d) for d in self.data))
@@ -87,6 +103,14 @@ class TrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"TrainConfig.{name}: {value!r}; need a positive integer")
+        object.__setattr__(self, "validation_data", tuple(str(d) for d in self.validation_data))
+        object.__setattr__(self, "eval_probe_kinds", tuple(self.eval_probe_kinds))
+        for name in ("eval_every", "eval_probe_episodes", "eval_setter_episodes", "eval_setter_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"TrainConfig.{name}: {value!r}; need an integer >= 0 (0 turns it off)")
+        if self.eval_workers < 1:
+            raise ValueError(f"TrainConfig.eval_workers: {self.eval_workers!r}; need >= 1")
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
             raise ValueError("TrainConfig: need lr > 0 and betas in [0, 1) (paper: 1e-4, 0, 0.999)")
         self.agent_config()  # validates preset, variant and overrides
@@ -184,14 +208,16 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         _load_optimizer(optimizer, tensors, trainer["param_groups"])
         _truncate_metrics(run / "metrics.jsonl", step)
 
-    episodes = [e for d in config.data for e in SessionReader(d)]
-    dataset = UnrollDataset(
-        episodes, UnrollConfig(length=config.unroll, role=config.role), agent_config.text_tokens
-    )
+    unrolls = UnrollConfig(length=config.unroll, role=config.role)
+    dataset = UnrollDataset(_episodes(config.data), unrolls, agent_config.text_tokens)
+    held_out = _episodes(config.validation_data)
+    validation = UnrollDataset(held_out, unrolls, agent_config.text_tokens) if held_out else None
+    log = _MetricsLog(run, step, config.timeline)
     written: list[dict] = []
     epoch, position = cursor
     order = _permutation(config.seed, epoch, len(dataset))
     start = time.perf_counter()
+    bar = _progress(config.steps, step, progress)
     while step < config.steps:
         indices = []
         while len(indices) < config.batch_size:
@@ -208,19 +234,83 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         losses.total.backward()
         optimizer.step()
         step += 1
+        bar.update()
+        line = None
         if step % config.log_every == 0 or step == config.steps:
             line = {"step": step, **{k: round(float(v.detach()), 6) for k, v in losses.terms.items()}}
+            bar.set_postfix(loss=f"{line['total']:.3f}", refresh=False)
+        evaluate = config.eval_every and (step % config.eval_every == 0 or step == config.steps)
+        if evaluate or step % config.checkpoint_every == 0 or step == config.steps:
+            checkpoint = save_checkpoint(
+                run, step, agent, optimizer, (epoch, position), config.keep_checkpoints
+            )
+            if evaluate:
+                line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
+        if line is not None:
             line["wall_s"] = round(time.perf_counter() - start, 3)
-            with open(run / "metrics.jsonl", "a", encoding="utf-8") as f:
-                f.write(json.dumps(line) + "\n")
+            log.write(line)
             written.append(line)
-            if progress:
-                rate = (time.perf_counter() - start) / max(len(written), 1) / config.log_every
-                eta = rate * (config.steps - step)
-                print(f"step {step}/{config.steps} loss {line['total']:.4f} eta {eta:.0f}s", flush=True)
-        if step % config.checkpoint_every == 0 or step == config.steps:
-            save_checkpoint(run, step, agent, optimizer, (epoch, position), config.keep_checkpoints)
+    bar.close()
+    log.close()
     return written
+
+
+def _episodes(directories: tuple[str, ...]) -> list:
+    return [e for d in directories for e in SessionReader(d)]
+
+
+def _evaluate(config: TrainConfig, agent: Agent, checkpoint: Path, validation, held_out: list) -> dict:
+    """Returns the periodic evaluation's numbers (`training.agent.periodic_eval`)."""
+    from training.agent import periodic_eval
+
+    out: dict = {}
+    if validation is not None:
+        out |= periodic_eval.validation_losses(agent, validation, config.batch_size)
+    if config.role == "solver" and config.eval_probe_episodes:
+        out |= periodic_eval.probe_success(
+            checkpoint, config.eval_probe_episodes, config.seed, config.eval_workers, config.eval_probe_kinds
+        )
+    if config.role == "setter" and held_out and config.eval_setter_episodes:
+        out |= periodic_eval.setter_comparison(
+            checkpoint, held_out[: config.eval_setter_episodes], config.seed, config.eval_setter_steps
+        )
+    return out
+
+
+def _progress(total: int, done: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, desc="train", unit="step", disable=not enabled, dynamic_ncols=True)
+
+
+class _MetricsLog:
+    """Appends metrics lines to `metrics.jsonl` and, optionally, to a Rerun timeline of this invocation."""
+
+    def __init__(self, run: Path, step: int, timeline: bool) -> None:
+        self.path = run / "metrics.jsonl"
+        self.stream = None
+        if timeline:
+            import rerun as rr
+
+            (run / "timeline").mkdir(exist_ok=True)
+            self.stream = rr.RecordingStream("playroom_train", recording_id=str(run.resolve()))
+            self.stream.save(run / "timeline" / f"from_step_{step:08d}.rrd")
+
+    def write(self, line: dict) -> None:
+        with open(self.path, "a", encoding="utf-8") as f:
+            f.write(json.dumps(line) + "\n")
+        if self.stream is not None:
+            import rerun as rr
+
+            self.stream.set_time("step", sequence=line["step"])
+            for key, value in line.items():
+                if key != "step" and isinstance(value, int | float):
+                    self.stream.log(f"metrics/{key}", rr.Scalars(float(value)))
+
+    def close(self) -> None:
+        if self.stream is not None:
+            self.stream.flush()
+            self.stream.disconnect()
 
 
 def resume_run(run: str | Path, steps: int | None = None, progress: bool = False) -> list[dict]:
