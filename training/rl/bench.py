@@ -3,11 +3,15 @@
 `run(quick)` times, in this process and on the `small` agent and reward model:
 
 - `actor_env_steps_per_s`: an interactive actor (`OnlineActor`: the agent as setter and solver in a
-  rendered room, one forward pass each per step, the reward model once per unroll) in solver steps per second;
+  rendered room, one forward pass each per step, the reward model once per unroll) in solver steps per second,
+  on one torch thread as the Ray actors run (batch-1 steps on two threads contending with other processes
+  ran 50x slower here);
 - `learner_samples_per_s`: the agent learner step on a BC batch plus an RL batch (2 x B unrolls of T),
   forward and backward, in frames per second; and `reward_learner_samples_per_s` likewise for the reward
   model's demonstration plus agent batch.
 
+The learners are timed on `learner_threads` threads (default 1, as they run under Ray with
+OMP_NUM_THREADS=1 on this 2-core machine; two threads competing with other processes ran 30x slower here).
 Medians over timed repeats after a warm-up; the BC half of the learner batch is random (its cost does not
 depend on the data), the RL half is real actor unrolls.
 """
@@ -34,15 +38,23 @@ from training.rl.interactive import (
 )
 
 
-def run(quick: bool = False, preset: str = "small", threads: int | None = None) -> dict:
-    """Returns the interactive-training numbers (see the module docstring)."""
-    if threads:
-        torch.set_num_threads(threads)
+def run(quick: bool = False, preset: str = "small", learner_threads: int = 1) -> dict:
+    """Returns the interactive-training numbers (see the module docstring); the caller's thread count is
+    restored afterwards."""
+    caller_threads = torch.get_num_threads()
+    try:
+        return _run(quick, preset, learner_threads)
+    finally:
+        torch.set_num_threads(caller_threads)
+
+
+def _run(quick: bool, preset: str, learner_threads: int) -> dict:
     torch.manual_seed(0)
     T, B = (10, 2) if quick else (50, 4)
     repeats = 2 if quick else 3
     config = make_config(preset, "B.A")
     agent, model = Agent(config), Discriminator(DISCRIMINATOR_PRESETS[preset])
+    torch.set_num_threads(1)  # as in the Ray actors (OMP_NUM_THREADS=1)
     actor = OnlineActor(ActorConfig(unroll=T, episode_steps=10 * T), agent, model)
     actor.unroll()  # warm-up: GL context, first room, allocator
     unrolls, times = [], []
@@ -51,6 +63,7 @@ def run(quick: bool = False, preset: str = "small", threads: int | None = None) 
         unrolls.append(actor.unroll())
         times.append(time.perf_counter() - start)
     actor.close()
+    torch.set_num_threads(learner_threads)
     online = stack_unrolls(unrolls[:B])
     bc = random_batch(config, B, T, torch.Generator().manual_seed(0))
     agent.train()
@@ -67,7 +80,8 @@ def run(quick: bool = False, preset: str = "small", threads: int | None = None) 
         "reward_learner_samples_per_s": 2 * B * T / rm,
         "interactive_unroll": T,
         "interactive_batch": f"2x{B}",
-        "interactive_threads": torch.get_num_threads(),
+        "interactive_actor_threads": 1,
+        "interactive_learner_threads": learner_threads,
     }
 
 
