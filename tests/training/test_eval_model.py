@@ -86,6 +86,21 @@ def test_a_tiny_run_learns_a_separable_set_and_round_trips(tmp_path):
     again = predict(model, prepare(held, model.config))
     assert np.array_equal(again, np.array(result["probability"], np.float32))  # saved weights reload exactly
     assert set(result["per_agent"]) == {"good", "bad"}
+    # Continuing from the saved weights starts exactly there (lr 0 leaves them as they are).
+    config = TrainEvalModelConfig(
+        data=(),
+        out=str(tmp_path / "m2"),
+        preset="tiny",
+        steps=1,
+        batch_size=8,
+        lr=0.0,
+        threads=1,
+        init_from=str(tmp_path / "m"),
+    )
+    train(config, examples=data, progress=False)
+    assert np.array_equal(
+        np.array(score(tmp_path / "m2", held)["probability"]), np.array(result["probability"])
+    )
 
 
 def test_examples_save_and_load_exactly(tmp_path):

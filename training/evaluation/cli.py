@@ -34,6 +34,10 @@ def register_eval_cli(ev_sub) -> None:
     train.add_argument("--lr", type=float, default=1e-3)
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--success-frame-head", action="store_true", help="add the success-frame head")
+    train.add_argument(
+        "--temporal-shift", action="store_true", help="temporal shift modules (TSM) in the CNN"
+    )
+    train.add_argument("--init-from", default=None, help="start from this model directory's weights")
     train.add_argument("--threads", type=int, default=None)
     train.add_argument("--held-out", nargs="*", default=None, help="score on these examples after training")
     train.add_argument("--json", action="store_true", help="print one JSON object only")
@@ -104,7 +108,15 @@ def _train(args: argparse.Namespace) -> int:
             data=tuple(args.data),
             out=args.out,
             preset=args.preset,
-            overrides={"success_frame_head": True} if args.success_frame_head else {},
+            overrides={
+                k: True
+                for k, on in (
+                    ("success_frame_head", args.success_frame_head),
+                    ("temporal_shift", args.temporal_shift),
+                )
+                if on
+            },
+            init_from=args.init_from,
             steps=args.steps,
             batch_size=args.batch_size,
             lr=args.lr,

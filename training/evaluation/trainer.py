@@ -54,6 +54,8 @@ class TrainEvalModelConfig:
     """Share of episodes held out to choose the threshold."""
     threads: int | None = None
     """torch threads (None: torch's default)."""
+    init_from: str | None = None
+    """A model directory whose weights start this run (same preset; a fresh optimiser), to train on."""
 
     def __post_init__(self) -> None:
         if self.batch_size < 2 or self.batch_size % 2:
@@ -147,6 +149,14 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     train_set, val_set = examples.subset(train_index), examples.subset(val_index)
     torch.manual_seed(config.seed)
     model = EvalModel(model_config)
+    if config.init_from is not None:
+        start_model, _, _ = load(config.init_from)
+        if start_model.config.to_dict() != model_config.to_dict():
+            raise ValueError(
+                f"init_from {config.init_from}: its model config differs from preset {config.preset!r} "
+                "with these overrides; pass the preset and overrides it was trained with"
+            )
+        model.load_state_dict(start_model.state_dict())
     optimiser = torch.optim.Adam(model.parameters(), lr=config.lr)
     batches = BalancedBatches(train_set.label, config.batch_size, np.random.default_rng([config.seed, 2]))
     generator = torch.Generator().manual_seed(config.seed)
