@@ -147,3 +147,23 @@ def test_periodic_setter_metrics_beside_the_recorded_setter(session, tmp_path):
     line = setter[-1]
     assert line["setter/recorded/mean_utterances_per_episode"] >= 1.0  # the scripted setter spoke
     assert "setter/agent/mean_utterances_per_episode" in line and "val/bc/word" in line
+
+
+def test_memory_mapped_frames_give_the_same_items_and_training(session, tmp_path):
+    episodes, config = list(SessionReader(session)), UnrollConfig(length=8, role="solver")
+    in_memory = UnrollDataset(episodes, config)
+    mapped = UnrollDataset(episodes, config, frames_file=tmp_path / "frames.u8")
+    assert len(mapped) == len(in_memory) and mapped.frames is not None
+    assert "rgb" not in mapped.items[0]  # the frames live in the file, not in process memory
+    for i in range(len(in_memory)):
+        a, b = in_memory[i], mapped[i]
+        assert a.keys() == b.keys()
+        for key in a:
+            torch.testing.assert_close(b[key], a[key], rtol=0, atol=0, msg=key)
+    train(_config(session, tmp_path / "memory", steps=2, timeline=False))
+    train(_config(session, tmp_path / "disk", steps=2, timeline=False, frames_on_disk=True))
+    assert (tmp_path / "disk" / "cache" / "frames.u8").is_file()
+    x, _ = load_agent(tmp_path / "memory" / "checkpoints" / "step_00000002")
+    y, _ = load_agent(tmp_path / "disk" / "checkpoints" / "step_00000002")
+    for (name, p), (_, q) in zip(x.state_dict().items(), y.state_dict().items(), strict=True):
+        torch.testing.assert_close(q, p, rtol=0, atol=0, msg=name)

@@ -8,13 +8,17 @@ episode begins, so an unroll that continues an episode sees the same inputs as t
 Object-in-View needs the privileged `visible` indices as (colour, type) word ids, read from each episode's
 recorded room (`EpisodeStart.roomspec_json`).
 
-The unrolls are small enough to keep in memory (`UnrollDataset`); every unroll starts from a zero memory.
+`UnrollDataset` keeps every unroll's small arrays in memory; its frames (nearly all of the bytes: 1 MB per
+unroll of 50 96x72 images) stay in memory too, or, with `frames_file`, are written once to a flat uint8 file
+and read back through a memory map, so the page cache (not the process) holds them and a dataset can be
+larger than RAM. Every unroll starts from a zero memory.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Sequence
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -91,18 +95,34 @@ def unroll_arrays(
 
 
 class UnrollDataset(torch.utils.data.Dataset):
-    """Every unroll of a role in some recorded episodes, as tensors, in memory."""
+    """Every unroll of a role in some recorded episodes, as tensors; frames in memory or memory-mapped."""
 
     def __init__(
-        self, episodes: Sequence[EpisodeReader], config: UnrollConfig, text_tokens: int = 16
+        self,
+        episodes: Sequence[EpisodeReader],
+        config: UnrollConfig,
+        text_tokens: int = 16,
+        frames_file: str | Path | None = None,
     ) -> None:
         episodes = list(episodes)
         rooms = {e.start.episode_id: room_objects(e) for e in episodes}
         unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
-        self.items = [
-            {k: torch.from_numpy(np.asarray(v)) for k, v in a.items()}
-            for a in unroll_arrays(unrolls, rooms, text_tokens)
-        ]
+        self.frames: np.ndarray | None = None
+        """uint8 (N, T, H, W, 3) memory map of every unroll's frames, when `frames_file` is given."""
+        self.items: list[dict[str, torch.Tensor]] = []
+        sink = open(frames_file, "wb") if frames_file is not None else None  # noqa: SIM115
+        try:
+            for arrays in unroll_arrays(unrolls, rooms, text_tokens):
+                if sink is not None:
+                    rgb = np.ascontiguousarray(arrays.pop("rgb"), np.uint8)
+                    frame_shape = rgb.shape  # (T, H, W, 3), the same for every unroll
+                    sink.write(rgb.tobytes())
+                self.items.append({k: torch.from_numpy(np.asarray(v)) for k, v in arrays.items()})
+        finally:
+            if sink is not None:
+                sink.close()
+        if sink is not None and self.items:
+            self.frames = np.memmap(frames_file, np.uint8, "r", shape=(len(self.items), *frame_shape))
         pairs = np.concatenate([r for r in rooms.values()] or [np.zeros((0, 2), np.int64)])
         colours, types = np.unique(pairs[:, 0]), np.unique(pairs[:, 1])
         self.candidates = torch.from_numpy(
@@ -116,7 +136,9 @@ class UnrollDataset(torch.utils.data.Dataset):
         return len(self.items)
 
     def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
-        return self.items[index]
+        if self.frames is None:
+            return self.items[index]
+        return {**self.items[index], "rgb": torch.from_numpy(np.array(self.frames[index]))}
 
 
 def collate(

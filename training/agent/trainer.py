@@ -90,6 +90,8 @@ class TrainConfig:
     """Steps each setter evaluation episode may take before its first utterance (10 s at 30 Hz)."""
     eval_workers: int = 1
     """Processes for the periodic probe run."""
+    frames_on_disk: bool = False
+    """Keep the training frames in `OUT/cache/frames.u8` (memory-mapped) instead of process memory."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
 
@@ -209,7 +211,11 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         _truncate_metrics(run / "metrics.jsonl", step)
 
     unrolls = UnrollConfig(length=config.unroll, role=config.role)
-    dataset = UnrollDataset(_episodes(config.data), unrolls, agent_config.text_tokens)
+    frames_file = None
+    if config.frames_on_disk:
+        (run / "cache").mkdir(exist_ok=True)
+        frames_file = run / "cache" / "frames.u8"
+    dataset = UnrollDataset(_episodes(config.data), unrolls, agent_config.text_tokens, frames_file)
     held_out = _episodes(config.validation_data)
     validation = UnrollDataset(held_out, unrolls, agent_config.text_tokens) if held_out else None
     log = _MetricsLog(run, step, config.timeline)
