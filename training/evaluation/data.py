@@ -74,7 +74,7 @@ class Examples:
     def save(self, path: str | Path) -> None:
         """Writes the examples as one compressed .npz (atomically)."""
         path = Path(path)
-        tmp = path.with_name(path.name + ".tmp.npz")
+        tmp = path.with_name("." + path.name)  # hidden: `load_examples` never reads a half-written file
         np.savez_compressed(
             tmp, **{k: (v.astype(str) if v.dtype == object else v) for k, v in vars(self).items()}
         )
