@@ -38,6 +38,8 @@ from training.rl.config import GailTrainConfig
 ACTOR_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "LP_NUM_THREADS": "1"}
 """Environment of every actor process: one BLAS thread, one llvmpipe thread."""
 TRAIN_CONFIG = "gail_config.json"
+STARTUP_TIMEOUT_S = 600.0
+"""How long actors may take to start (processes, imports, datasets in memory) before the run fails."""
 
 
 def _single_thread() -> None:
@@ -374,6 +376,21 @@ def probe_scores(solver: str, episodes: int, seed: int) -> dict[str, float]:
     }
 
 
+def _wait_started(actors: list, timeout_s: float) -> None:
+    """Waits for every actor's constructor; a worker that never starts is an error, not a silent hang."""
+    import ray
+
+    ready, pending = ray.wait(
+        [a.__ray_ready__.remote() for a in actors], num_returns=len(actors), timeout=timeout_s
+    )
+    if pending:
+        raise RuntimeError(
+            f"{len(pending)} of {len(actors)} Ray actors did not start within {timeout_s:.0f} s (see the raylet "
+            "log under /tmp/ray/session_latest/logs); on a loaded machine raise STARTUP_TIMEOUT_S or use fewer actors"
+        )
+    ray.get(ready)  # re-raises a constructor's exception (a bad data directory, say)
+
+
 def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str | None = None) -> dict:
     """Runs (or, with `resume`, continues) interactive training on Ray; returns both learners' metrics."""
     import ray
@@ -417,6 +434,7 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
             ray.remote(OnlineRayActor).options(**options).remote(config, i, i < config.replay_actors)
             for i in range(config.online_actors)
         ]
+        _wait_started([agent_learner, reward_learner, *datasets, *online], STARTUP_TIMEOUT_S)
         learning = [agent_learner.run.remote(server, queues), reward_learner.run.remote(server, queues)]
         acting = [d.run.remote(server, queues) for d in datasets] + [
             a.run.remote(server, queues) for a in online
