@@ -34,8 +34,9 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--zenoh-config", default="", help="Zenoh JSON5 config file (TLS, user/password)")
     parser.add_argument(
         "--policy",
-        default="scripted",
-        help="solver policy: scripted (default), random, idle, default (bundled), or a checkpoint dir",
+        default="auto",
+        help="solver policy: auto (the bundled policy, or scripted if none is bundled), default (bundled), "
+        "scripted, random, idle, or a checkpoint dir",
     )
     parser.add_argument("--max-sessions", type=int, default=4)
     parser.add_argument("--record", default="out/sessions", help="record sessions here ('' to disable)")

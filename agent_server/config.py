@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-POLICIES = ("scripted", "random", "idle", "default")
-"""Solver policies the server can run until trained checkpoints are bundled."""
+POLICIES = ("auto", "scripted", "random", "idle", "default")
+"""Solver policies by name (besides checkpoint directories); "auto" is the bundled policy ("default") when
+`training/policies/default/` holds one, else the scripted solver."""
 LOOPBACK_PREFIXES = tuple(
     f"{protocol}/{host}"
     for protocol in ("tcp", "tls", "udp", "quic")
@@ -17,6 +18,13 @@ LOOPBACK_PREFIXES = tuple(
 def is_loopback(endpoint: str) -> bool:
     """Returns whether a Zenoh endpoint only accepts connections from this machine."""
     return endpoint.startswith(LOOPBACK_PREFIXES)
+
+
+def resolve_auto_policy() -> str:
+    """Returns "default" when a trained policy is bundled, else "scripted"."""
+    from training.policies import default_dir
+
+    return "default" if (default_dir() / "model.safetensors").is_file() else "scripted"
 
 
 @dataclass(frozen=True)
@@ -33,8 +41,8 @@ class ServerConfig:
     zenoh_config: str = ""
     """Optional Zenoh JSON5 config file: TLS (`transport.link.tls`) and user/password authentication
     (`transport.auth.usrpwd`), see docs/networking.md; its mode and endpoints are replaced by `listen`."""
-    policy: str = "scripted"
-    """The solver (or, when the human solves, setter) policy: one of `POLICIES`."""
+    policy: str = "auto"
+    """The solver policy: one of `POLICIES` or a checkpoint directory ("auto" is resolved on creation)."""
     max_sessions: int = 4
     """Concurrent live sessions; further `OpenSession` requests get a "server full" error reply."""
     record_dir: str = "out/sessions"
@@ -74,6 +82,8 @@ class ServerConfig:
                 f"ServerConfig.zenoh_config: {self.zenoh_config!r} is not a file; pass a Zenoh JSON5 config "
                 "file (see docs/networking.md) or leave it empty"
             )
+        if self.policy == "auto":
+            object.__setattr__(self, "policy", resolve_auto_policy())
         if self.policy not in POLICIES and not Path(self.policy).is_dir():
             raise ValueError(
                 f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)} or a checkpoint directory"

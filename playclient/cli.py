@@ -28,8 +28,9 @@ def register_cli(sub, bench) -> None:
     play.add_argument("--grpc-port", type=int, default=9876, help="port of the viewer's data stream")
     play.add_argument(
         "--policy",
-        default="scripted",
-        help="the embedded server's policy: scripted, random, idle, default, or a checkpoint dir",
+        default="auto",
+        help="the embedded server's policy: auto (the bundled policy, or scripted if none is bundled), "
+        "default, scripted, random, idle, or a checkpoint dir",
     )
     play.add_argument("--seed", type=int, default=None, help="room seed of the first episode")
     play.add_argument("--role", choices=("setter", "solver"), default="setter", help="the role you play")

@@ -27,7 +27,9 @@ def running_server(
     endpoint = endpoint or f"tcp/127.0.0.1:{free_port()}"
     record_dir.mkdir(parents=True, exist_ok=True)
     command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", endpoint]
-    command += ["--record", str(record_dir), "--server-id", server_id, "--grace", str(grace_s), *extra]
+    command += ["--record", str(record_dir), "--server-id", server_id, "--grace", str(grace_s)]
+    # The scripted solver unless a test names a policy: tests must not depend on the bundled checkpoint.
+    command += [*(() if "--policy" in extra else ("--policy", "scripted")), *extra]
     log = open(record_dir / "server.log", "ab")
     process = subprocess.Popen(
         command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
