@@ -43,7 +43,8 @@ def test_a_policy_publishes_its_internals_and_the_viewer_plots_them(tmp_path):
             viewer = Viewer("file", path=str(rrd))
             s.listeners.append(viewer)
             first = s.wait_for(lambda st: bool(st.internals), timeout=60)
-            s.wait_for(lambda st: st.step >= first.step + 5, timeout=30)
+            # Listeners run after wait_for sees a step: wait past 5 so the viewer has logged at least 5.
+            s.wait_for(lambda st: st.step >= first.step + 10, timeout=30)
             viewer.close()
             latest = s.latest
         assert process.poll() is None, server_log(tmp_path / "rec")
