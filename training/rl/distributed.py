@@ -242,6 +242,24 @@ class _Learner:
             self.root, self.step, self.module, self.optimizer, (0, 0), self.config.keep_checkpoints
         )
 
+    def _train(self, server, learn_step, queues: tuple[str, ...]) -> list[dict]:
+        """Runs `learn_step()` (one update, returning its loss terms) to `config.steps`, publishing the
+        parameters after each, logging and checkpointing on schedule; closes `queues` at the end."""
+        config = self.config
+        self._publish(server)
+        lines, start = [], time.perf_counter()
+        while self.step < config.steps:
+            terms = learn_step()
+            self.step += 1
+            self._publish(server)
+            if self.step % config.log_every == 0 or self.step == config.steps:
+                lines.append(self._log(terms, start))
+            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
+                self._save()
+        for name in queues:
+            server.close.remote(name)
+        return lines
+
     def _log(self, terms: dict, start: float) -> dict:
         line = {"step": self.step, **{k: round(v, 6) for k, v in terms.items()}}
         line["wall_s"] = round(time.perf_counter() - start, 3)
@@ -277,21 +295,13 @@ class AgentLearner(_Learner):
         learner = LearnerConfig(
             bc=config.bc, rl=config.rl, gamma=config.gamma, entropy_cost=config.entropy_cost
         )
-        self._publish(server)
-        lines, start = [], time.perf_counter()
-        while self.step < config.steps:
+
+        def learn_step() -> dict:
             bc = queues["bc"].get() if config.bc else None
             online = stack_unrolls([queues["agent"].get() for _ in range(config.batch_size)])
-            terms = agent_learner_step(self.module, self.optimizer, learner, bc, online)
-            self.step += 1
-            self._publish(server)
-            if self.step % config.log_every == 0 or self.step == config.steps:
-                lines.append(self._log(terms, start))
-            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
-                self._save()
-        server.close.remote("bc")
-        server.close.remote("agent")
-        return lines
+            return agent_learner_step(self.module, self.optimizer, learner, bc, online)
+
+        return self._train(server, learn_step, ("bc", "agent"))
 
 
 class RewardLearner(_Learner):
@@ -315,21 +325,13 @@ class RewardLearner(_Learner):
         from training.rl.interactive import reward_learner_step, stack_unrolls
 
         config = self.config
-        self._publish(server)
-        lines, start = [], time.perf_counter()
-        while self.step < config.steps:
+
+        def learn_step() -> dict:
             demo = queues["demo"].get()
             online = stack_unrolls([queues["reward"].get() for _ in range(config.batch_size)])
-            terms = reward_learner_step(self.module, self.optimizer, demo, online, self.generator)
-            self.step += 1
-            self._publish(server)
-            if self.step % config.log_every == 0 or self.step == config.steps:
-                lines.append(self._log(terms, start))
-            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
-                self._save()
-        server.close.remote("demo")
-        server.close.remote("reward")
-        return lines
+            return reward_learner_step(self.module, self.optimizer, demo, online, self.generator)
+
+        return self._train(server, learn_step, ("demo", "reward"))
 
 
 class ProbeActor:
