@@ -3,11 +3,14 @@ round-trips exactly."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
 
 from sim import Playroom, SimConfig
+from sim.actions import AvatarAction
 from training.agent.configuration import TINY
 from training.agent.inputs import TextBuffer, steps_since_op
 from training.agent.modeling import Agent
@@ -102,3 +105,36 @@ def test_steps_since_op_counts_from_episode_starts():
     ops = np.array([True, False, False, True, False, False])
     first = np.array([True, False, False, False, True, False])
     assert steps_since_op(ops, first).tolist() == [0, 0, 1, 2, 0, 1]
+
+
+def _idle_agent():
+    agent = _agent()
+    with torch.no_grad():  # never act on its own: every step is a no-op unless something is heard
+        for head in (agent.heads.look_noop, agent.heads.key_noop, agent.heads.lang_noop):
+            head[-1].bias.copy_(torch.tensor([30.0, -30.0]))
+    return agent
+
+
+def test_idle_runs_are_condensed_as_the_training_data_is(world):
+    """From the third idle step on, the memory and counters stay where the second left them (the BC data keeps
+    two steps of each no-op run, `recordings.unroll.condense_noops`); a heard utterance moves them on."""
+    obs = world.reset(seed=0)
+    condensed, every = Policy(_idle_agent(), seed=0), Policy(_idle_agent(), seed=0, condense_noops=None)
+    states = []
+    for _ in range(8):
+        for policy in (condensed, every):
+            assert policy.act(obs["solver"]) == AvatarAction()
+        states.append(tuple(t.clone() for t in condensed.state))
+        obs = world.step({})
+    assert condensed.counts.tolist() == [2, 2, 2] and every.counts.tolist() == [8, 8, 8]
+    for later in states[2:]:
+        for a, b in zip(later, states[1], strict=True):
+            torch.testing.assert_close(a, b, rtol=0, atol=0)
+    condensed.act(replace(obs["solver"], heard="go to the bed"))
+    assert condensed.idle_run == 0 and condensed.counts.tolist() == [3, 3, 3]
+    assert any(not torch.equal(a, b) for a, b in zip(condensed.state, states[-1], strict=True))
+
+
+def test_condense_noops_must_keep_a_step():
+    with pytest.raises(ValueError, match="condense_noops"):
+        Policy(_agent(), condense_noops=0)

@@ -12,6 +12,16 @@ targets smear each utterance one word per step. Words are collected and said tog
 so the other player and the tasks' judges hear whole utterances; the agent itself sees each word the step
 after it emits it (`prev_word`).
 
+Idle steps: the BC data condenses every run of no-op steps (no move, look, grab, word or heard text) to
+its first two (paper appendix "Data Processing"; `recordings.unroll.condense_noops`), so a trained agent has
+never seen a third idle step in a row — its memory and its steps-since-action features (`counts`) always
+move on to a step where something happens. The policy does the same in play (`condense_noops=2`): from the
+third idle step of a run on, it still samples each step from the memory the run's second step left, but
+keeps neither the new memory nor the counters unless the step turns out not to be idle (the agent acts or
+hears something). Without this, a solver that waits ~200 steps for its instruction runs its LSTM and its
+counters far outside anything it was trained on (measured: it then no-ops for the rest of the episode).
+`condense_noops=None` steps the memory every step (RL actors, whose unrolls keep every step).
+
 Sampling uses one seeded `torch.Generator`: the same seed, weights and observations give the same actions.
 
 Checkpoint: a directory with `model.safetensors` (weights; the tied embedding stored once) and
@@ -98,9 +108,19 @@ class Policy:
     name = "agent"
 
     def __init__(
-        self, agent: Agent, checkpoint_sha256: str | None = None, seed: int = 0, prompt: str = ""
+        self,
+        agent: Agent,
+        checkpoint_sha256: str | None = None,
+        seed: int = 0,
+        prompt: str = "",
+        condense_noops: int | None = 2,
     ) -> None:
+        if condense_noops is not None and condense_noops < 1:
+            raise ValueError(
+                f"Policy.condense_noops: expected None or >= 1 (steps kept), got {condense_noops}"
+            )
         self.agent = agent.eval()
+        self.condense_noops = condense_noops
         self.checkpoint_sha256 = checkpoint_sha256
         self.config = agent.config
         self.generator = torch.Generator()
@@ -128,6 +148,7 @@ class Policy:
         self.spoke = False
         self.pending: list[int] = []
         self.first = True
+        self.idle_run = 0  # idle steps in a row the memory has taken in (see "Idle steps" above)
         self.last_internals: dict[str, float | tuple[float, ...]] = {}
         """What the heads gave for the last `act` (viewers plot it): see `internals`."""
 
@@ -143,7 +164,8 @@ class Policy:
                 f"observation.rgb: {rgb.dtype} {rgb.shape}; the agent needs uint8 "
                 f"({config.image_height}, {config.image_width}, 3) (SimConfig.view_size)"
             )
-        if observation.heard:
+        heard = bool(observation.heard)
+        if heard:
             self.heard.extend(language.encode(observation.heard, language.MAX_WORDS))
         inputs = AgentInputs(
             rgb=torch.from_numpy(np.ascontiguousarray(rgb))[None, None],
@@ -157,11 +179,20 @@ class Policy:
         output = self.agent(inputs, self.state)
         heads = self.agent.policy(output, inputs, generator=self.generator)
         sampled = heads.actions
-        self.state, self.first = output.state, False
         self.last_internals = internals(heads)
 
         look_op, key_op, lang_op = (bool(getattr(sampled, k)[0, 0]) for k in ("look_op", "key_op", "lang_op"))
-        self.counts = np.where([look_op, key_op, lang_op], 0, self.counts + 1)
+        move, grab = int(sampled.move[0, 0]) if key_op else 0, bool(sampled.grab[0, 0]) and key_op
+        dx, dy = (float(v) for v in sampled.look[0, 0].clamp(-1.0, 1.0)) if look_op else (0.0, 0.0)
+        idle = not (move or grab or dx or dy or lang_op or heard)
+        if idle and self.condense_noops is not None and self.idle_run >= self.condense_noops:
+            # A step the training data never shows: sample from it, remember nothing (pending words were
+            # flushed on the run's first step).
+            return AvatarAction()
+        self.idle_run = self.idle_run + 1 if idle else 0
+        self.state, self.first = output.state, False
+        # The counters count what the environment saw, as `training.agent.data` counts the recorded actions.
+        self.counts = np.where([bool(dx or dy), bool(move or grab), lang_op], 0, self.counts + 1)
         word = int(sampled.word[0, 0]) if lang_op else PAD_ID
         self.prev_word = word
         say = ""
@@ -170,10 +201,4 @@ class Policy:
             self.pending.append(word)
         if self.pending and (not lang_op or len(self.pending) >= config.text_tokens):
             say, self.pending = language.decode(self.pending), []
-        dx, dy = (float(v) for v in sampled.look[0, 0].clamp(-1.0, 1.0))
-        return AvatarAction(
-            move=int(sampled.move[0, 0]) if key_op else 0,
-            look=(dx, dy) if look_op else (0.0, 0.0),
-            grab=bool(sampled.grab[0, 0]) and key_op,
-            say=say,
-        )
+        return AvatarAction(move=move, look=(dx, dy), grab=grab, say=say)

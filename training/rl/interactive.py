@@ -163,8 +163,8 @@ class OnlineActor:
         self.rng = np.random.default_rng(seq)
         self.world = Playroom(SimConfig())
         self.recorder = _Recorder(agent)
-        self.solver = Policy(self.recorder, seed=config.seed)  # type: ignore[arg-type]
-        self.setter_policy = Policy(agent, seed=config.seed + 1)
+        self.solver = Policy(self.recorder, seed=config.seed, condense_noops=None)  # type: ignore[arg-type]
+        self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = _ExpertLabels(np.random.default_rng(seq.spawn(1)[0])) if config.dagger else None
         self.steps: list[dict] = []
         self.episodes = 0
