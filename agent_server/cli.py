@@ -38,6 +38,12 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         help="solver policy: auto (the bundled policy, or scripted if none is bundled), default (bundled), "
         "scripted, random, idle, or a checkpoint dir",
     )
+    parser.add_argument(
+        "--reward-model",
+        default="",
+        help="reward-model checkpoint (RUN/reward_model/checkpoints/step_N of a GAIL run): viewers plot the "
+        "solver's per-step reward",
+    )
     parser.add_argument("--max-sessions", type=int, default=4)
     parser.add_argument("--record", default="out/sessions", help="record sessions here ('' to disable)")
     parser.add_argument("--viewer-size", default="320x240", help="WxH of the published JPEG frames")
@@ -69,6 +75,7 @@ def config_from_args(args: argparse.Namespace):
         allow_remote=args.allow_remote,
         zenoh_config=args.zenoh_config,
         policy=args.policy,
+        reward_model=args.reward_model,
         max_sessions=args.max_sessions,
         record_dir=args.record,
         viewer_size=(w, h),

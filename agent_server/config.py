@@ -43,6 +43,9 @@ class ServerConfig:
     (`transport.auth.usrpwd`), see docs/networking.md; its mode and endpoints are replaced by `listen`."""
     policy: str = "auto"
     """The solver policy: one of `POLICIES` or a checkpoint directory ("auto" is resolved on creation)."""
+    reward_model: str = ""
+    """A reward-model directory (`training.rl.discriminator.save_discriminator`: a GAIL discriminator) to
+    host: each step's reward of the solver goes to viewers as `internals["reward"]`; empty for none."""
     max_sessions: int = 4
     """Concurrent live sessions; further `OpenSession` requests get a "server full" error reply."""
     record_dir: str = "out/sessions"
@@ -87,6 +90,13 @@ class ServerConfig:
         if self.policy not in POLICIES and not Path(self.policy).is_dir():
             raise ValueError(
                 f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)} or a checkpoint directory"
+            )
+        if self.reward_model and not all(
+            (Path(self.reward_model) / name).is_file() for name in ("model.safetensors", "config.json")
+        ):
+            raise ValueError(
+                f"ServerConfig.reward_model: {self.reward_model!r} holds no model.safetensors + config.json; "
+                "pass a reward-model checkpoint (RUN/reward_model/checkpoints/step_N of a `kind: gail` run)"
             )
         for name in ("max_sessions", "control_hz"):
             value = getattr(self, name)

@@ -76,6 +76,7 @@ class LiveSession:
         self._recording = False
         self._recorded = 0
         self._internals: dict[str, float | tuple[float, ...]] = {}
+        self._reward = _reward_trace(config.reward_model)
         self._task = None
         self._task_state, self._task_reason, self._task_success = "", "", None
         self._prompt, self._modifier = "", ""
@@ -186,6 +187,8 @@ class LiveSession:
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
         self._recorded, self._started_at, self._internals = 0, time.monotonic(), {}
+        if self._reward is not None:
+            self._reward.reset()
         with self._lock:
             self._said = {r: [] for r in ROLES}
             self._teleop = {}
@@ -270,6 +273,15 @@ class LiveSession:
             else:
                 actions[role] = AvatarAction.parse(self._players[role].act(obs[role], scene))
         self._internals = _internals_of(self._players.get("solver"))
+        if self._reward is not None:
+            solver = obs["solver"]
+            try:
+                self._internals["reward"] = self._reward.step(solver.rgb, solver.heard, actions["solver"].say)
+            except Exception:  # a broken reward model must not stop the session: play on without it
+                log.exception(
+                    "session %s: reward model failed; no reward trace from here on", self.session_id
+                )
+                self._reward = None
         for role, action in actions.items():
             if action.say and role == "setter" and self._task is None:
                 self._set_task(scene, action.say)
@@ -363,6 +375,15 @@ class LiveSession:
             internals=self._internals if not paused else {},
         )
         self._publish(live.KEY_VIEWER, live.encode(message))
+
+
+def _reward_trace(directory: str):
+    """Returns a fresh per-session reward trace of the hosted reward model, or None when none is hosted."""
+    if not directory:
+        return None
+    from training.policies import load_reward_trace
+
+    return load_reward_trace(directory)
 
 
 def _internals_of(player: object) -> dict[str, float | tuple[float, ...]]:

@@ -73,6 +73,10 @@ class AgentServer:
             from training.policies import load_policy
 
             load_policy(cfg.policy)
+        if cfg.reward_model:
+            from training.policies import load_reward_trace
+
+            load_reward_trace(cfg.reward_model)  # fails here, with the directory named, if it does not load
         self._z = zenoh.open(
             zenoh_config("peer", listen=cfg.listen, connect=cfg.connect, config_file=cfg.zenoh_config)
         )

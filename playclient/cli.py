@@ -32,6 +32,11 @@ def register_cli(sub, bench) -> None:
         help="the embedded server's policy: auto (the bundled policy, or scripted if none is bundled), "
         "default, scripted, random, idle, or a checkpoint dir",
     )
+    play.add_argument(
+        "--reward-model",
+        default="",
+        help="the embedded server hosts this reward-model checkpoint: the viewer plots the solver's reward",
+    )
     play.add_argument("--seed", type=int, default=None, help="room seed of the first episode")
     play.add_argument("--role", choices=("setter", "solver"), default="setter", help="the role you play")
     play.add_argument(
@@ -90,7 +95,8 @@ def _play(args: argparse.Namespace) -> int:
     server, endpoint = None, args.connect
     if not endpoint:
         log_path = Path("out") / "play-server.log"
-        server, endpoint = start_server(args.policy, args.record, log_path)
+        extra = ("--reward-model", args.reward_model) if args.reward_model else ()
+        server, endpoint = start_server(args.policy, args.record, log_path, extra)
         print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)
     session = None
     try:

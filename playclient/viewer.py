@@ -4,8 +4,9 @@ Entities: `solver`, `setter`, `overhead` (JPEG frames, logged as they arrive wit
 `chat` (utterances), `actions/<role>/{move,look_x,look_y,grab}` and `noop/<role>` (1 when the avatar did
 nothing that step) as time series, `task` (the task check as text), and a neural policy's internals
 (`LiveStep.internals`): every scalar as a time series under `policy/<name>` (no-op probabilities, grab
-probability, value, a discriminator's "reward"), every vector as a bar chart under `policy_bars/<name>`
-(the move probabilities), all on the `step` timeline.
+probability, value), every vector as a bar chart under `policy_bars/<name>` (the move probabilities), and
+the hosted reward model's per-step reward ("reward", `playroom serve --reward-model`) as its own time series
+`reward`, all on the `step` timeline.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ def blueprint() -> rrb.Blueprint:
                 rrb.TimeSeriesView(origin="actions", name="actions"),
                 rrb.TimeSeriesView(origin="noop", name="no-op"),
                 rrb.TimeSeriesView(origin="policy", name="policy internals"),
+                rrb.TimeSeriesView(origin="reward", name="discriminator reward"),
                 rrb.BarChartView(origin="policy_bars/move_probs", name="move probabilities"),
                 rrb.TextLogView(origin="task", name="task state"),
             ),
@@ -118,6 +120,8 @@ class Viewer:
         for name, value in step.internals.items():
             if isinstance(value, tuple):
                 rr.log(f"policy_bars/{name}", rr.BarChart(list(value)))
+            elif name == "reward":
+                rr.log("reward", rr.Scalars(float(value)))
             else:
                 rr.log(f"policy/{name}", rr.Scalars(float(value)))
         task = (step.task_state, step.task_reason)

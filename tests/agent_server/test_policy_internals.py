@@ -1,5 +1,6 @@
 """A neural policy's internals travel with every live step and land in the viewer: probabilities as time
-series, the move distribution as a bar chart (a tiny random-init checkpoint saved here)."""
+series, the move distribution as a bar chart (a tiny random-init checkpoint saved here); a hosted reward
+model's per-step reward as its own time series."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import rerun
 import torch
 from live_testlib import running_server, server_log
 
+from agent_server.config import ServerConfig
 from playclient import Session
 from playclient.viewer import Viewer
 from recordings import live
@@ -17,6 +19,7 @@ from recordings.protocol import ProtocolError
 from training.agent.configuration import TINY
 from training.agent.modeling import Agent
 from training.agent.policy import Policy
+from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator, save_discriminator
 
 SCALARS = ("grab_prob", "look_noop_prob", "key_noop_prob", "lang_noop_prob", "value")
 
@@ -61,3 +64,29 @@ def test_a_policy_publishes_its_internals_and_the_viewer_plots_them(tmp_path):
     for name in SCALARS:
         assert rows.get(f"/policy/{name}", 0) >= 5, (name, sorted(rows))
     assert rows.get("/solver", 0) >= 5
+
+
+def test_a_hosted_reward_model_publishes_the_solvers_reward_and_the_viewer_plots_it(tmp_path):
+    torch.manual_seed(0)
+    save_discriminator(Discriminator(DISCRIMINATOR_PRESETS["tiny"]), tmp_path / "rm")
+    rrd = tmp_path / "reward.rrd"
+    with running_server(tmp_path / "rec", "--reward-model", str(tmp_path / "rm")) as (process, endpoint):
+        with Session.connect(endpoint, seed=3, timeout=120.0) as s:
+            viewer = Viewer("file", path=str(rrd))
+            s.listeners.append(viewer)
+            first = s.wait_for(lambda st: "reward" in st.internals, timeout=60)
+            s.say("lift the red robot")
+            later = s.wait_for(lambda st: st.step >= first.step + 10, timeout=30)
+            viewer.close()
+        assert process.poll() is None, server_log(tmp_path / "rec")
+    assert set(later.internals) == {"reward"}  # the scripted solver has no internals of its own
+    assert math.isfinite(later.internals["reward"]) and later.internals["reward"] > 0
+    rows: dict[str, int] = {}
+    for chunk in rerun.chunk.RrdReader(str(rrd)).stream():
+        rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+    assert rows.get("/reward", 0) >= 5, sorted(rows)
+
+
+def test_a_reward_model_directory_without_weights_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="reward_model"):
+        ServerConfig(reward_model=str(tmp_path))

@@ -50,3 +50,18 @@ def _agent(directory: str):
     agent, sha = load_agent(directory)
     agent.eval()
     return agent, sha
+
+
+def load_reward_trace(directory: str):
+    """Returns a fresh `training.rl.reward_trace.RewardTrace` over the reward model saved in `directory`
+    (`training.rl.discriminator.save_discriminator`); the weights are read once per process."""
+    from training.rl.reward_trace import RewardTrace
+
+    return RewardTrace(_reward_model(str(Path(directory).resolve())))
+
+
+@cache
+def _reward_model(directory: str):
+    from training.rl.discriminator import RewardModel
+
+    return RewardModel.load(directory)
