@@ -35,13 +35,20 @@ def chromium_path() -> str:
     if path:
         return path
     if os.geteuid() != 0 or shutil.which("apt-get") is None:
-        pytest.skip("no chromium at /usr/bin/chromium and cannot install it (needs root and apt-get): "
-                    "run `apt-get install chromium`")
+        pytest.skip(
+            "no chromium at /usr/bin/chromium and cannot install it (needs root and apt-get): "
+            "run `apt-get install chromium`"
+        )
     env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
     try:
         subprocess.run(["apt-get", "update"], check=True, capture_output=True, timeout=300, env=env)
-        subprocess.run(["apt-get", "install", "-y", "--no-install-recommends", "chromium"],
-                       check=True, capture_output=True, timeout=600, env=env)
+        subprocess.run(
+            ["apt-get", "install", "-y", "--no-install-recommends", "chromium"],
+            check=True,
+            capture_output=True,
+            timeout=600,
+            env=env,
+        )
     except (subprocess.SubprocessError, OSError) as exc:
         pytest.skip(f"installing Debian's chromium failed: {exc}")
     path = _installed()
@@ -53,14 +60,20 @@ def chromium_path() -> str:
 @contextmanager
 def headless_page(width: int = 1280, height: int = 800) -> Iterator[object]:
     """A Playwright page in headless chromium (software rendering, WebGL through SwiftShader)."""
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
+    sync_api = pytest.importorskip(
+        "playwright.sync_api", reason="playwright is not installed (pip install playwright)"
+    )
     executable = chromium_path()
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(
             executable_path=executable,
             headless=True,
-            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-                  "--ignore-gpu-blocklist"],
+            args=[
+                "--no-sandbox",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--ignore-gpu-blocklist",
+            ],
         )
         try:
             page = browser.new_page(viewport={"width": width, "height": height})

@@ -73,12 +73,23 @@ def evaluate_sessions(root: str | Path) -> dict:
 
     def row(wins: int, n: int) -> dict:
         low, high = wilson_interval(wins, n)
-        return {"success": round(wins / n, 4), "ci95_low": round(low, 4), "ci95_high": round(high, 4), "episodes": n}
+        return {
+            "success": round(wins / n, 4),
+            "ci95_low": round(low, 4),
+            "ci95_high": round(high, 4),
+            "episodes": n,
+        }
 
     solvers = {
-        solver: {category: row(*wn) for category, wn in sorted(cells.items())} for solver, cells in counts.items()
+        solver: {category: row(*wn) for category, wn in sorted(cells.items())}
+        for solver, cells in counts.items()
     }
-    return {"solvers": solvers, "unjudged_episodes": unjudged, "episode_types": dict(types), "problems": problems}
+    return {
+        "solvers": solvers,
+        "unjudged_episodes": unjudged,
+        "episode_types": dict(types),
+        "problems": problems,
+    }
 
 
 def markdown_table(result: dict) -> str:
