@@ -64,6 +64,9 @@ class LiveSession:
         self.clients: set[str] = set()
         self.orphaned_since: float | None = time.monotonic()
         self.paused = False
+        self.failed = False
+        """Set when a crashed step could not be recovered from: the session no longer steps (its clients
+        see no new steps; closing it still saves what was recorded)."""
         self.episode_id = -1
         self.tick_times: collections.deque[float] = collections.deque(maxlen=100_000)
         self._lock = threading.Lock()
@@ -235,6 +238,8 @@ class LiveSession:
     # ------------------------------------------------------------------------------- loop
     def tick(self) -> None:
         """Plays one step (or, paused, republishes the view a few times a second); never raises."""
+        if self.failed:
+            return
         try:
             if self._obs is not None and not self.paused:
                 self.tick_times.append(time.perf_counter())
@@ -246,8 +251,12 @@ class LiveSession:
             log.exception(
                 "session %s: step failed; the episode is saved and a new one starts", self.session_id
             )
-            self._end_episode(None, None, reason="crashed")
-            self._start_episode(None, "", "")
+            try:
+                self._end_episode(None, None, reason="crashed")
+                self._start_episode(None, "", "")
+            except Exception:  # and a failing recovery must not stop the stepper (every other session)
+                log.exception("session %s: could not start a new episode; it stops stepping", self.session_id)
+                self.failed = True
 
     def _human_action(self, role: str) -> AvatarAction:
         with self._lock:

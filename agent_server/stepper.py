@@ -75,7 +75,10 @@ class Stepper:
             self._run_jobs()
             began = time.perf_counter()
             for session in list(self.sessions.values()):
-                session.tick()
+                try:
+                    session.tick()  # never raises; if it ever does, the other sessions still step
+                except Exception:
+                    log.exception("a session's tick raised; the stepper goes on")
             self.tick_ms.append((time.perf_counter() - began) * 1e3)
             next_t += period
             delay = next_t - time.perf_counter()
