@@ -36,7 +36,6 @@ class RewardTrace:
         self.prev_word = PAD_ID
         self.first = True
         self.state = self.model.initial_state()
-        self.last: float | None = None
 
     def step(self, rgb: np.ndarray, heard: str = "", said: str = "") -> float:
         """Returns r_t for this step: the solver's view `rgb` (uint8 H x W x 3), what it heard this step and
@@ -51,5 +50,4 @@ class RewardTrace:
         self.prev_word = int(language.encode(word, 1)[0]) if word else PAD_ID
         if not math.isfinite(reward):
             raise FloatingPointError(f"reward model gave a non-finite reward ({reward}) at this step")
-        self.last = reward
         return reward
