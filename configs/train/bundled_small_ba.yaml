@@ -23,4 +23,5 @@ beta2: 0.999
 seed: 0
 checkpoint_every: 250
 keep_checkpoints: 8
+keep_every: 1000
 log_every: 25

@@ -167,3 +167,12 @@ def test_memory_mapped_frames_give_the_same_items_and_training(session, tmp_path
     y, _ = load_agent(tmp_path / "disk" / "checkpoints" / "step_00000002")
     for (name, p), (_, q) in zip(x.state_dict().items(), y.state_dict().items(), strict=True):
         torch.testing.assert_close(q, p, rtol=0, atol=0, msg=name)
+
+
+def test_milestone_checkpoints_outlive_rotation(session, tmp_path):
+    run = tmp_path / "run"
+    train(_config(session, run, steps=6, checkpoint_every=1, keep_checkpoints=2, keep_every=3))
+    names = sorted(p.name for p in (run / "checkpoints").glob("step_*"))
+    assert names == ["step_00000003", "step_00000005", "step_00000006"]  # milestone 3 + the newest two
+    with pytest.raises(ValueError, match="TrainConfig.keep_every"):
+        _config(session, tmp_path, keep_every=-1)

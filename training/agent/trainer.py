@@ -73,7 +73,9 @@ class TrainConfig:
     checkpoint_every: int = 100
     """Steps between checkpoints (the last step always writes one)."""
     keep_checkpoints: int = 3
-    """Newest checkpoints kept; older ones are deleted."""
+    """Newest checkpoints kept; older ones are deleted (except `keep_every` milestones)."""
+    keep_every: int = 0
+    """Checkpoints at multiples of this step are never deleted (milestones to compare later); 0 for none."""
     log_every: int = 10
     """Steps between metrics lines."""
     validation_data: tuple[str, ...] = ()
@@ -101,6 +103,10 @@ class TrainConfig:
             raise ValueError("TrainConfig.data: empty; give at least one recorded session directory")
         if self.role not in ("solver", "setter"):
             raise ValueError(f"TrainConfig.role: {self.role!r}; allowed: solver, setter")
+        if isinstance(self.keep_every, bool) or not isinstance(self.keep_every, int) or self.keep_every < 0:
+            raise ValueError(
+                f"TrainConfig.keep_every: {self.keep_every!r}; need an int >= 0 (0: no milestones)"
+            )
         for name in ("steps", "batch_size", "unroll", "checkpoint_every", "keep_checkpoints", "log_every"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -153,9 +159,10 @@ def _load_optimizer(optimizer: torch.optim.Optimizer, tensors: dict[str, torch.T
 
 
 def save_checkpoint(
-    run: Path, step: int, agent: Agent, optimizer, cursor: tuple[int, int], keep: int
+    run: Path, step: int, agent: Agent, optimizer, cursor: tuple[int, int], keep: int, keep_every: int = 0
 ) -> Path:
-    """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`."""
+    """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`, except
+    milestones (steps that are multiples of `keep_every`, when it is not 0)."""
     root = run / "checkpoints"
     final = root / f"step_{step:08d}"
     tmp = root / f".{final.name}.tmp"
@@ -171,7 +178,8 @@ def save_checkpoint(
     (root / ".last.tmp").write_text(final.name, encoding="utf-8")
     os.replace(root / ".last.tmp", root / "last")
     for old in sorted(p for p in root.glob("step_*") if p.is_dir())[:-keep]:
-        shutil.rmtree(old)
+        if not (keep_every and int(old.name.removeprefix("step_")) % keep_every == 0):
+            shutil.rmtree(old)
     return final
 
 
@@ -248,7 +256,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         evaluate = config.eval_every and (step % config.eval_every == 0 or step == config.steps)
         if evaluate or step % config.checkpoint_every == 0 or step == config.steps:
             checkpoint = save_checkpoint(
-                run, step, agent, optimizer, (epoch, position), config.keep_checkpoints
+                run, step, agent, optimizer, (epoch, position), config.keep_checkpoints, config.keep_every
             )
             if evaluate:
                 line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
