@@ -48,7 +48,7 @@ bundled-policy: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 500 --out runs/demos2 --workers 2 --seed 12 --prompts $(DEMO_PROMPTS)
 	OMP_NUM_THREADS=2 $(BIN)/playroom train configs/train/bundled_small_ba.yaml --steps $(BUNDLED_STEP)
 	$(BIN)/playroom eval probes --solver $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
-		--episodes 10 --seed 1 --json > $(BUNDLED_RUN)/probes.json
+		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
 
