@@ -144,3 +144,63 @@ def test_temporal_shift_moves_an_eighth_of_the_channels_each_way():
         torch.zeros(2, 10),
     )
     assert out["logit"].shape == (2,)
+
+
+def test_a_spatial_grid_keeps_where_in_view_and_frames_reach_the_cnn_contiguous():
+    config = preset("tiny", spatial_grid=(3, 4), frame_pool=1)
+    assert EvalModelConfig.from_dict(config.to_dict()) == config
+    assert EvalModelConfig.from_dict({k: v for k, v in config.to_dict().items() if k != "spatial_grid"}) == (
+        preset("tiny", frame_pool=1)
+    )  # models saved before the field existed load as a global average
+    with pytest.raises(ValueError, match="spatial_grid"):
+        preset("tiny", spatial_grid=(0, 4))
+    model = EvalModel(config)
+    seen = []
+    model.vision.register_forward_pre_hook(lambda module, args: seen.append(args[0]))
+    frames = torch.zeros(2, config.num_frames, 72, 96, 3, dtype=torch.uint8)
+    frames[0, :, :36, :48] = 255  # a bright top-left quarter: same mean colour as the bottom-right below
+    frames[1, :, 36:, 48:] = 255
+    video = model.encode_frames(frames)
+    # Channels-last input with a contiguous gradient crashed torch's adaptive-pool backward (see encode_frames).
+    assert seen[0].is_contiguous()
+    assert not torch.allclose(video[0], video[1])
+    video.sum().backward()
+
+
+def test_cli_set_parses_json_overrides_and_names_bad_fields():
+    from training.evaluation.cli import _overrides
+
+    assert _overrides(["spatial_grid=[3, 4]", "num_frames=32"]) == {"spatial_grid": (3, 4), "num_frames": 32}
+    with pytest.raises(ValueError, match="FIELD one of"):
+        _overrides(["colour=3"])
+    with pytest.raises(ValueError, match="not JSON"):
+        _overrides(["num_frames=three"])
+
+
+def test_agent_vision_copies_the_agents_resnet_keeps_it_frozen_and_saves_it(tmp_path):
+    from training.agent.configuration import make_config
+    from training.agent.modeling import Agent
+    from training.agent.policy import save_agent
+
+    torch.manual_seed(5)
+    agent = Agent(make_config("tiny"))
+    save_agent(agent, tmp_path / "agent")
+    with pytest.raises(ValueError, match="agent_vision"):
+        preset("tiny", vision="agent", frame_pool=1)  # no AgentConfig
+    with pytest.raises(ValueError, match="frame_pool"):
+        preset("tiny", vision="agent", agent_vision=agent.config.to_dict(), frame_pool=2)
+    data, held = synthetic_examples(32, 4, seed=2), synthetic_examples(16, 4, seed=3)
+    config = TrainEvalModelConfig(
+        data=(), out=str(tmp_path / "m"), preset="tiny", steps=5, batch_size=8, lr=3e-3, threads=1,
+        agent_vision_from=str(tmp_path / "agent"),
+    )  # fmt: skip
+    train(config, examples=data, progress=False)
+    model, _, meta = load(tmp_path / "m")  # self-contained: the agent's weights travel with the model
+    assert meta["config"]["vision"] == "agent" and meta["config"]["frame_pool"] == 1
+    for name, value in agent.resnet.state_dict().items():
+        assert torch.equal(model.vision.resnet.state_dict()[name], value), name  # copied, and never trained
+    assert not any(p.requires_grad for p in model.vision.resnet.parameters())
+    torch.manual_seed(config.seed)
+    initial = EvalModel(model.config).vision.project.weight  # the trainer's initial projection
+    assert not torch.equal(model.vision.project.weight, initial)  # the projection of the tokens is trained
+    assert len(score(tmp_path / "m", held)["probability"]) == 16

@@ -37,7 +37,20 @@ def register_eval_cli(ev_sub) -> None:
     train.add_argument(
         "--temporal-shift", action="store_true", help="temporal shift modules (TSM) in the CNN"
     )
+    train.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=JSON",
+        help="override a model config field, e.g. --set 'spatial_grid=[3, 4]' --set num_frames=32",
+    )
     train.add_argument("--init-from", default=None, help="start from this model directory's weights")
+    train.add_argument(
+        "--agent-vision",
+        default=None,
+        metavar="AGENT_DIR",
+        help="encode frames with this agent checkpoint's ResNet, frozen (e.g. training/policies/default)",
+    )
     train.add_argument("--threads", type=int, default=None)
     train.add_argument("--held-out", nargs="*", default=None, help="score on these examples after training")
     train.add_argument("--json", action="store_true", help="print one JSON object only")
@@ -97,6 +110,24 @@ def _generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overrides(items: list[str]) -> dict:
+    """Returns `--set FIELD=JSON` items as config overrides; raises ValueError naming a malformed item."""
+    from training.evaluation.configuration import EvalModelConfig
+
+    names = set(EvalModelConfig.__dataclass_fields__)
+    out = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or name not in names:
+            raise ValueError(f"--set {item!r}: need FIELD=JSON with FIELD one of {sorted(names)}")
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"--set {name}: {text!r} is not JSON ({exc.msg})") from None
+        out[name] = tuple(value) if isinstance(value, list) else value
+    return out
+
+
 def _train(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -115,8 +146,10 @@ def _train(args: argparse.Namespace) -> int:
                     ("temporal_shift", args.temporal_shift),
                 )
                 if on
-            },
+            }
+            | _overrides(args.set),
             init_from=args.init_from,
+            agent_vision_from=args.agent_vision,
             steps=args.steps,
             batch_size=args.batch_size,
             lr=args.lr,

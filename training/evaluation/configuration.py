@@ -29,9 +29,18 @@ class EvalModelConfig:
     frame_pool: int = 1
     """Average-pool each 72x96 frame by this factor before the vision network (1 = full resolution)."""
     vision: str = "resnet50"
-    """"resnet50" (bottleneck blocks 3-4-6-3, the paper's) or "cnn" (basic residual stages below)."""
+    """"resnet50" (bottleneck blocks 3-4-6-3, the paper's), "cnn" (basic residual stages below) or "agent"
+    (a trained agent's ResNet, frozen: see `agent_vision`)."""
+    agent_vision: dict | None = field(default=None, hash=False)
+    """For vision "agent": the `AgentConfig` dict of the agent whose ResNet encodes the frames. Its weights
+    are copied in when training starts (`TrainEvalModelConfig.agent_vision_from`) and saved with the model,
+    so a model directory stays self-contained; the encoder stays frozen and its visual tokens (all of them,
+    in raster order) are projected to one `d_model` vector per frame."""
     cnn_channels: tuple[int, ...] = (16, 32, 64)
     """Channels of the "cnn" stages (each halves the resolution)."""
+    spatial_grid: tuple[int, int] = (1, 1)
+    """Rows and columns the "cnn" output is average-pooled to before its projection: (1, 1) is a global
+    average; a grid keeps where in view things are (centred and near, or at the edge)."""
     temporal_shift: bool = False
     """Temporal shift modules in the "cnn" blocks (the paper's TSM variants, e.g. RCT·S·SF)."""
     d_model: int = 512
@@ -58,8 +67,16 @@ class EvalModelConfig:
     """Free-form notes carried into checkpoints (not used by the model)."""
 
     def __post_init__(self) -> None:
-        if self.vision not in ("resnet50", "cnn"):
-            raise ValueError(f"EvalModelConfig.vision: {self.vision!r}; allowed: 'resnet50', 'cnn'")
+        if self.vision not in ("resnet50", "cnn", "agent"):
+            raise ValueError(f"EvalModelConfig.vision: {self.vision!r}; allowed: 'resnet50', 'cnn', 'agent'")
+        if (self.vision == "agent") != (self.agent_vision is not None):
+            raise ValueError(
+                "EvalModelConfig.agent_vision: set it (an AgentConfig dict) exactly when vision is 'agent'"
+            )
+        if self.vision == "agent" and self.frame_pool != 1:
+            raise ValueError(
+                f"EvalModelConfig.frame_pool: {self.frame_pool}; vision 'agent' needs 1 (the agent's 72x96 view)"
+            )
         if self.d_model % self.heads:
             raise ValueError(
                 f"EvalModelConfig.d_model {self.d_model} is not divisible by heads {self.heads}; "
@@ -69,6 +86,8 @@ class EvalModelConfig:
             raise ValueError(f"EvalModelConfig.frame_pool: {self.frame_pool}; need a divisor of 72 and 96")
         if not 0.0 <= self.elm_weight <= 1.0:
             raise ValueError(f"EvalModelConfig.elm_weight: {self.elm_weight}; need a value in [0, 1]")
+        if len(self.spatial_grid) != 2 or min(self.spatial_grid) < 1:
+            raise ValueError(f"EvalModelConfig.spatial_grid: {self.spatial_grid}; need (rows, columns) >= 1")
         for name in ("num_frames", "instruction_tokens", "answer_tokens", "layers", "dummy_tokens"):
             if getattr(self, name) < 1:
                 raise ValueError(f"EvalModelConfig.{name}: {getattr(self, name)}; need at least 1")
@@ -91,7 +110,7 @@ class EvalModelConfig:
         unknown = sorted(set(values) - names)
         if unknown:
             raise ValueError(f"EvalModelConfig: unknown keys {unknown}; allowed: {sorted(names)}")
-        tuples = {"cnn_channels", "mlp_hidden"}
+        tuples = {"cnn_channels", "mlp_hidden", "spatial_grid"}
         return cls(**{k: tuple(v) if k in tuples else v for k, v in values.items()})
 
 

@@ -79,8 +79,41 @@ class _Bottleneck(nn.Module):
         return F.relu(self.body(x) + self.skip(x))
 
 
+class AgentVision(nn.Module):
+    """A trained agent's ResNet, frozen, with a learned projection of all its visual tokens to d_model.
+
+    A deviation from the appendix's ResNet-50 trained with the model: on a few thousand scripted episodes a
+    frame encoder trained from scratch does not learn which coloured object is where, while the agent's
+    ResNet was trained on its demonstrations with the Object-in-View loss to know exactly that.
+    """
+
+    def __init__(self, config: EvalModelConfig) -> None:
+        super().__init__()
+        from training.agent.configuration import AgentConfig
+        from training.agent.modeling import ResNet
+
+        agent = AgentConfig.from_dict(config.agent_vision)
+        self.resnet = ResNet(agent).requires_grad_(False)
+        self.project = nn.Linear(agent.visual_tokens * agent.d_model, config.d_model)
+
+    def train(self, mode: bool = True) -> AgentVision:
+        super().train(mode)
+        self.resnet.eval()  # frozen: never in training mode
+        return self
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        rgb = (
+            ((x + 0.5) * 255.0).round().clamp(0, 255).to(torch.uint8).permute(0, 2, 3, 1)
+        )  # as the agent sees
+        with torch.no_grad():
+            tokens = self.resnet(rgb)  # (N, V, d_agent)
+        return self.project(tokens.flatten(1))
+
+
 def vision_network(config: EvalModelConfig) -> nn.Module:
     """Returns the frame encoder: (N, 3, H, W) float -> (N, d_model)."""
+    if config.vision == "agent":
+        return AgentVision(config)
     if config.vision == "resnet50":
         # ResNet-50 (he2016deep) with its classifier replaced by a d_model-dimensional output (appendix).
         layers: list[nn.Module] = [
@@ -97,6 +130,10 @@ def vision_network(config: EvalModelConfig) -> nn.Module:
             shift = TemporalShift(config.num_frames) if config.temporal_shift else None
             layers.append(_Basic(inputs, channels, 2, shift))
             inputs = channels
+        rows, columns = config.spatial_grid
+        layers += [nn.AdaptiveAvgPool2d((rows, columns)), nn.Flatten()]
+        inputs *= rows * columns
+        return nn.Sequential(*layers, nn.Linear(inputs, config.d_model))
     layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(inputs, config.d_model)]
     return nn.Sequential(*layers)
 
@@ -151,7 +188,10 @@ class EvalModel(nn.Module):
     def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
         """Returns (B, F, d) frame embeddings of uint8 (B, F, H, W, 3) frames (already pooled or not)."""
         b, f = frames.shape[:2]
-        x = frames.reshape(b * f, *frames.shape[2:]).permute(0, 3, 1, 2).float() / 255.0  # (B*F, 3, H, W)
+        # (B*F, 3, H, W), contiguous: the permuted view is channels-last, and torch's CPU backward of an
+        # adaptive average pool to a grid (spatial_grid) on a channels-last input with a contiguous gradient
+        # crashes the process (heap corruption seen with 512 frames of 64x5x6; cf. pytorch/pytorch#194803).
+        x = frames.reshape(b * f, *frames.shape[2:]).permute(0, 3, 1, 2).contiguous().float() / 255.0
         pool = self.config.frame_pool
         if x.shape[-2] == FRAME_HEIGHT and pool > 1:
             x = F.avg_pool2d(x, pool)

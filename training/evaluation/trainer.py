@@ -56,6 +56,9 @@ class TrainEvalModelConfig:
     """torch threads (None: torch's default)."""
     init_from: str | None = None
     """A model directory whose weights start this run (same preset; a fresh optimiser), to train on."""
+    agent_vision_from: str | None = None
+    """An agent checkpoint directory (`training/policies/default`, a run's `checkpoints/step_N`): its ResNet,
+    frozen, becomes the frame encoder (vision "agent", full-resolution frames)."""
 
     def __post_init__(self) -> None:
         if self.batch_size < 2 or self.batch_size % 2:
@@ -142,13 +145,21 @@ def train(config: TrainEvalModelConfig, examples: Examples | None = None, progre
 def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bool) -> dict:
     from training.evaluation.data import load_examples
 
-    model_config = preset(config.preset, **config.overrides)
+    overrides, agent = dict(config.overrides), None
+    if config.agent_vision_from is not None:
+        from training.agent.policy import load_agent
+
+        agent, _ = load_agent(config.agent_vision_from)
+        overrides |= {"vision": "agent", "agent_vision": agent.config.to_dict(), "frame_pool": 1}
+    model_config = preset(config.preset, **overrides)
     examples = load_examples(config.data) if examples is None else examples
     examples = prepare(examples, model_config)
     train_index, val_index = split(len(examples), config.validation_fraction, config.seed)
     train_set, val_set = examples.subset(train_index), examples.subset(val_index)
     torch.manual_seed(config.seed)
     model = EvalModel(model_config)
+    if agent is not None:
+        model.vision.resnet.load_state_dict(agent.resnet.state_dict())
     if config.init_from is not None:
         start_model, _, _ = load(config.init_from)
         if start_model.config.to_dict() != model_config.to_dict():
