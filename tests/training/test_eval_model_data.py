@@ -44,6 +44,28 @@ def test_the_same_seed_gives_the_same_example():
 def test_wrong_object_solver_is_refused_for_unknown_names():
     with pytest.raises(ValueError, match="allowed"):
         make_agent("expert", np.random.default_rng(0))
+    with pytest.raises(ValueError, match="checkpoint directory"):
+        GenerateExamplesConfig(out="unused", episodes=1, agents=("expert",))
+
+
+def test_a_trained_policy_plays_agent_rollout_examples(tmp_path):
+    import torch
+
+    from training.agent.configuration import make_config
+    from training.agent.modeling import Agent
+    from training.agent.policy import save_agent
+
+    torch.manual_seed(0)
+    save_agent(Agent(make_config("tiny")), tmp_path / "agent")
+    config = GenerateExamplesConfig(
+        out="unused", episodes=1, seed=3, agents=(str(tmp_path / "agent"),), game_fraction=0.0,
+        max_seconds_after_instruction=1.0,
+    )  # fmt: skip
+    example, agent, _ = play_example(config, 0)
+    assert agent == str(tmp_path / "agent")
+    assert example["frames"].shape == (32, 72, 96, 3) and example["instruction"][0] > 1
+    again, _, _ = play_example(config, 0)
+    assert np.array_equal(example["frames"], again["frames"])  # the policy's sampling is seeded per episode
 
 
 def test_recorded_episodes_take_the_majority_of_their_solver_ratings(tmp_path):

@@ -10,23 +10,31 @@ episodes, and these solvers supply both classes:
 - `wrong-object`: the expert carrying out the instruction on a different thing of the room (a purposeful
   failure that looks like a success unless the model reads the instruction);
 - `random`: random keys and mouse (`training.rollout.RandomPlayer`);
-- `idle`: does nothing.
+- `idle`: does nothing;
+- `default` or a checkpoint directory: a trained agent (`training.policies.load_policy`), for scoring the
+  evaluation model on agent rollouts as the paper did.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 
 from sim.scripted import ScriptedSolver
 
 SOLVER_AGENTS = ("scripted", "noisy-0.3", "noisy-0.6", "noisy-0.9", "wrong-object", "random", "idle")
-"""Names `make_agent` accepts."""
+"""Scripted solvers `make_agent` accepts (besides trained policies: see `is_agent`)."""
+
+
+def is_agent(name: str) -> bool:
+    """Returns whether `make_agent` accepts `name`: a SOLVER_AGENTS name, "default" or a checkpoint directory."""
+    return name in SOLVER_AGENTS or name == "default" or os.path.isdir(name)
 
 
 def make_agent(name: str, rng: np.random.Generator):
-    """Returns the solver player called `name` (one of SOLVER_AGENTS)."""
+    """Returns the solver player called `name` (see `is_agent`)."""
     from sim.scripted.config import SolverConfig
     from training.rollout import IdlePlayer, RandomPlayer
 
@@ -43,7 +51,13 @@ def make_agent(name: str, rng: np.random.Generator):
         return RandomPlayer(rng)
     if name == "idle":
         return IdlePlayer()
-    raise ValueError(f"solver agent {name!r}; allowed: {SOLVER_AGENTS}")
+    if name == "default" or os.path.isdir(name):
+        from training.policies import load_policy
+
+        return load_policy(name, seed=int(rng.integers(2**31 - 1)))
+    raise ValueError(
+        f"solver agent {name!r}; allowed: {', '.join(SOLVER_AGENTS)}, default or a checkpoint directory"
+    )
 
 
 class WrongObjectSolver(ScriptedSolver):

@@ -22,7 +22,13 @@ def register_eval_cli(ev_sub) -> None:
     gen.add_argument("--out", required=True, help="directory of example shards (re-running resumes)")
     gen.add_argument("--seed", type=int, default=0)
     gen.add_argument("--workers", type=int, default=1)
-    gen.add_argument("--agents", nargs="*", default=None, help="solver agents (default: all of them)")
+    gen.add_argument(
+        "--agents",
+        nargs="*",
+        default=None,
+        help="solver agents: scripted ones by name (default: all of them), `default` (the bundled policy) or "
+        "a checkpoint directory (agent rollouts)",
+    )
     gen.set_defaults(handler=_generate)
 
     train = model_sub.add_parser("train", help="train an evaluation model on examples and recorded episodes")

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from training.evaluation.agents import SOLVER_AGENTS
+from training.evaluation.agents import SOLVER_AGENTS, is_agent
 
 INSTRUCTION_TOKENS = 16
 """Setter instruction ids (appendix "Evaluation models": "pad with zeros to fill 16 tokens")."""
@@ -177,8 +177,11 @@ class GenerateExamplesConfig:
         if self.episodes < 1:
             raise ValueError(f"GenerateExamplesConfig.episodes: {self.episodes}; need at least 1")
         for a in self.agents:
-            if a not in SOLVER_AGENTS:
-                raise ValueError(f"GenerateExamplesConfig.agents: {a!r}; allowed: {SOLVER_AGENTS}")
+            if not is_agent(a):
+                raise ValueError(
+                    f"GenerateExamplesConfig.agents: {a!r}; allowed: {', '.join(SOLVER_AGENTS)}, default or "
+                    "a checkpoint directory"
+                )
         if not 0.0 <= self.game_fraction <= 1.0:
             raise ValueError(f"GenerateExamplesConfig.game_fraction: {self.game_fraction}; need [0, 1]")
         if self.num_frames < 2:
