@@ -203,4 +203,11 @@ def test_agent_vision_copies_the_agents_resnet_keeps_it_frozen_and_saves_it(tmp_
     torch.manual_seed(config.seed)
     initial = EvalModel(model.config).vision.project.weight  # the trainer's initial projection
     assert not torch.equal(model.vision.project.weight, initial)  # the projection of the tokens is trained
-    assert len(score(tmp_path / "m", held)["probability"]) == 16
+    result = score(tmp_path / "m", held)  # from the frames, through the frozen ResNet
+    assert len(result["probability"]) == 16
+    from training.evaluation.trainer import frozen_features, prepare
+
+    cached = predict(model, frozen_features(model, prepare(held, model.config)))  # as the trainer does
+    np.testing.assert_allclose(cached, result["probability"], rtol=1e-5, atol=1e-6)
+    with pytest.raises(ValueError, match="frozen_features"):
+        EvalModel(preset("tiny")).frozen_features(torch.zeros(1, 4, 72, 96, 3, dtype=torch.uint8))

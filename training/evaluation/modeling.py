@@ -101,13 +101,14 @@ class AgentVision(nn.Module):
         self.resnet.eval()  # frozen: never in training mode
         return self
 
+    @torch.no_grad()
+    def features(self, x: torch.Tensor) -> torch.Tensor:
+        """Returns (N, V * d_agent): the frozen encoder's visual tokens of (N, 3, H, W) frames in [-0.5, 0.5]."""
+        rgb = ((x + 0.5) * 255.0).round().clamp(0, 255).to(torch.uint8)  # the agent's own input
+        return self.resnet(rgb.permute(0, 2, 3, 1)).flatten(1)
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        rgb = (
-            ((x + 0.5) * 255.0).round().clamp(0, 255).to(torch.uint8).permute(0, 2, 3, 1)
-        )  # as the agent sees
-        with torch.no_grad():
-            tokens = self.resnet(rgb)  # (N, V, d_agent)
-        return self.project(tokens.flatten(1))
+        return self.project(self.features(x))
 
 
 def vision_network(config: EvalModelConfig) -> nn.Module:
@@ -185,8 +186,8 @@ class EvalModel(nn.Module):
         )
         self.register_buffer("segments", torch.tensor(segments), persistent=False)
 
-    def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
-        """Returns (B, F, d) frame embeddings of uint8 (B, F, H, W, 3) frames (already pooled or not)."""
+    def _pixels(self, frames: torch.Tensor) -> torch.Tensor:
+        """Returns (B*F, 3, H, W) float in [-0.5, 0.5] of uint8 (B, F, H, W, 3) frames, pooled by frame_pool."""
         b, f = frames.shape[:2]
         # (B*F, 3, H, W), contiguous: the permuted view is channels-last, and torch's CPU backward of an
         # adaptive average pool to a grid (spatial_grid) on a channels-last input with a contiguous gradient
@@ -195,7 +196,32 @@ class EvalModel(nn.Module):
         pool = self.config.frame_pool
         if x.shape[-2] == FRAME_HEIGHT and pool > 1:
             x = F.avg_pool2d(x, pool)
-        return self.vision(x - 0.5).reshape(b, f, -1)
+        return x - 0.5
+
+    def frozen_features(self, frames: torch.Tensor) -> torch.Tensor:
+        """Returns float (B, F, V*d): the frozen agent encoder's tokens of uint8 (B, F, H, W, 3) frames.
+
+        Vision "agent" only. They never change while training, so the trainer computes them once per example
+        and passes them to `encode_frames` in place of the frames (the same result, without the ResNet).
+        """
+        if not isinstance(self.vision, AgentVision):
+            raise ValueError(
+                f"frozen_features: vision {self.config.vision!r} is trained; only 'agent' is frozen"
+            )
+        return self.vision.features(self._pixels(frames)).reshape(*frames.shape[:2], -1)
+
+    def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
+        """Returns (B, F, d) frame embeddings of uint8 (B, F, H, W, 3) frames (already pooled or not), or of
+        float (B, F, V*d) `frozen_features` for vision "agent"."""
+        b, f = frames.shape[:2]
+        if frames.is_floating_point():
+            if not isinstance(self.vision, AgentVision) or frames.ndim != 3:
+                raise ValueError(
+                    f"encode_frames: float input {tuple(frames.shape)}; pass uint8 (B, F, H, W, 3) frames "
+                    "(or, for vision 'agent', its (B, F, V*d) frozen_features)"
+                )
+            return self.vision.project(frames.float())
+        return self.vision(self._pixels(frames)).reshape(b, f, -1)
 
     def pooled(self, video: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor) -> torch.Tensor:
         """Returns (B, d * (1 + dummies)): the transformer's pooled output for embedded video and text ids."""

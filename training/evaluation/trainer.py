@@ -160,6 +160,8 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     model = EvalModel(model_config)
     if agent is not None:
         model.vision.resnet.load_state_dict(agent.resnet.state_dict())
+    if model_config.vision == "agent":  # frozen: encode every frame once, not at every step
+        train_set, val_set = (frozen_features(model, x) for x in (train_set, val_set))
     if config.init_from is not None:
         start_model, _, _ = load(config.init_from)
         if start_model.config.to_dict() != model_config.to_dict():
@@ -199,6 +201,16 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     }
     save(model, config.out, threshold, summary)
     return summary
+
+
+@torch.no_grad()
+def frozen_features(model: EvalModel, examples: Examples, batch_size: int = 16) -> Examples:
+    """Returns the examples with their frames replaced by the model's frozen encoder features (float32)."""
+    parts = [
+        model.frozen_features(torch.from_numpy(examples.frames[i : i + batch_size])).numpy()
+        for i in range(0, len(examples), batch_size)
+    ]
+    return Examples(**(vars(examples) | {"frames": np.concatenate(parts)}))
 
 
 def prepare(examples: Examples, config: EvalModelConfig) -> Examples:
