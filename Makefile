@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy eval-model clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -51,6 +51,24 @@ bundled-policy: $(STAMP)
 		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
+
+# Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
+# 3, 5, 7) and 100 of the bundled agent (seed 6), the bundled agent's ResNet as the frozen frame encoder, then
+# scores it on held-out episodes (seed 2: 50 per solver; seeds 4 and 9: the bundled agent). ~2 h on 2 cores.
+EVAL_DATA := out/eval_data
+EVAL_MODEL := out/eval_model/agentvis
+eval-model: $(STAMP)
+	for s in 1 3 5 7; do MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 800 \
+		--out $(EVAL_DATA)/train_s$$s --seed $$s --workers 2 || exit 1; done
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 350 --out $(EVAL_DATA)/heldout_s2 --seed 2 --workers 2
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 75 --out $(EVAL_DATA)/agent_default_s4 --seed 4 --agents default --workers 2
+	for s in 6 9; do MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 100 \
+		--out $(EVAL_DATA)/agent_default_s$$s --seed $$s --agents default --workers 2 || exit 1; done
+	$(BIN)/playroom eval model train $(EVAL_DATA)/train_s1 $(EVAL_DATA)/train_s3 $(EVAL_DATA)/train_s5 \
+		$(EVAL_DATA)/train_s7 $(EVAL_DATA)/agent_default_s6 --out $(EVAL_MODEL) --steps 3000 --lr 1e-3 \
+		--agent-vision training/policies/default --set num_frames=32 --held-out $(EVAL_DATA)/heldout_s2
+	$(BIN)/playroom eval model score $(EVAL_MODEL) $(EVAL_DATA)/heldout_s2 $(EVAL_DATA)/agent_default_s4 \
+		$(EVAL_DATA)/agent_default_s9 --json > $(EVAL_MODEL)/score_all.json
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache
