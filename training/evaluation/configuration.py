@@ -39,8 +39,8 @@ class EvalModelConfig:
     cnn_channels: tuple[int, ...] = (16, 32, 64)
     """Channels of the "cnn" stages (each halves the resolution)."""
     spatial_grid: tuple[int, int] = (1, 1)
-    """Rows and columns the "cnn" output is average-pooled to before its projection: (1, 1) is a global
-    average; a grid keeps where in view things are (centred and near, or at the edge)."""
+    """Rows and columns the vision network's last feature map is average-pooled to before its projection:
+    (1, 1) is a global average; a grid keeps where in view things are (centred and near, or at the edge)."""
     temporal_shift: bool = False
     """Temporal shift modules in the "cnn" blocks (the paper's TSM variants, e.g. RCT·S·SF)."""
     d_model: int = 512

@@ -131,11 +131,12 @@ def vision_network(config: EvalModelConfig) -> nn.Module:
             shift = TemporalShift(config.num_frames) if config.temporal_shift else None
             layers.append(_Basic(inputs, channels, 2, shift))
             inputs = channels
-        rows, columns = config.spatial_grid
-        layers += [nn.AdaptiveAvgPool2d((rows, columns)), nn.Flatten()]
-        inputs *= rows * columns
-        return nn.Sequential(*layers, nn.Linear(inputs, config.d_model))
-    layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(inputs, config.d_model)]
+    rows, columns = config.spatial_grid
+    layers += [
+        nn.AdaptiveAvgPool2d((rows, columns)),
+        nn.Flatten(),
+        nn.Linear(inputs * rows * columns, config.d_model),
+    ]
     return nn.Sequential(*layers)
 
 

@@ -160,8 +160,6 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     model = EvalModel(model_config)
     if agent is not None:
         model.vision.resnet.load_state_dict(agent.resnet.state_dict())
-    if model_config.vision == "agent":  # frozen: encode every frame once, not at every step
-        train_set, val_set = (frozen_features(model, x) for x in (train_set, val_set))
     if config.init_from is not None:
         start_model, _, _ = load(config.init_from)
         if start_model.config.to_dict() != model_config.to_dict():
@@ -170,6 +168,8 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
                 "with these overrides; pass the preset and overrides it was trained with"
             )
         model.load_state_dict(start_model.state_dict())
+    if model_config.vision == "agent":  # frozen: encode every frame once, not at every step
+        train_set, val_set = (frozen_features(model, x) for x in (train_set, val_set))
     optimiser = torch.optim.Adam(model.parameters(), lr=config.lr)
     batches = BalancedBatches(train_set.label, config.batch_size, np.random.default_rng([config.seed, 2]))
     generator = torch.Generator().manual_seed(config.seed)
