@@ -176,3 +176,31 @@ def test_milestone_checkpoints_outlive_rotation(session, tmp_path):
     assert names == ["step_00000003", "step_00000005", "step_00000006"]  # milestone 3 + the newest two
     with pytest.raises(ValueError, match="TrainConfig.keep_every"):
         _config(session, tmp_path, keep_every=-1)
+
+
+def test_init_from_starts_the_run_from_a_checkpoints_weights(session, tmp_path):
+    from training.agent.configuration import make_config
+    from training.agent.modeling import Agent
+    from training.agent.policy import init_weights, save_agent
+
+    torch.manual_seed(11)
+    source = Agent(make_config("tiny", "B.A"))
+    save_agent(source, tmp_path / "source")
+    # lr 1e-12: one Adam step moves no weight by more than ~1e-12, so the run's weights are the source's
+    train(_config(session, tmp_path / "run", steps=1, lr=1e-12, init_from=str(tmp_path / "source")))
+    tuned, _ = load_agent(tmp_path / "run" / "checkpoints" / "step_00000001")
+    train(_config(session, tmp_path / "scratch", steps=1, lr=1e-12))
+    scratch, _ = load_agent(tmp_path / "scratch" / "checkpoints" / "step_00000001")
+    for name, value in source.state_dict().items():
+        torch.testing.assert_close(tuned.state_dict()[name], value, rtol=0, atol=1e-9, msg=name)
+    assert not all(torch.equal(scratch.state_dict()[k], v) for k, v in source.state_dict().items())
+    with pytest.raises(ValueError, match="vision_input"):  # B(no vis.) cannot start from a B·A checkpoint
+        init_weights(Agent(make_config("tiny", "B-no-vis")), tmp_path / "source")
+
+
+def test_a_time_budget_stops_at_a_step_boundary_with_a_checkpoint(session, tmp_path):
+    lines = train(_config(session, tmp_path / "run", steps=50, time_budget_s=1e-9))
+    assert [line["step"] for line in lines] == [1]  # the first step already ends the budget
+    assert (tmp_path / "run" / "checkpoints" / "last").read_text() == "step_00000001"
+    with pytest.raises(ValueError, match="time_budget_s"):
+        _config(session, tmp_path / "bad", time_budget_s=-1.0)

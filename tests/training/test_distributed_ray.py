@@ -82,3 +82,23 @@ def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
     assert trainer["step"] == 3
     lines = (run / "agent" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(line)["step"] for line in lines] == [1, 2, 3]
+
+
+def test_the_agent_learner_starts_from_init_from_and_resume_overrides_it(session, tmp_path):
+    from training.agent.policy import save_agent
+    from training.rl.distributed import AgentLearner
+
+    torch.manual_seed(4)
+    source = Agent(make_config("tiny", "B.A"))
+    save_agent(source, tmp_path / "bc")
+    learner = AgentLearner(_config(session, tmp_path / "run", init_from=str(tmp_path / "bc")), resume=False)
+    for name, value in source.state_dict().items():
+        assert torch.equal(learner.module.state_dict()[name], value), name
+    with torch.no_grad():
+        for p in learner.module.parameters():
+            p.add_(1.0)  # stands in for training
+    learner._save()
+    resumed = AgentLearner(_config(session, tmp_path / "run", init_from=str(tmp_path / "bc")), resume=True)
+    for name, value in learner.module.state_dict().items():
+        assert torch.equal(resumed.module.state_dict()[name], value), name  # the run's own checkpoint wins
+    assert resumed.start_step() == 0

@@ -76,6 +76,24 @@ def load_agent(directory: str | Path) -> tuple[Agent, str]:
     return agent.eval(), file_sha256(source / WEIGHTS)
 
 
+def init_weights(agent: Agent, directory: str | Path) -> str:
+    """Copies the weights of the checkpoint in `directory` into `agent`; returns their SHA-256.
+
+    A run's `init_from` (fine-tuning, e.g. from the bundled policy): the checkpoint's `AgentConfig` must
+    equal the agent's, or a ValueError names the fields that differ.
+    """
+    source, _ = load_agent(directory)
+    mine, theirs = agent.config.to_dict(), source.config.to_dict()
+    if mine != theirs:
+        differ = sorted(k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k))
+        raise ValueError(
+            f"init_from {directory}: its AgentConfig differs in {differ}; use the preset, variant and "
+            "agent overrides it was trained with"
+        )
+    agent.load_state_dict(source.state_dict())
+    return file_sha256(Path(directory) / WEIGHTS)
+
+
 def file_sha256(path: str | Path) -> str:
     """Returns the hex SHA-256 of a file."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()

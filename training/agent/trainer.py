@@ -35,7 +35,7 @@ from training.agent.configuration import AgentConfig, make_config
 from training.agent.data import UnrollDataset, collate
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent
-from training.agent.policy import load_agent, save_agent
+from training.agent.policy import init_weights, load_agent, save_agent
 
 TRAIN_CONFIG = "train_config.json"
 
@@ -94,6 +94,12 @@ class TrainConfig:
     """Processes for the periodic probe run."""
     frames_on_disk: bool = False
     """Keep the training frames in `OUT/cache/frames.u8` (memory-mapped) instead of process memory."""
+    time_budget_s: float = 0.0
+    """Stop after the first step that ends this many seconds of training (0: run all `steps`), with a final
+    checkpoint: runs compared at equal wall-clock. Where it stops depends on the machine's speed."""
+    init_from: str | None = None
+    """A checkpoint directory (e.g. training/policies/default) whose weights start the run instead of a
+    random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
 
@@ -117,6 +123,10 @@ class TrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"TrainConfig.{name}: {value!r}; need an integer >= 0 (0 turns it off)")
+        if not self.time_budget_s >= 0:
+            raise ValueError(
+                f"TrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
+            )
         if self.eval_workers < 1:
             raise ValueError(f"TrainConfig.eval_workers: {self.eval_workers!r}; need >= 1")
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
@@ -209,6 +219,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         (run / TRAIN_CONFIG).write_text(json.dumps(record, indent=1, sort_keys=True), encoding="utf-8")
         torch.manual_seed(config.seed)
         agent = Agent(agent_config).train()
+        if config.init_from is not None:
+            init_weights(agent, config.init_from)
         step, cursor, trainer = 0, (0, 0), None
 
     optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=(config.beta1, config.beta2))
@@ -250,11 +262,13 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         step += 1
         bar.update()
         line = None
-        if step % config.log_every == 0 or step == config.steps:
+        budget = config.time_budget_s
+        final = step == config.steps or bool(budget and time.perf_counter() - start >= budget)
+        if step % config.log_every == 0 or final:
             line = {"step": step, **{k: round(float(v.detach()), 6) for k, v in losses.terms.items()}}
             bar.set_postfix(loss=f"{line['total']:.3f}", refresh=False)
-        evaluate = config.eval_every and (step % config.eval_every == 0 or step == config.steps)
-        if evaluate or step % config.checkpoint_every == 0 or step == config.steps:
+        evaluate = config.eval_every and (step % config.eval_every == 0 or final)
+        if evaluate or step % config.checkpoint_every == 0 or final:
             checkpoint = save_checkpoint(
                 run, step, agent, optimizer, (epoch, position), config.keep_checkpoints, config.keep_every
             )
@@ -264,6 +278,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             line["wall_s"] = round(time.perf_counter() - start, 3)
             log.write(line)
             written.append(line)
+        if final:
+            break
     bar.close()
     log.close()
     return written

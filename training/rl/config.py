@@ -32,6 +32,10 @@ class GailTrainConfig:
     """Agent losses: B (no auxiliary losses) or B.A (LM and OV), as in BC."""
     agent: dict = field(default_factory=dict)
     """AgentConfig field overrides."""
+    init_from: str | None = None
+    """A checkpoint directory (e.g. training/policies/default, a BC run's step) whose weights start the
+    agent (the paper trains from scratch; fine-tuning a BC policy is the CPU-sized comparison); its
+    AgentConfig must equal this run's. The optimisers and the reward model start fresh."""
     discriminator: str = "small"
     """Reward-model size: a key of `training.rl.discriminator.DISCRIMINATOR_PRESETS`."""
     discriminator_overrides: dict = field(default_factory=dict)
@@ -65,6 +69,9 @@ class GailTrainConfig:
     """Entropy scale (paper: 1e-5)."""
     episode_steps: int = 900
     """Steps per interactive episode (30 s; the paper's 120 s is too long for a CPU actor)."""
+    time_budget_s: float = 0.0
+    """Each learner stops after the first step that ends this many seconds of its training (0: run all
+    `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted)."""
     online_actors: int = 2
     """Interactive plus setter-replay actors."""
     dataset_actors: int = 1
@@ -123,6 +130,10 @@ class GailTrainConfig:
         if not (self.bc or self.rl or self.dagger):
             raise ValueError(
                 "GailTrainConfig: bc, rl and dagger are all false; nothing would train the agent"
+            )
+        if not self.time_budget_s >= 0:
+            raise ValueError(
+                f"GailTrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
             )
         if not self.actor_cpus >= 0:
             raise ValueError(f"GailTrainConfig.actor_cpus: {self.actor_cpus!r}; need >= 0")

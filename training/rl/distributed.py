@@ -248,14 +248,18 @@ class _Learner:
         config = self.config
         self._publish(server)
         lines, start = [], time.perf_counter()
+        budget = config.time_budget_s
         while self.step < config.steps:
             terms = learn_step()
             self.step += 1
             self._publish(server)
-            if self.step % config.log_every == 0 or self.step == config.steps:
+            final = self.step == config.steps or bool(budget and time.perf_counter() - start >= budget)
+            if self.step % config.log_every == 0 or final:
                 lines.append(self._log(terms, start))
-            if self.step % config.checkpoint_every == 0 or self.step == config.steps:
+            if self.step % config.checkpoint_every == 0 or final:
                 self._save()
+            if final:
+                break
         for name in queues:
             server.close.remote(name)
         return lines
@@ -281,6 +285,10 @@ class AgentLearner(_Learner):
 
         torch.manual_seed(config.seed)
         agent = Agent(make_config(config.preset, config.variant, **config.agent)).train()
+        if config.init_from is not None:
+            from training.agent.policy import init_weights
+
+            init_weights(agent, config.init_from)  # a resumed run's checkpoint overrides it in _setup
         optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=config.betas)
         self._setup(config, agent, optimizer, resume)
 
