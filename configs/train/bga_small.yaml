@@ -28,7 +28,7 @@ dataset_actors: 1
 probe_every: 500
 probe_episodes: 2
 queue_size: 4
-actor_cpus: 0.5
+actor_cpus: 0.25
 seed: 0
 checkpoint_every: 100
 keep_checkpoints: 3

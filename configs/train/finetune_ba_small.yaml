@@ -1,5 +1,5 @@
 # Equal wall-clock fine-tuning from the bundled policy (issue: GAIL/RL vs BC on CPU). Each run starts
-# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 20 minutes
+# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 15 minutes
 # (`time_budget_s`) on 300 fresh scripted demonstrations the bundled policy never saw:
 #   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
@@ -14,7 +14,7 @@ preset: small
 variant: B.A
 role: solver
 steps: 100000
-time_budget_s: 1200
+time_budget_s: 900
 batch_size: 8
 unroll: 50
 lr: 1.0e-4

@@ -1,5 +1,5 @@
 # Equal wall-clock fine-tuning from the bundled policy (issue: GAIL/RL vs BC on CPU). Each run starts
-# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 20 minutes
+# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 15 minutes
 # (`time_budget_s`) on 300 fresh scripted demonstrations the bundled policy never saw:
 #   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
@@ -20,7 +20,7 @@ dagger: false
 preset: small
 discriminator: small
 steps: 100000
-time_budget_s: 1200
+time_budget_s: 900
 batch_size: 4
 unroll: 50
 lr: 1.0e-4
@@ -32,7 +32,7 @@ online_actors: 2
 dataset_actors: 1
 probe_every: 0
 queue_size: 4
-actor_cpus: 0.5
+actor_cpus: 0.25
 seed: 0
 checkpoint_every: 50
 keep_checkpoints: 2

@@ -102,3 +102,15 @@ def test_the_agent_learner_starts_from_init_from_and_resume_overrides_it(session
     for name, value in learner.module.state_dict().items():
         assert torch.equal(resumed.module.state_dict()[name], value), name  # the run's own checkpoint wins
     assert resumed.start_step() == 0
+
+
+def test_actors_that_cannot_all_fit_rays_cpus_are_an_error_not_a_hang(session, tmp_path):
+    from training.rl.distributed import _check_cpus
+
+    config = _config(session, tmp_path / "run", actor_cpus=0.5, probe_every=10)  # 6 actors x 0.5 = 3 CPUs
+    with pytest.raises(
+        ValueError, match=r"actor_cpus: 0.5 x 6 actors .* = 3 CPUs, but Ray has 2; set actor_cpus <= 0.33"
+    ):
+        _check_cpus(config, 2.0)
+    _check_cpus(_config(session, tmp_path / "run", actor_cpus=0.25, probe_every=10), 2.0)
+    assert GailTrainConfig(data=("x",), out="y").actor_cpus * 5 <= 2  # the defaults fit a 2-CPU local Ray

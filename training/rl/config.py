@@ -82,8 +82,9 @@ class GailTrainConfig:
     """Episodes per probe task per evaluation."""
     queue_size: int = 4
     """Capacity of each queue (batches or unrolls): actors wait when a learner falls behind."""
-    actor_cpus: float = 0.5
-    """CPUs Ray reserves per actor (fractions let a 2-core machine host every actor)."""
+    actor_cpus: float = 0.25
+    """CPUs Ray reserves per actor (fractions let a 2-core machine host every actor: all of them together
+    must fit the CPUs Ray has, or the run stops at once with an error naming this field)."""
     seed: int = 0
     """Seeds the initial weights, the data order, rooms, prompts and sampling."""
     checkpoint_every: int = 100

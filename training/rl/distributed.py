@@ -401,6 +401,20 @@ def _wait_started(actors: list, timeout_s: float) -> None:
     ray.get(ready)  # re-raises a constructor's exception (a bad data directory, say)
 
 
+def _check_cpus(config: GailTrainConfig, available: float) -> None:
+    """Raises ValueError when the run's actors reserve more CPUs than Ray has: Ray would leave the last ones
+    pending (a hang until the start-up timeout), not run them slowly."""
+    actors = 2 + config.dataset_actors + config.online_actors + (1 if config.probe_every else 0)
+    if actors * config.actor_cpus > available + 1e-9:
+        fits = int(available / actors * 100) / 100
+        raise ValueError(
+            f"GailTrainConfig.actor_cpus: {config.actor_cpus} x {actors} actors (2 learners, "
+            f"{config.dataset_actors} dataset, {config.online_actors} online"
+            f"{', 1 probe' if config.probe_every else ''}) = {actors * config.actor_cpus:g} CPUs, but Ray has "
+            f"{available:g}; set actor_cpus <= {fits:g} or use fewer actors"
+        )
+
+
 def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str | None = None) -> dict:
     """Runs (or, with `resume`, continues) interactive training on Ray; returns both learners' metrics."""
     import ray
@@ -428,6 +442,7 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
         else:
             ray.init(num_cpus=2, runtime_env=env, include_dashboard=False, log_to_driver=False)
     try:
+        _check_cpus(config, ray.cluster_resources().get("CPU", 0.0))
         options = {"num_cpus": config.actor_cpus, "runtime_env": {"env_vars": ACTOR_ENV}}
         server = ray.remote(ParameterServer).options(num_cpus=0).remote()
         queue_opts = {"num_cpus": 0}
