@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -211,3 +212,35 @@ def test_agent_vision_copies_the_agents_resnet_keeps_it_frozen_and_saves_it(tmp_
     np.testing.assert_allclose(cached, result["probability"], rtol=1e-5, atol=1e-6)
     with pytest.raises(ValueError, match="frozen_features"):
         EvalModel(preset("tiny")).frozen_features(torch.zeros(1, 4, 72, 96, 3, dtype=torch.uint8))
+
+
+def test_instruction_attention_reads_each_frame_with_the_instruction():
+    from training.agent.configuration import make_config
+    from training.agent.modeling import Agent
+    from training.evaluation.trainer import frozen_features, prepare
+
+    torch.manual_seed(6)
+    agent = Agent(make_config("tiny"))
+    with pytest.raises(ValueError, match="instruction_attention"):
+        preset("tiny", instruction_attention=True)  # needs the agent's visual tokens
+    config = preset("tiny", vision="agent", agent_vision=agent.config.to_dict(), frame_pool=1)
+    attending = EvalModel(replace(config, instruction_attention=True)).eval()
+    frames = torch.randint(0, 256, (2, config.num_frames, 72, 96, 3), dtype=torch.uint8)
+    video = attending.encode_frames(frames)
+    tokens = agent.config.visual_tokens
+    assert video.shape == (2, config.num_frames, 1 + tokens, config.d_model)
+    a, b = torch.tensor([[5, 6, 0, 0] + [0] * 12] * 2), torch.tensor([[7, 8, 9, 0] + [0] * 12] * 2)
+    answer = torch.zeros(2, config.answer_tokens, dtype=torch.long)
+    words = attending.instruction_embedding(a)[:, :2].mean(1)
+    read = attending.vision.read_out(video, words)
+    assert read.shape == (2, config.num_frames, config.d_model)
+    assert not torch.allclose(
+        read, attending.vision.read_out(video, attending.instruction_embedding(b)[:, :3].mean(1))
+    )
+    assert attending.pooled(video, a, answer).shape == (2, config.d_model * (1 + config.dummy_tokens))
+    # the cached features give what the frames give, as for the plain agent vision
+    held = synthetic_examples(4, config.num_frames, seed=1)
+    held = prepare(held, attending.config)
+    cached = predict(attending, frozen_features(attending, held))
+    direct = predict(attending, held)
+    np.testing.assert_allclose(cached, direct, rtol=1e-5, atol=1e-6)

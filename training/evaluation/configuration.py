@@ -41,6 +41,11 @@ class EvalModelConfig:
     spatial_grid: tuple[int, int] = (1, 1)
     """Rows and columns the vision network's last feature map is average-pooled to before its projection:
     (1, 1) is a global average; a grid keeps where in view things are (centred and near, or at the edge)."""
+    instruction_attention: bool = False
+    """Vision "agent" only: each frame's token also gets an attention read-out of its visual tokens (each
+    projected, with a learned position per token) queried by the instruction, so the model can look up the
+    named object in every frame (a multiplicative instruction-vision match a single linear projection of
+    the whole view cannot express). A deviation beyond the appendix, which feeds one vector per frame."""
     temporal_shift: bool = False
     """Temporal shift modules in the "cnn" blocks (the paper's TSM variants, e.g. RCT·S·SF)."""
     d_model: int = 512
@@ -72,6 +77,10 @@ class EvalModelConfig:
         if (self.vision == "agent") != (self.agent_vision is not None):
             raise ValueError(
                 "EvalModelConfig.agent_vision: set it (an AgentConfig dict) exactly when vision is 'agent'"
+            )
+        if self.instruction_attention and self.vision != "agent":
+            raise ValueError(
+                f"EvalModelConfig.instruction_attention: needs vision 'agent' (its visual tokens); got {self.vision!r}"
             )
         if self.vision == "agent" and self.frame_pool != 1:
             raise ValueError(

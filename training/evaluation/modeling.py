@@ -93,8 +93,16 @@ class AgentVision(nn.Module):
         from training.agent.modeling import ResNet
 
         agent = AgentConfig.from_dict(config.agent_vision)
+        self.tokens, self.width = agent.visual_tokens, agent.d_model
         self.resnet = ResNet(agent).requires_grad_(False)
         self.project = nn.Linear(agent.visual_tokens * agent.d_model, config.d_model)
+        self.attention = None
+        if config.instruction_attention:
+            d = config.d_model
+            self.token_project = nn.Linear(agent.d_model, d)
+            self.token_position = nn.Parameter(torch.randn(agent.visual_tokens, d) * 0.02)
+            self.query = nn.Linear(d, d)
+            self.attention = nn.MultiheadAttention(d, config.heads, batch_first=True)
 
     def train(self, mode: bool = True) -> AgentVision:
         super().train(mode)
@@ -109,6 +117,24 @@ class AgentVision(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.project(self.features(x))
+
+    def embed(self, features: torch.Tensor) -> torch.Tensor:
+        """Returns frame embeddings of (B, F, V*d_agent) features: (B, F, d), or with instruction attention
+        (B, F, 1 + V, d): the whole-view projection followed by the V projected tokens for `read_out`."""
+        whole = self.project(features)
+        if self.attention is None:
+            return whole
+        tokens = self.token_project(features.unflatten(-1, (self.tokens, self.width))) + self.token_position
+        return torch.cat([whole[:, :, None], tokens], dim=2)
+
+    def read_out(self, video: torch.Tensor, instruction: torch.Tensor) -> torch.Tensor:
+        """Returns (B, F, d): each frame's whole-view embedding plus the attention read-out of its tokens,
+        queried by the mean embedding (B, d) of the instruction's words."""
+        b, f, v, d = video.shape
+        query = self.query(instruction)[:, None, None].expand(b, f, 1, d).reshape(b * f, 1, d)
+        tokens = video[:, :, 1:].reshape(b * f, v - 1, d)
+        read, _ = self.attention(query, tokens, tokens, need_weights=False)
+        return video[:, :, 0] + read.reshape(b, f, d)
 
 
 def vision_network(config: EvalModelConfig) -> nn.Module:
@@ -213,7 +239,8 @@ class EvalModel(nn.Module):
 
     def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
         """Returns (B, F, d) frame embeddings of uint8 (B, F, H, W, 3) frames (already pooled or not), or of
-        float (B, F, V*d) `frozen_features` for vision "agent"."""
+        float (B, F, V*d) `frozen_features` for vision "agent"; with `instruction_attention` (B, F, 1 + V, d),
+        which `pooled` reads out with the instruction."""
         b, f = frames.shape[:2]
         if frames.is_floating_point():
             if not isinstance(self.vision, AgentVision) or frames.ndim != 3:
@@ -221,18 +248,26 @@ class EvalModel(nn.Module):
                     f"encode_frames: float input {tuple(frames.shape)}; pass uint8 (B, F, H, W, 3) frames "
                     "(or, for vision 'agent', its (B, F, V*d) frozen_features)"
                 )
-            return self.vision.project(frames.float())
+            return self.vision.embed(frames.float())
+        if isinstance(self.vision, AgentVision):
+            return self.vision.embed(self.frozen_features(frames))
         return self.vision(self._pixels(frames)).reshape(b, f, -1)
 
     def pooled(self, video: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor) -> torch.Tensor:
-        """Returns (B, d * (1 + dummies)): the transformer's pooled output for embedded video and text ids."""
+        """Returns (B, d * (1 + dummies)): the transformer's pooled output for embedded video (`encode_frames`)
+        and text ids."""
         b = video.shape[0]
         c = self.config
+        words = self.instruction_embedding(instruction)  # (B, 16, d)
+        if video.ndim == 4:  # (B, F, 1 + V, d): instruction attention reads each frame's tokens
+            real = (instruction != 0).float()[..., None]
+            query = (words * real).sum(1) / real.sum(1).clamp(min=1.0)
+            video = self.vision.read_out(video, query)
         tokens = torch.cat(
             [
                 self.dummy.expand(b, -1, -1),
                 video,
-                self.instruction_embedding(instruction),
+                words,
                 self.answer_embedding(answer),
             ],
             dim=1,
