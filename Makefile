@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy eval-model clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy eval-model finetune-table clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -51,6 +51,18 @@ bundled-policy: $(STAMP)
 		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
+
+# The equal wall-clock table (README "Interactive training"): B·A, BGR·A and B·A + DAgger each fine-tune the
+# bundled policy for 15 minutes on 300 fresh demonstrations, then play the probe tasks. ~1.5 h on 2 cores.
+FINETUNE_ARMS := finetune_ba_small finetune_bgra_small finetune_dagger_small
+finetune-table: $(STAMP)
+	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
+		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
+	for arm in $(FINETUNE_ARMS); do OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train \
+		configs/train/$$arm.yaml || exit 1; done
+	for arm in $(FINETUNE_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
+		MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 \
+		--seed 1 --json > runs/$$arm/probes.json || exit 1; done
 
 # Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
 # 3, 5, 7) and 100 of the bundled agent (seed 6), the bundled agent's ResNet as the frozen frame encoder, then
