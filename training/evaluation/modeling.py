@@ -127,11 +127,11 @@ class AgentVision(nn.Module):
         tokens = self.token_project(features.unflatten(-1, (self.tokens, self.width))) + self.token_position
         return torch.cat([whole[:, :, None], tokens], dim=2)
 
-    def read_out(self, video: torch.Tensor, instruction: torch.Tensor) -> torch.Tensor:
+    def read_out(self, video: torch.Tensor, words: torch.Tensor) -> torch.Tensor:
         """Returns (B, F, d): each frame's whole-view embedding plus the attention read-out of its tokens,
-        queried by the mean embedding (B, d) of the instruction's words."""
+        queried by `words`, the mean embedding (B, d) of the instruction's words."""
         b, f, v, d = video.shape
-        query = self.query(instruction)[:, None, None].expand(b, f, 1, d).reshape(b * f, 1, d)
+        query = self.query(words)[:, None, None].expand(b, f, 1, d).reshape(b * f, 1, d)
         tokens = video[:, :, 1:].reshape(b * f, v - 1, d)
         read, _ = self.attention(query, tokens, tokens, need_weights=False)
         return video[:, :, 0] + read.reshape(b, f, d)
