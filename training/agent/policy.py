@@ -76,8 +76,8 @@ def load_agent(directory: str | Path) -> tuple[Agent, str]:
     return agent.eval(), file_sha256(source / WEIGHTS)
 
 
-def init_weights(agent: Agent, directory: str | Path) -> str:
-    """Copies the weights of the checkpoint in `directory` into `agent`; returns their SHA-256.
+def init_weights(agent: Agent, directory: str | Path) -> None:
+    """Copies the weights of the checkpoint in `directory` into `agent`.
 
     A run's `init_from` (fine-tuning, e.g. from the bundled policy): the checkpoint's `AgentConfig` must
     equal the agent's, or a ValueError names the fields that differ.
@@ -91,7 +91,6 @@ def init_weights(agent: Agent, directory: str | Path) -> str:
             "agent overrides it was trained with"
         )
     agent.load_state_dict(source.state_dict())
-    return file_sha256(Path(directory) / WEIGHTS)
 
 
 def file_sha256(path: str | Path) -> str:
