@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy eval-model finetune-table clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy bundled-setter eval-model finetune-table clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -51,6 +51,25 @@ bundled-policy: $(STAMP)
 		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
+
+# Reproduces the bundled setter (README "The agent"): 600 fresh demonstrations, the bundled solver fine-tuned on
+# their setter trajectories for 90 minutes, 60 setter-offline episodes (agent setter, idle solver) for its
+# metrics, then copies the checkpoint into training/policies/default_setter. ~2 h on 2 CPU cores.
+SETTER_RUN := runs/bundled_small_setter
+bundled-setter: $(STAMP)
+	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
+		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
+	test -d runs/demos4 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos4 \
+		--workers 2 --seed 15 --prompts $(DEMO_PROMPTS)
+	test -d runs/demos_val || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 25 \
+		--out runs/demos_val --workers 2 --seed 16 --prompts $(DEMO_PROMPTS)
+	OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train configs/train/bundled_small_setter.yaml
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --type setter-offline --setter-policy \
+		$(SETTER_RUN)/checkpoints/$$(cat $(SETTER_RUN)/checkpoints/last) --episodes 60 --seed 20 --workers 2 \
+		--max-seconds 30 --stop-at-verdict --out $(SETTER_RUN)/setter_offline --prompts $(DEMO_PROMPTS)
+	$(BIN)/playroom eval setter $(SETTER_RUN)/setter_offline --json > $(SETTER_RUN)/setter.json
+	$(BIN)/python tools/bundle_policy.py $(SETTER_RUN)/checkpoints/$$(cat $(SETTER_RUN)/checkpoints/last) \
+		--role setter --setter-metrics $(SETTER_RUN)/setter.json --prompts $(DEMO_PROMPTS)
 
 # The equal wall-clock table (README "Interactive training"): B·A, BGR·A and B·A + DAgger each fine-tune the
 # bundled policy for 15 minutes on 300 fresh demonstrations, then play the probe tasks. ~1.5 h on 2 cores.

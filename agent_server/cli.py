@@ -39,6 +39,12 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         "scripted, random, idle, or a checkpoint dir",
     )
     parser.add_argument(
+        "--setter-policy",
+        default="auto",
+        help="who sets when a person plays the solver: auto (the bundled setter with the bundled solver, "
+        "else scripted), default (bundled), scripted, random, idle, or a checkpoint dir",
+    )
+    parser.add_argument(
         "--reward-model",
         default="",
         help="reward-model checkpoint (RUN/reward_model/checkpoints/step_N of a GAIL run): viewers plot the "
@@ -75,6 +81,7 @@ def config_from_args(args: argparse.Namespace):
         allow_remote=args.allow_remote,
         zenoh_config=args.zenoh_config,
         policy=args.policy,
+        setter_policy=args.setter_policy,
         reward_model=args.reward_model,
         max_sessions=args.max_sessions,
         record_dir=args.record,

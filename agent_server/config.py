@@ -20,11 +20,11 @@ def is_loopback(endpoint: str) -> bool:
     return endpoint.startswith(LOOPBACK_PREFIXES)
 
 
-def resolve_auto_policy() -> str:
-    """Returns "default" when a trained policy is bundled, else "scripted"."""
-    from training.policies import default_dir
+def resolve_auto_policy(role: str = "solver") -> str:
+    """Returns "default" when a trained policy for `role` is bundled, else "scripted"."""
+    from training.policies import has_default
 
-    return "default" if (default_dir() / "model.safetensors").is_file() else "scripted"
+    return "default" if has_default(role) else "scripted"
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,10 @@ class ServerConfig:
     (`transport.auth.usrpwd`), see docs/networking.md; its mode and endpoints are replaced by `listen`."""
     policy: str = "auto"
     """The solver policy: one of `POLICIES` or a checkpoint directory ("auto" is resolved on creation)."""
+    setter_policy: str = "auto"
+    """Who sets when a person plays the solver: one of `POLICIES` or a checkpoint directory. "auto" is the
+    bundled setter when `policy` is the bundled solver and a setter is bundled, random/idle when `policy`
+    is, and otherwise the scripted setter (resolved on creation)."""
     reward_model: str = ""
     """A reward-model directory (`training.rl.discriminator.save_discriminator`: a GAIL discriminator) to
     host: each step's reward of the solver goes to viewers as `internals["reward"]`; empty for none."""
@@ -90,6 +94,17 @@ class ServerConfig:
         if self.policy not in POLICIES and not Path(self.policy).is_dir():
             raise ValueError(
                 f"ServerConfig.policy: {self.policy!r}; allowed: {', '.join(POLICIES)} or a checkpoint directory"
+            )
+        if self.setter_policy == "auto":
+            if self.policy in ("random", "idle"):
+                setter = self.policy
+            else:
+                setter = resolve_auto_policy("setter") if self.policy == "default" else "scripted"
+            object.__setattr__(self, "setter_policy", setter)
+        if self.setter_policy not in POLICIES and not Path(self.setter_policy).is_dir():
+            raise ValueError(
+                f"ServerConfig.setter_policy: {self.setter_policy!r}; allowed: {', '.join(POLICIES)} or a "
+                "checkpoint directory"
             )
         if self.reward_model and not all(
             (Path(self.reward_model) / name).is_file() for name in ("model.safetensors", "config.json")

@@ -168,6 +168,9 @@ class LiveSession:
         return {"paused": str(paused).lower()}
 
     # ------------------------------------------------------------------------------- episodes
+    def _policy(self, role: str) -> str:
+        return self.config.setter_policy if role == "setter" else self.config.policy
+
     def _start_episode(self, room: RoomSpec | None, prompt: str, modifier: str) -> dict[str, str]:
         # Only building the sampled room happens here (MJCF, compile, GL upload: the GL context's thread).
         self._obs = self.world.reset(room if room is not None else self._take_next_room())
@@ -176,17 +179,18 @@ class LiveSession:
         self.episode_id += 1
         policy_seed = self._draw_seed()
         rng = np.random.default_rng(policy_seed)
+        cue = " ".join(f"{p.rstrip('.')}." for p in (prompt, modifier) if p)  # as `sim.prompts.cue` writes it
         self._players = {
-            role: make_player(self.config.policy, role, rng, self.sim_config)
+            role: make_player(self._policy(role), role, rng, self.sim_config, cue if role == "setter" else "")
             for role in ROLES
             if role not in self.human_roles
         }
         roles = {
-            role: HUMAN if role in self.human_roles else player_info(self._players[role], self.config.policy)
+            role: HUMAN if role in self.human_roles else player_info(self._players[role], self._policy(role))
             for role in ROLES
         }
-        if not prompt and "setter" in self._players:  # the agent sets: record the prompt it was given
-            prompt = getattr(self._players["setter"], "prompt_text", "")
+        if hasattr(self._players.get("setter"), "prompt_text"):  # the agent sets: record what it plays
+            prompt, modifier = self._players["setter"].prompt_text, ""
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
         self._recorded, self._started_at, self._internals = 0, time.monotonic(), {}

@@ -6,32 +6,44 @@ import numpy as np
 
 from recordings import protocol
 from sim.config import SimConfig
-from sim.prompts import MODIFIERS, PROMPTS, sample_prompt
+from sim.prompts import MODIFIERS, PROMPTS, cue_from_text, sample_prompt
 from sim.scripted import ScriptedSetter, ScriptedSolver
 from training.rollout import IdlePlayer, RandomPlayer, role_info
 
 
-def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig):
+def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig, prompt: str = ""):
     """Returns a fresh player of `policy` for `role` (call once per episode).
 
-    A trained policy plays the solver; the agent setter stays scripted until a setter policy is trained.
-    An agent setter gets a language-game prompt drawn with the paper's weights among the prompts a
-    program can judge; its text is the player's `prompt_text`, which the episode header records.
+    "default" is the bundled policy of the role (`training.policies`), a directory a trained checkpoint.
+    An agent setter plays `prompt` when one is given (a scripted setter only a prompt it can read, see
+    `sim.prompts.cue_from_text`), else a language-game prompt drawn with the paper's weights among the
+    prompts a program can judge (a trained setter: among those it was trained on, when its provenance
+    names them); what it plays is its `prompt_text`, which the episode header records.
     """
     if policy == "random":
         return RandomPlayer(rng)
     if policy == "idle":
         return IdlePlayer()
-    if policy not in ("scripted", "random", "idle") and role == "solver":  # "default" or a checkpoint dir
-        from training.policies import load_policy
-
-        return load_policy(policy, seed=int(rng.integers(2**31 - 1)))
+    trained = policy not in ("scripted", "random", "idle")  # "default" or a checkpoint dir
     if role == "solver":
+        if trained:
+            from training.policies import load_policy
+
+            return load_policy(policy, seed=int(rng.integers(2**31 - 1)))
         return ScriptedSolver(rng, sim_config=sim_config)
-    setter = ScriptedSetter(rng, sim_config=sim_config)
-    choice = sample_prompt(rng, judgeable_only=True)
-    setter.reset(choice.prompt, choice.modifier)
-    setter.prompt_text = choice.text
+    given = cue_from_text(prompt) if prompt else None
+    if trained:
+        from training.policies import load_policy, trained_prompts
+
+        text = prompt or sample_prompt(rng, True, trained_prompts(policy, "setter")).text
+        setter = load_policy(policy, seed=int(rng.integers(2**31 - 1)), role="setter")
+        setter.reset(prompt=text)
+    else:
+        choice = given or sample_prompt(rng, judgeable_only=True)
+        setter = ScriptedSetter(rng, sim_config=sim_config)
+        setter.reset(choice.prompt, choice.modifier)
+        text = choice.text
+    setter.prompt_text = text
     return setter
 
 

@@ -68,11 +68,12 @@ class AgentServer:
     def start(self) -> AgentServer:
         """Opens the Zenoh session and declares the server's queryables and tokens."""
         cfg = self.config
-        if cfg.policy not in ("scripted", "random", "idle"):
-            # Import torch and read the weights now, not on the stepper thread when the first session opens.
-            from training.policies import load_policy
+        for role, policy in (("solver", cfg.policy), ("setter", cfg.setter_policy)):
+            if policy not in ("scripted", "random", "idle"):
+                # Import torch and read the weights now, not on the stepper thread when a session opens.
+                from training.policies import load_policy
 
-            load_policy(cfg.policy)
+                load_policy(policy, role=role)
         if cfg.reward_model:
             from training.policies import load_reward_trace
 

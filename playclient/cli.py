@@ -33,6 +33,12 @@ def register_cli(sub, bench) -> None:
         "default, scripted, random, idle, or a checkpoint dir",
     )
     play.add_argument(
+        "--setter-policy",
+        default="auto",
+        help="who sets for you under --role solver: auto (the bundled setter with the bundled solver, else "
+        "scripted), default, scripted, random, idle, or a checkpoint dir",
+    )
+    play.add_argument(
         "--reward-model",
         default="",
         help="the embedded server hosts this reward-model checkpoint: the viewer plots the solver's reward",
@@ -95,7 +101,8 @@ def _play(args: argparse.Namespace) -> int:
     server, endpoint = None, args.connect
     if not endpoint:
         log_path = Path("out") / "play-server.log"
-        extra = ("--reward-model", args.reward_model) if args.reward_model else ()
+        extra = ("--setter-policy", args.setter_policy)
+        extra += ("--reward-model", args.reward_model) if args.reward_model else ()
         server, endpoint = start_server(args.policy, args.record, log_path, extra)
         print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)
     session = None

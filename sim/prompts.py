@@ -97,6 +97,27 @@ def cue(prompt: str, modifier: str | None = None) -> PromptChoice:
     return PromptChoice(prompt, modifier, text)
 
 
+def cue_from_text(text: str) -> PromptChoice | None:
+    """Returns the cue whose prompt (and modifier) a text spells, as `cue(...).text` or a viewer's
+    "PROMPT / MODIFIER" shows it (case, punctuation and spacing aside); None for any other text."""
+
+    def norm(t: str) -> str:
+        return " ".join("".join(c if c.isalnum() else " " for c in t.lower()).split())
+
+    said = norm(text)
+    for prompt, prompt_text in PROMPTS.items():
+        head = norm(prompt_text)
+        if said != head and not said.startswith(head + " "):
+            continue
+        rest = said[len(head) :].strip()
+        if not rest:
+            return cue(prompt)
+        for modifier, modifier_text in MODIFIERS.items():
+            if rest == norm(modifier_text):
+                return cue(prompt, modifier)
+    return None
+
+
 def combinations(judgeable_only: bool = False) -> tuple[tuple[str, str | None, int], ...]:
     """Returns the (prompt, modifier, episodes) combinations, optionally only the judgeable ones."""
     return tuple(c for c in EPISODES if not judgeable_only or PROMPT_KINDS[c[0]] is not None)

@@ -1,10 +1,15 @@
-"""Copies a trained checkpoint into `training/policies/default/` (the bundled policy) with its provenance.
+"""Copies a trained checkpoint into `training/policies/default/` (the bundled solver) or, with `--role
+setter`, `training/policies/default_setter/` (the bundled setter), with its provenance.
 
     python tools/bundle_policy.py RUN/checkpoints/step_N --probes PROBES.json
+    python tools/bundle_policy.py RUN/checkpoints/step_N --role setter --setter-metrics SETTER.json \
+        --prompts go lift "position object" ...
 
-Writes `model.safetensors` and `config.json` (what `training.policies.load_policy("default")` reads) and
-`provenance.json`: the run's TrainConfig, the checkpoint step, the weights' SHA-256, the run's wall time
-from its metrics, and the probe results passed with `--probes` (`playroom eval probes --json` output).
+Writes `model.safetensors` and `config.json` (what `training.policies.load_policy("default", role=...)`
+reads) and `provenance.json`: the run's TrainConfig, the checkpoint step, the weights' SHA-256, the run's
+last metrics, the probe results passed with `--probes` (`playroom eval probes --json` output), the setter
+metrics passed with `--setter-metrics`, and the prompts it was trained on (`--prompts`: a bundled setter
+is only given those, `training.policies.trained_prompts`).
 """
 
 from __future__ import annotations
@@ -15,34 +20,54 @@ import shutil
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-DEST = ROOT / "training" / "policies" / "default"
+DESTS = {
+    "solver": ROOT / "training" / "policies" / "default",
+    "setter": ROOT / "training" / "policies" / "default_setter",
+}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", type=Path, help="RUN/checkpoints/step_N")
     parser.add_argument("--probes", type=Path, help="`playroom eval probes --json` output for it")
+    parser.add_argument(
+        "--role", choices=tuple(DESTS), default="solver", help="which bundled policy it becomes"
+    )
+    parser.add_argument("--setter-metrics", type=Path, help="JSON of its measured setter metrics")
+    parser.add_argument("--prompts", nargs="+", default=None, help="the prompts it was trained on")
     args = parser.parse_args()
+    if args.prompts:
+        from sim.prompts import PROMPTS
+
+        unknown = [p for p in args.prompts if p not in PROMPTS]
+        if unknown:
+            parser.error(f"--prompts: {unknown} unknown; allowed: {list(PROMPTS)}")
+    dest = DESTS[args.role]
     checkpoint = args.checkpoint.resolve()
     run = checkpoint.parent.parent
     from training.agent.policy import file_sha256
 
-    DEST.mkdir(parents=True, exist_ok=True)
+    dest.mkdir(parents=True, exist_ok=True)
     for name in ("model.safetensors", "config.json"):
-        shutil.copyfile(checkpoint / name, DEST / name)
+        shutil.copyfile(checkpoint / name, dest / name)
     trainer = json.loads((checkpoint / "trainer.json").read_text(encoding="utf-8"))
     metrics = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
     upto = [m for m in metrics if m["step"] <= trainer["step"]]
     provenance = {
         "checkpoint": checkpoint.name,
         "step": trainer["step"],
-        "weights_sha256": file_sha256(DEST / "model.safetensors"),
+        "weights_sha256": file_sha256(dest / "model.safetensors"),
         "train_config": json.loads((run / "train_config.json").read_text(encoding="utf-8"))["train"],
         "last_metrics": upto[-1] if upto else None,
         "probes": json.loads(args.probes.read_text(encoding="utf-8")) if args.probes else None,
+        "role": args.role,
     }
-    (DEST / "provenance.json").write_text(json.dumps(provenance, indent=1, sort_keys=True), encoding="utf-8")
-    print(f"bundled {checkpoint} -> {DEST} ({(DEST / 'model.safetensors').stat().st_size / 1e6:.1f} MB)")
+    if args.setter_metrics:
+        provenance["setter_metrics"] = json.loads(args.setter_metrics.read_text(encoding="utf-8"))
+    if args.prompts:
+        provenance["prompts"] = args.prompts
+    (dest / "provenance.json").write_text(json.dumps(provenance, indent=1, sort_keys=True), encoding="utf-8")
+    print(f"bundled {checkpoint} -> {dest} ({(dest / 'model.safetensors').stat().st_size / 1e6:.1f} MB)")
     return 0
 
 

@@ -118,7 +118,7 @@ def make_player(spec: str, role: str, rng: np.random.Generator, prompt: str = ""
     if spec == "default" or Path(spec).is_dir():
         from training.policies import load_policy
 
-        policy = load_policy(spec, seed=int(rng.integers(2**31 - 1)))
+        policy = load_policy(spec, seed=int(rng.integers(2**31 - 1)), role=role)
         if role == "setter":
             policy.reset(prompt=" ".join(p for p in (prompt, modifier) if p))
         return policy

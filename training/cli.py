@@ -126,7 +126,7 @@ def _eval_probes(args: argparse.Namespace) -> int:
             args.seed,
             args.workers,
             kinds,
-            progress=not args.json,
+            progress=True,  # on stderr: with --json, stdout still holds one JSON object only
             held_out=held_out,
         )
     except ValueError as exc:

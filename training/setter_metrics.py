@@ -143,8 +143,15 @@ def setter_metrics(episodes: Sequence[SetterEpisode]) -> dict[str, float]:
 
 
 def setter_metrics_of_dir(root) -> dict[str, float]:
-    """Returns the setter metrics of every recorded episode under a directory of sessions."""
+    """Returns the setter metrics of every recorded episode under a directory of sessions, and
+    `task_success_rate`: the fraction of episodes whose recorded task check succeeded, of the
+    `episodes_judged` that have one (in setter-offline episodes: the first utterance is a feasible
+    instruction, `training.annotation.setter_judge`); NaN when none was judged."""
     from recordings.reader import iter_sessions
 
-    episodes = [from_recording(e) for s in iter_sessions(root) for e in s]
-    return setter_metrics(episodes)
+    recorded = [e for s in iter_sessions(root) for e in s]
+    out = setter_metrics([from_recording(e) for e in recorded])
+    judged = [e.end.task_success for e in recorded if e.end.task_success is not None]
+    out["episodes_judged"] = float(len(judged))
+    out["task_success_rate"] = sum(judged) / len(judged) if judged else math.nan
+    return out

@@ -38,6 +38,16 @@ def test_cue_text():
         prompts.PromptChoice("sing", None, "")
 
 
+def test_a_cue_is_read_back_from_its_text():
+    for prompt, modifier, _ in prompts.EPISODES:
+        choice = prompts.cue(prompt, modifier)
+        assert prompts.cue_from_text(choice.text) == choice
+        shown = " / ".join(t for t in (prompts.PROMPTS[prompt], prompts.MODIFIERS.get(modifier, "")) if t)
+        assert prompts.cue_from_text(shown.upper()) == choice  # as a viewer shows it, any case
+    assert prompts.cue_from_text("Ask the other player to lift something red") is None
+    assert prompts.cue_from_text("lift the duck") is None and prompts.cue_from_text("") is None
+
+
 def test_sampling_is_seeded_and_follows_the_weights():
     draws = [prompts.sample_prompt(np.random.default_rng(1)) for _ in range(2)]
     assert draws[0] == draws[1]

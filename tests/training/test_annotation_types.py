@@ -8,6 +8,7 @@ from recordings import protocol
 from recordings.reader import iter_sessions
 from training.annotation import EPISODE_TYPES, episode_type, mark
 from training.generate import GenerateConfig, generate
+from training.setter_metrics import setter_metrics_of_dir
 
 
 def _episodes(root):
@@ -70,6 +71,9 @@ def test_setter_offline_has_an_idle_solver_and_judges_feasibility(tmp_path):
     said = [s for s in table["setter.say"].to_pylist() if s]
     assert said and result["success"] is True  # the scripted setter asks only for things it has seen
     assert episode.end.task_success is True and episode.end.verdict is None
+    metrics = setter_metrics_of_dir(tmp_path)  # what `playroom eval setter DIR` prints
+    assert metrics["episodes_judged"] == 1 and metrics["task_success_rate"] == 1.0
+    assert metrics["mean_utterances_per_episode"] == 1.0
 
 
 def test_joint_offline_records_both_agents(tmp_path):

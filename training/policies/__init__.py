@@ -1,8 +1,9 @@
 """Trained policies shipped with Playroom, and how a `--solver`/`--policy` name becomes a player.
 
-`default` is the bundled checkpoint in `training/policies/default/` (safetensors weights and the resolved
-agent config); any other value is a directory written by `playroom train` (`RUN/checkpoints/step-N` or a
-`Policy.save` directory). Loading imports torch, so callers import this module only when a trained
+`default` is the bundled checkpoint of a role: `training/policies/default/` plays the solver and
+`training/policies/default_setter/` the setter (safetensors weights and the resolved agent config each); any
+other value is a directory written by `playroom train` (`RUN/checkpoints/step-N` or a `Policy.save`
+directory), which plays whichever role it is given (the agent is setter when its prompt is non-empty). Loading imports torch, so callers import this module only when a trained
 policy is asked for.
 """
 
@@ -13,18 +14,27 @@ from importlib import resources
 from pathlib import Path
 
 DEFAULT = "default"
+ROLES = ("solver", "setter")
+_BUNDLED = {"solver": "default", "setter": "default_setter"}
 
 
-def default_dir() -> Path:
-    """Returns the directory of the bundled policy."""
-    return Path(str(resources.files("training").joinpath("policies", "default")))
+def default_dir(role: str = "solver") -> Path:
+    """Returns the directory of the bundled policy of a role."""
+    if role not in ROLES:
+        raise ValueError(f"role: {role!r}; allowed: {', '.join(ROLES)}")
+    return Path(str(resources.files("training").joinpath("policies", _BUNDLED[role])))
 
 
-def policy_dir(name: str) -> Path:
-    """Returns the checkpoint directory a policy name or path refers to, or raises ValueError."""
-    path = default_dir() if name == DEFAULT else Path(name)
+def has_default(role: str = "solver") -> bool:
+    """Returns whether a trained policy for `role` is bundled."""
+    return (default_dir(role) / "model.safetensors").is_file()
+
+
+def policy_dir(name: str, role: str = "solver") -> Path:
+    """Returns the checkpoint directory a policy name (for a role) or path refers to, or raises ValueError."""
+    path = default_dir(role) if name == DEFAULT else Path(name)
     if not (path / "model.safetensors").is_file() or not (path / "config.json").is_file():
-        what = "the bundled policy" if name == DEFAULT else f"{name!r}"
+        what = f"the bundled {role} policy" if name == DEFAULT else f"{name!r}"
         raise ValueError(
             f"{what}: no model.safetensors + config.json in {path}; pass a checkpoint directory written by "
             "`playroom train` (or Policy.save)"
@@ -32,15 +42,28 @@ def policy_dir(name: str) -> Path:
     return path
 
 
-def load_policy(name: str, seed: int = 0):
+def load_policy(name: str, seed: int = 0, role: str = "solver"):
     """Returns a fresh `training.agent.policy.Policy` (its own memory and sampler) for a name or directory.
 
+    `role` picks which bundled checkpoint `default` means; a setter still needs `Policy.reset(prompt=...)`.
     The weights are read once per process and shared by every policy made from them.
     """
     from training.agent.policy import Policy
 
-    agent, sha = _agent(str(policy_dir(name).resolve()))
+    agent, sha = _agent(str(policy_dir(name, role).resolve()))
     return Policy(agent, checkpoint_sha256=sha, seed=seed)
+
+
+def trained_prompts(name: str, role: str = "setter") -> tuple[str, ...] | None:
+    """Returns the prompts (`sim.prompts.PROMPTS` keys) a policy was trained on, when its
+    `provenance.json` names them (`tools/bundle_policy.py --prompts`); None when it does not say."""
+    import json
+
+    provenance = policy_dir(name, role) / "provenance.json"
+    if not provenance.is_file():
+        return None
+    prompts = json.loads(provenance.read_text(encoding="utf-8")).get("prompts")
+    return tuple(prompts) if prompts else None
 
 
 @cache
