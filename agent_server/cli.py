@@ -95,6 +95,7 @@ def config_from_args(args: argparse.Namespace):
 
 def _serve(args: argparse.Namespace) -> int:
     import logging
+    import os
     import signal
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(name)s %(levelname)s %(message)s")
@@ -115,8 +116,14 @@ def _serve(args: argparse.Namespace) -> int:
         server.stop()
         return 1
     print(f"playroom serve: server {server.server_id} on {config.listen}", flush=True)
-    server.serve_forever()
-    return 0
+    server.serve_forever()  # returns after `stop`: every episode saved, the Zenoh session closed
+    # Skip interpreter finalisation: with torch loaded (a trained solver or setter), tearing down the native
+    # thread pools beside Mesa's and Zenoh's threads could abort the process ("FATAL: exception not
+    # rethrown", exit -6) after a clean stop, so a supervisor would see a crash where there was none.
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -143,14 +143,35 @@ def setter_metrics(episodes: Sequence[SetterEpisode]) -> dict[str, float]:
 
 
 def setter_metrics_of_dir(root) -> dict[str, float]:
-    """Returns the setter metrics of every recorded episode under a directory of sessions, and
-    `task_success_rate`: the fraction of episodes whose recorded task check succeeded, of the
-    `episodes_judged` that have one (in setter-offline episodes: the first utterance is a feasible
-    instruction, `training.annotation.setter_judge`); NaN when none was judged."""
+    """Returns the setter metrics of every recorded episode under a directory of sessions, and three
+    rates beyond the paper's (NaN where nothing was counted):
+
+    - `instruction_rate`: of the episodes where the setter spoke, how often its first utterance parses as
+      an instruction a program can judge (`sim.phrasing.parse`);
+    - `prompt_kind_rate`: of those, how often the instruction is of the kind the setter's prompt asked for;
+    - `task_success_rate`: the fraction of episodes whose recorded task check succeeded, of the
+      `episodes_judged` that have one (in setter-offline episodes: the first utterance is a feasible
+      instruction, `training.annotation.setter_judge`).
+    """
     from recordings.reader import iter_sessions
+    from sim.phrasing import parse
+    from sim.prompts import PROMPT_KINDS, cue_from_text
 
     recorded = [e for s in iter_sessions(root) for e in s]
-    out = setter_metrics([from_recording(e) for e in recorded])
+    rows = [from_recording(e) for e in recorded]
+    out = setter_metrics(rows)
+    spoke = parsed = asked = 0
+    for episode, row in zip(recorded, rows, strict=True):
+        if not row.utterances:
+            continue
+        spoke += 1
+        instruction = parse(row.utterances[0])
+        if instruction is not None:
+            parsed += 1
+            prompt = cue_from_text(episode.start.prompt)
+            asked += prompt is not None and instruction.kind == PROMPT_KINDS[prompt.prompt]
+    out["instruction_rate"] = parsed / spoke if spoke else math.nan
+    out["prompt_kind_rate"] = asked / parsed if parsed else math.nan
     judged = [e.end.task_success for e in recorded if e.end.task_success is not None]
     out["episodes_judged"] = float(len(judged))
     out["task_success_rate"] = sum(judged) / len(judged) if judged else math.nan

@@ -73,6 +73,7 @@ def test_setter_offline_has_an_idle_solver_and_judges_feasibility(tmp_path):
     assert episode.end.task_success is True and episode.end.verdict is None
     metrics = setter_metrics_of_dir(tmp_path)  # what `playroom eval setter DIR` prints
     assert metrics["episodes_judged"] == 1 and metrics["task_success_rate"] == 1.0
+    assert metrics["instruction_rate"] == 1.0 and metrics["prompt_kind_rate"] == 1.0  # a lift instruction
     assert metrics["mean_utterances_per_episode"] == 1.0
 
 
