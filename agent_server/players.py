@@ -31,7 +31,6 @@ def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: Si
 
             return load_policy(policy, seed=int(rng.integers(2**31 - 1)))
         return ScriptedSolver(rng, sim_config=sim_config)
-    given = cue_from_text(prompt) if prompt else None
     if trained:
         from training.policies import load_policy, trained_prompts
 
@@ -39,7 +38,7 @@ def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: Si
         setter = load_policy(policy, seed=int(rng.integers(2**31 - 1)), role="setter")
         setter.reset(prompt=text)
     else:
-        choice = given or sample_prompt(rng, judgeable_only=True)
+        choice = (cue_from_text(prompt) if prompt else None) or sample_prompt(rng, judgeable_only=True)
         setter = ScriptedSetter(rng, sim_config=sim_config)
         setter.reset(choice.prompt, choice.modifier)
         text = choice.text

@@ -3,8 +3,8 @@
 `default` is the bundled checkpoint of a role: `training/policies/default/` plays the solver and
 `training/policies/default_setter/` the setter (safetensors weights and the resolved agent config each); any
 other value is a directory written by `playroom train` (`RUN/checkpoints/step-N` or a `Policy.save`
-directory), which plays whichever role it is given (the agent is setter when its prompt is non-empty). Loading imports torch, so callers import this module only when a trained
-policy is asked for.
+directory), which plays whichever role it is given (the agent is setter when its prompt is non-empty).
+Loading imports torch, so callers import this module only when a trained policy is asked for.
 """
 
 from __future__ import annotations
