@@ -8,8 +8,10 @@ setter`, `training/policies/default_setter/` (the bundled setter), with its prov
 Writes `model.safetensors` and `config.json` (what `training.policies.load_policy("default", role=...)`
 reads) and `provenance.json`: the run's TrainConfig, the checkpoint step, the weights' SHA-256, the run's
 last metrics, the probe results passed with `--probes` (`playroom eval probes --json` output), the setter
-metrics passed with `--setter-metrics`, and the prompts it was trained on (`--prompts`: a bundled setter
-is only given those, `training.policies.trained_prompts`).
+metrics passed with `--setter-metrics`, the prompts it was trained on (`--prompts`: a bundled setter
+is only given those, `training.policies.trained_prompts`) and, for a run that started from another policy's
+weights (`init_from`), that policy's weights' SHA-256 and provenance, read before anything is overwritten (a
+second stage that fine-tunes the bundled policy replaces the very directory it started from).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ DESTS = {
 }
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", type=Path, help="RUN/checkpoints/step_N")
     parser.add_argument("--probes", type=Path, help="`playroom eval probes --json` output for it")
@@ -35,18 +37,21 @@ def main() -> int:
     )
     parser.add_argument("--setter-metrics", type=Path, help="JSON of its measured setter metrics")
     parser.add_argument("--prompts", nargs="+", default=None, help="the prompts it was trained on")
-    args = parser.parse_args()
+    parser.add_argument("--dest", type=Path, help="write here instead of the role's bundled directory")
+    args = parser.parse_args(argv)
     if args.prompts:
         from sim.prompts import PROMPTS
 
         unknown = [p for p in args.prompts if p not in PROMPTS]
         if unknown:
             parser.error(f"--prompts: {unknown} unknown; allowed: {list(PROMPTS)}")
-    dest = DESTS[args.role]
+    dest = args.dest or DESTS[args.role]
     checkpoint = args.checkpoint.resolve()
     run = checkpoint.parent.parent
     from training.agent.policy import file_sha256
 
+    train_config = json.loads((run / "train_config.json").read_text(encoding="utf-8"))["train"]
+    lineage = _init_lineage(train_config.get("init_from"))
     dest.mkdir(parents=True, exist_ok=True)
     for name in ("model.safetensors", "config.json"):
         shutil.copyfile(checkpoint / name, dest / name)
@@ -57,11 +62,12 @@ def main() -> int:
         "checkpoint": checkpoint.name,
         "step": trainer["step"],
         "weights_sha256": file_sha256(dest / "model.safetensors"),
-        "train_config": json.loads((run / "train_config.json").read_text(encoding="utf-8"))["train"],
+        "train_config": train_config,
         "last_metrics": upto[-1] if upto else None,
         "probes": json.loads(args.probes.read_text(encoding="utf-8")) if args.probes else None,
         "role": args.role,
     }
+    provenance |= lineage
     if args.setter_metrics:
         provenance["setter_metrics"] = json.loads(args.setter_metrics.read_text(encoding="utf-8"))
     if args.prompts:
@@ -69,6 +75,22 @@ def main() -> int:
     (dest / "provenance.json").write_text(json.dumps(provenance, indent=1, sort_keys=True), encoding="utf-8")
     print(f"bundled {checkpoint} -> {dest} ({(dest / 'model.safetensors').stat().st_size / 1e6:.1f} MB)")
     return 0
+
+
+def _init_lineage(init_from: str | None) -> dict:
+    """Returns what the run started from: {"init_from_weights_sha256", "init_from_provenance"} (empty for a
+    run from scratch); relative paths from the repository root, where `make` runs `playroom train`."""
+    if not init_from:
+        return {}
+    from training.agent.policy import file_sha256
+
+    source = Path(init_from) if Path(init_from).is_absolute() else ROOT / init_from
+    out: dict = {}
+    if (source / "model.safetensors").is_file():
+        out["init_from_weights_sha256"] = file_sha256(source / "model.safetensors")
+    if (source / "provenance.json").is_file():
+        out["init_from_provenance"] = json.loads((source / "provenance.json").read_text(encoding="utf-8"))
+    return out
 
 
 if __name__ == "__main__":
