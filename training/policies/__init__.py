@@ -57,12 +57,20 @@ def load_policy(name: str, seed: int = 0, role: str = "solver"):
 def trained_prompts(name: str, role: str = "setter") -> tuple[str, ...] | None:
     """Returns the prompts (`sim.prompts.PROMPTS` keys) a policy was trained on, when its
     `provenance.json` names them (`tools/bundle_policy.py --prompts`); None when it does not say."""
+    provenance = policy_dir(name, role) / "provenance.json"
+    try:
+        stamp = provenance.stat().st_mtime_ns
+    except FileNotFoundError:
+        return None
+    return _provenance_prompts(str(provenance), stamp)
+
+
+@cache
+def _provenance_prompts(path: str, stamp: int) -> tuple[str, ...] | None:
+    """Reads a policy's trained prompts once per version of the file (a server asks at every episode)."""
     import json
 
-    provenance = policy_dir(name, role) / "provenance.json"
-    if not provenance.is_file():
-        return None
-    prompts = json.loads(provenance.read_text(encoding="utf-8")).get("prompts")
+    prompts = json.loads(Path(path).read_text(encoding="utf-8")).get("prompts")
     return tuple(prompts) if prompts else None
 
 
