@@ -93,6 +93,21 @@ def test_sampling_is_a_function_of_the_generator_seed(agent, batch):
     assert not all(torch.equal(x, y) for x, y in zip(draw[0], draw[2], strict=True))
 
 
+def test_sampling_draws_each_choice_at_its_probability_and_never_a_zero_one():
+    from training.agent.heads import _choose
+
+    logits = torch.tensor([[-float("inf"), 0.0, 1.0, -float("inf"), 2.0, -1.0]]).expand(50_000, -1)
+    choice, log_p = _choose(logits, None, torch.Generator().manual_seed(3))
+    expected = torch.softmax(logits[0], -1)
+    frequency = torch.bincount(choice, minlength=6).double() / len(choice)
+    assert frequency[0] == 0 and frequency[3] == 0  # PAD-like -inf logits are never drawn
+    # 50k draws: each frequency is within ~4 standard errors (<= 0.009) of its probability
+    torch.testing.assert_close(frequency, expected.double(), rtol=0, atol=0.009)
+    torch.testing.assert_close(log_p, torch.log_softmax(logits, -1).gather(-1, choice[:, None])[:, 0])
+    one_hot = _choose(torch.tensor([[0.0, -float("inf")], [-float("inf"), 0.0]]), None, None)[0]
+    assert one_hot.tolist() == [0, 1]
+
+
 @torch.no_grad()
 def test_first_resets_memory_inside_an_unroll(agent, batch):
     inputs = batch.inputs._replace(first=torch.zeros(B, T, dtype=torch.bool))

@@ -78,7 +78,7 @@ def bc_frames_per_s(config: AgentConfig, batch: int, length: int, steps: int, se
     return batch * length / statistics.median(times)
 
 
-@torch.no_grad()
+@torch.inference_mode()  # as `Policy.act`
 def inference_ms_per_step(config: AgentConfig, steps: int, seed: int = 0) -> float:
     """Returns milliseconds per acting step (forward + sampling every head) at batch 1."""
     torch.manual_seed(seed)

@@ -60,11 +60,17 @@ class HeadOutput(NamedTuple):
 
 
 def _choose(logits: torch.Tensor, target: torch.Tensor | None, generator: torch.Generator | None):
-    """Returns (choice int64 (...,), log-prob (...,)) of a target, or of a sample when target is None."""
+    """Returns (choice int64 (...,), log-prob (...,)) of a target, or of a sample when target is None.
+
+    Sampling inverts the cumulative distribution at one uniform draw per choice: the choice is the number
+    of cumulative probabilities at or below u * total, so a zero-probability category (PAD's -inf logit) is
+    never chosen. It draws from the same distribution as `torch.multinomial` at a fraction of its cost at
+    batch 1, where the agent acts (11 draws per step; `multinomial` was ~6% of a step's heads)."""
     log_p = F.log_softmax(logits.float(), dim=-1)  # (..., K)
     if target is None:
-        flat = log_p.detach().exp().reshape(-1, log_p.shape[-1])
-        target = torch.multinomial(flat, 1, generator=generator).reshape(log_p.shape[:-1])
+        cdf = log_p.detach().exp().cumsum(-1)  # (..., K)
+        u = torch.rand((*cdf.shape[:-1], 1), generator=generator, dtype=cdf.dtype, device=cdf.device)
+        target = (cdf <= u * cdf[..., -1:]).sum(-1).clamp_max(cdf.shape[-1] - 1)
     return target, log_p.gather(-1, target.unsqueeze(-1)).squeeze(-1)
 
 
