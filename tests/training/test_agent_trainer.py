@@ -204,3 +204,22 @@ def test_a_time_budget_stops_at_a_step_boundary_with_a_checkpoint(session, tmp_p
     assert (tmp_path / "run" / "checkpoints" / "last").read_text() == "step_00000001"
     with pytest.raises(ValueError, match="time_budget_s"):
         _config(session, tmp_path / "bad", time_budget_s=-1.0)
+
+
+def test_every_repository_train_config_parses():
+    from pathlib import Path
+
+    import yaml
+
+    from training.rl.config import GailTrainConfig
+
+    root = Path(__file__).resolve().parents[2] / "configs" / "train"
+    paths = sorted(root.glob("*.yaml"))
+    assert len(paths) >= 10
+    for path in paths:
+        kind = yaml.safe_load(path.read_text(encoding="utf-8")).get("kind", "bc")
+        config = (GailTrainConfig if kind == "gail" else TrainConfig).from_yaml(path)
+        assert config.data, path.name
+    stage2 = TrainConfig.from_yaml(root / "bundled_small_ba_stage2.yaml")
+    # The bundled run's recipe: the steps its time budget reached, from the first stage's weights.
+    assert (stage2.steps, stage2.time_budget_s, stage2.init_from) == (2534, 0.0, "training/policies/default")
