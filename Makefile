@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy bundled-policy-stage2 bundled-setter eval-model finetune-table clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy stage2-policy bundled-setter eval-model finetune-table clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -51,14 +51,12 @@ bundled-policy: $(STAMP)
 		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
-	$(MAKE) bundled-policy-stage2
 
-# The bundled solver's second stage: the first stage (what training/policies/default holds after
-# `make bundled-policy`'s first part) fine-tuned on 1,500 fresh demonstrations, then bundled in its place.
-# ~2 h on 2 CPU cores. Run it once per first stage: it starts from whatever training/policies/default holds.
-STAGE2_RUN := runs/bundled_small_ba_stage2
-STAGE2_STEP ?= $(shell sed -n 's/^steps: //p' configs/train/bundled_small_ba_stage2.yaml)
-bundled-policy-stage2: $(STAMP)
+# A second BC stage on 1,500 fresh demonstrations from the bundled policy, then the probe table (README "The
+# agent": it lowered the held-out losses, not the probe rates, so it is measured, not bundled). ~2 h on 2 cores.
+STAGE2_RUN := runs/stage2_small_ba
+STAGE2_STEP ?= $(shell sed -n 's/^steps: //p' configs/train/stage2_small_ba.yaml)
+stage2-policy: $(STAMP)
 	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
 		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
 	test -d runs/demos4 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos4 \
@@ -67,11 +65,9 @@ bundled-policy-stage2: $(STAMP)
 		--workers 2 --seed 22 --prompts $(DEMO_PROMPTS)
 	test -d runs/demos_val || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 25 \
 		--out runs/demos_val --workers 2 --seed 16 --prompts $(DEMO_PROMPTS)
-	OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train configs/train/bundled_small_ba_stage2.yaml
+	OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train configs/train/stage2_small_ba.yaml
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver \
 		$(STAGE2_RUN)/checkpoints/step_$$(printf %08d $(STAGE2_STEP)) --episodes 20 --seed 1 --json > $(STAGE2_RUN)/probes.json
-	$(BIN)/python tools/bundle_policy.py $(STAGE2_RUN)/checkpoints/step_$$(printf %08d $(STAGE2_STEP)) \
-		--probes $(STAGE2_RUN)/probes.json
 
 # Reproduces the bundled setter (README "The agent"): 600 fresh demonstrations, the bundled solver fine-tuned on
 # their setter trajectories for 90 minutes, 60 setter-offline episodes (agent setter, idle solver) for its

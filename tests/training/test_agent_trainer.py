@@ -220,6 +220,6 @@ def test_every_repository_train_config_parses():
         kind = yaml.safe_load(path.read_text(encoding="utf-8")).get("kind", "bc")
         config = (GailTrainConfig if kind == "gail" else TrainConfig).from_yaml(path)
         assert config.data, path.name
-    stage2 = TrainConfig.from_yaml(root / "bundled_small_ba_stage2.yaml")
-    # The bundled run's recipe: the steps its time budget reached, from the first stage's weights.
+    stage2 = TrainConfig.from_yaml(root / "stage2_small_ba.yaml")
+    # The measured run's recipe (README): the steps its time budget reached, from the bundled weights.
     assert (stage2.steps, stage2.time_budget_s, stage2.init_from) == (2534, 0.0, "training/policies/default")
