@@ -42,6 +42,9 @@ catalogue: $(STAMP)
 # then copies the checkpoint into training/policies/default. Hours on 2 CPU cores (README "The agent").
 DEMO_PROMPTS := go lift "position object" "question about colour" "question about existence" count
 BUNDLED_RUN := runs/bundled_small_ba_v2
+# $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games, unless DIR exists.
+demos = test -d $(1) || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes $(2) --out $(1) \
+	--workers 2 --seed $(3) --prompts $(DEMO_PROMPTS)
 BUNDLED_STEP ?= 7500
 bundled-policy: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos --workers 2 --seed 11 --prompts $(DEMO_PROMPTS)
@@ -57,14 +60,10 @@ bundled-policy: $(STAMP)
 STAGE2_RUN := runs/stage2_small_ba
 STAGE2_STEP ?= $(shell sed -n 's/^steps: //p' configs/train/stage2_small_ba.yaml)
 stage2-policy: $(STAMP)
-	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
-		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
-	test -d runs/demos4 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos4 \
-		--workers 2 --seed 15 --prompts $(DEMO_PROMPTS)
-	test -d runs/demos5 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 900 --out runs/demos5 \
-		--workers 2 --seed 22 --prompts $(DEMO_PROMPTS)
-	test -d runs/demos_val || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 25 \
-		--out runs/demos_val --workers 2 --seed 16 --prompts $(DEMO_PROMPTS)
+	$(call demos,runs/demos3,300,14)
+	$(call demos,runs/demos4,300,15)
+	$(call demos,runs/demos5,900,22)
+	$(call demos,runs/demos_val,25,16)
 	OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train configs/train/stage2_small_ba.yaml
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver \
 		$(STAGE2_RUN)/checkpoints/step_$$(printf %08d $(STAGE2_STEP)) --episodes 20 --seed 1 --json > $(STAGE2_RUN)/probes.json
@@ -74,12 +73,9 @@ stage2-policy: $(STAMP)
 # metrics, then copies the checkpoint into training/policies/default_setter. ~2 h on 2 CPU cores.
 SETTER_RUN := runs/bundled_small_setter
 bundled-setter: $(STAMP)
-	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
-		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
-	test -d runs/demos4 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos4 \
-		--workers 2 --seed 15 --prompts $(DEMO_PROMPTS)
-	test -d runs/demos_val || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 25 \
-		--out runs/demos_val --workers 2 --seed 16 --prompts $(DEMO_PROMPTS)
+	$(call demos,runs/demos3,300,14)
+	$(call demos,runs/demos4,300,15)
+	$(call demos,runs/demos_val,25,16)
 	OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train configs/train/bundled_small_setter.yaml
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --type setter-offline --setter-policy \
 		$(SETTER_RUN)/checkpoints/$$(cat $(SETTER_RUN)/checkpoints/last) --episodes 60 --seed 20 --workers 2 \
@@ -92,8 +88,7 @@ bundled-setter: $(STAMP)
 # bundled policy for 15 minutes on 300 fresh demonstrations, then play the probe tasks. ~1.5 h on 2 cores.
 FINETUNE_ARMS := finetune_ba_small finetune_bgra_small finetune_dagger_small
 finetune-table: $(STAMP)
-	test -d runs/demos3 || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos3 \
-		--workers 2 --seed 14 --prompts $(DEMO_PROMPTS)
+	$(call demos,runs/demos3,300,14)
 	for arm in $(FINETUNE_ARMS); do OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train \
 		configs/train/$$arm.yaml || exit 1; done
 	for arm in $(FINETUNE_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
