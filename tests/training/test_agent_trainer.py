@@ -196,6 +196,11 @@ def test_init_from_starts_the_run_from_a_checkpoints_weights(session, tmp_path):
     assert not all(torch.equal(scratch.state_dict()[k], v) for k, v in source.state_dict().items())
     with pytest.raises(ValueError, match="vision_input"):  # B(no vis.) cannot start from a B·A checkpoint
         init_weights(Agent(make_config("tiny", "B-no-vis")), tmp_path / "source")
+    plain = Agent(make_config("tiny", "B"))  # only loss weights differ: a B run may start from B·A
+    init_weights(plain, tmp_path / "source")
+    for name, value in source.state_dict().items():
+        assert torch.equal(plain.state_dict()[name], value), name
+    assert plain.config.ov_weight == 0.0 and plain.config.lm_weight == 0.0
 
 
 def test_a_time_budget_stops_at_a_step_boundary_with_a_checkpoint(session, tmp_path):

@@ -84,6 +84,19 @@ def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
     assert [json.loads(line)["step"] for line in lines] == [1, 2, 3]
 
 
+def test_gail_without_bc_trains_both_learners(session, tmp_path):
+    # G·A: no BC batch. The dataset actor used to fill the bc queue nobody takes and then wait on it
+    # forever, so the reward learner never got past its first demonstration batch (queue_size 1) and the
+    # whole job hung.
+    from training.rl.distributed import train_gail
+
+    config = _config(session, tmp_path / "run", bc=False, setter_replay=0.0, variant="B", queue_size=1)
+    result = train_gail(config)
+    assert [line["step"] for line in result["agent"]] == [1, 2]
+    assert [line["step"] for line in result["reward_model"]] == [1, 2]
+    assert not any(k.startswith("bc/") for k in result["agent"][-1])
+
+
 def test_the_agent_learner_starts_from_init_from_and_resume_overrides_it(session, tmp_path):
     from training.agent.policy import save_agent
     from training.rl.distributed import AgentLearner

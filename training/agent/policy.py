@@ -51,6 +51,8 @@ if TYPE_CHECKING:
 
 WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
+LOSS_WEIGHTS = frozenset({"language_weight", "motor_weight", "lm_weight", "ov_weight"})
+"""AgentConfig fields that only weigh losses: no parameter depends on them (`init_weights` lets them differ)."""
 
 
 def save_agent(agent: Agent, directory: str | Path) -> str:
@@ -80,15 +82,18 @@ def init_weights(agent: Agent, directory: str | Path) -> None:
     """Copies the weights of the checkpoint in `directory` into `agent`.
 
     A run's `init_from` (fine-tuning, e.g. from the bundled policy): the checkpoint's `AgentConfig` must
-    equal the agent's, or a ValueError names the fields that differ.
+    equal the agent's except in the loss weights (`LOSS_WEIGHTS`: a B run may start from a B·A checkpoint,
+    the parameters are the same), or a ValueError names the fields that differ.
     """
     source, _ = load_agent(directory)
     mine, theirs = agent.config.to_dict(), source.config.to_dict()
-    if mine != theirs:
-        differ = sorted(k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k))
+    differ = sorted(
+        k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k) and k not in LOSS_WEIGHTS
+    )
+    if differ:
         raise ValueError(
             f"init_from {directory}: its AgentConfig differs in {differ}; use the preset, variant and "
-            "agent overrides it was trained with"
+            "agent overrides it was trained with (only the loss weights may differ)"
         )
     agent.load_state_dict(source.state_dict())
 

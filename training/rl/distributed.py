@@ -144,7 +144,10 @@ class DatasetActor:
         import ray
 
         while not ray.get(server.status.remote())[0]:
-            _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
+            if (
+                self.config.bc
+            ):  # without BC (G·A) nobody takes the bc queue: feeding it would block the demo queue
+                _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
             _deliver(self._batch([self.solver_full]), {"demo": queues["demo"]}, server)
             self.batches += 1
         return self.batches

@@ -1,0 +1,42 @@
+# Equal wall-clock fine-tuning from the bundled policy (issue: GAIL/RL vs BC on CPU), the paper's G·A
+# (table "Agent Nomenclature"; configs/train/ga_small.yaml trains it from scratch). Each run starts
+# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 15 minutes
+# (`time_budget_s`) on 300 fresh scripted demonstrations the bundled policy never saw:
+#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#     --prompts go lift "position object" "question about colour" "question about existence" count
+#   playroom train configs/train/finetune_ga_small.yaml
+# then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
+# Deviations (CPU): fine-tuning instead of training from scratch (the paper trains every agent from
+# scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); G·A: GAIL alone (4 RL unrolls a step, no BC
+# batch), the discriminator regularised by LM and RandAugment, 2 online actors, no setter replay, 30 s
+# episodes; the reward model starts untrained.
+kind: gail
+data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
+out: runs/finetune_ga_small
+init_from: training/policies/default
+variant: B
+discriminator_overrides: {}
+bc: false
+rl: true
+setter_replay: 0.0
+dagger: false
+preset: small
+discriminator: small
+steps: 100000
+time_budget_s: 900
+batch_size: 4
+unroll: 50
+lr: 1.0e-4
+reward_lr: 1.0e-4
+gamma: 0.9
+entropy_cost: 1.0e-5
+episode_steps: 900
+online_actors: 2
+dataset_actors: 1
+probe_every: 0
+queue_size: 4
+actor_cpus: 0.25
+seed: 0
+checkpoint_every: 50
+keep_checkpoints: 2
+log_every: 5
