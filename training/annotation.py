@@ -26,7 +26,6 @@ unless `stop_at_verdict` asks for the cheaper early end.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -287,7 +286,6 @@ def play_annotation_episode(
     Like `training.generate.play_language_game`, episode i is a pure function of (seed, i) (and, for a
     solver offline episode, of the replayed recording `i mod len(replay_episodes)`).
     """
-    from recordings import protocol
     from sim.prompts import sample_prompt
     from sim.room_spec import RoomSpec
     from sim.sampling import sample_room
@@ -350,17 +348,7 @@ def play_annotation_episode(
         observations,
     )
     if episode is not None:
-        episode.end(
-            protocol.EpisodeEnd(
-                episode_id=episode_id,
-                num_steps=outcome.steps,
-                reason=outcome.reason,
-                end_time_unix_s=time.time(),
-                verdict=None,  # nobody judged live; raters and the task check do
-                success_step=outcome.success_step,
-                task_success=outcome.success,
-            )
-        )
+        episode.end(outcome.end_message(episode_id, verdict=None))  # raters and the task check judge
     return {
         "episode_id": episode_id,
         "episode_type": episode_type,

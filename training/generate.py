@@ -97,7 +97,6 @@ def finished_episodes(session_dir: Path) -> set[int]:
 
 def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: float, session=None) -> dict:
     """Plays one scripted language game (recording it into `session` if given); returns a summary."""
-    from recordings import protocol
     from sim.prompts import sample_prompt
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter, ScriptedSolver
@@ -136,17 +135,7 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
         world, {"setter": setter, "solver": solver}, max_steps, judge, episode, episode_id, observations
     )
     if episode is not None:
-        episode.end(
-            protocol.EpisodeEnd(
-                episode_id=episode_id,
-                num_steps=outcome.steps,
-                reason=outcome.reason,
-                end_time_unix_s=time.time(),
-                verdict=outcome.success,
-                success_step=outcome.success_step,
-                task_success=outcome.success,
-            )
-        )
+        episode.end(outcome.end_message(episode_id, verdict=outcome.success))  # the scripted setter judged
     return {
         "episode_id": episode_id,
         "prompt": choice.prompt,

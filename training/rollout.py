@@ -91,6 +91,19 @@ class Outcome:
     transcript: tuple[tuple[int, str, str], ...] = field(default_factory=tuple)
     """Every utterance as (step, role, text)."""
 
+    def end_message(self, episode_id: int, *, verdict: bool | None) -> protocol.EpisodeEnd:
+        """Returns the episode's `EpisodeEnd`: `verdict` is what the setter judged live (None: nobody did),
+        `task_success` the task check's."""
+        return protocol.EpisodeEnd(
+            episode_id=episode_id,
+            num_steps=self.steps,
+            reason=self.reason,
+            end_time_unix_s=time.time(),
+            verdict=verdict,
+            success_step=self.success_step,
+            task_success=self.success,
+        )
+
 
 def role_info(player: object, kind: str = "scripted") -> protocol.RoleInfo:
     """Returns who played a role, for the episode header."""
