@@ -85,15 +85,17 @@ def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
 
 
 def test_gail_without_bc_trains_both_learners(session, tmp_path):
-    # G·A: no BC batch. The dataset actor used to fill the bc queue nobody takes and then wait on it
-    # forever, so the reward learner never got past its first demonstration batch (queue_size 1) and the
-    # whole job hung.
+    # G·A: no BC batch. The dataset actor used to fill the bc queue nobody takes and then wait on it, so
+    # the reward learner stopped after its first demonstration batch (queue_size 1), its full online queue
+    # stopped the actors, and the agent learner, 2 unrolls a step, starved before step 4: the job hung.
     from training.rl.distributed import train_gail
 
-    config = _config(session, tmp_path / "run", bc=False, setter_replay=0.0, variant="B", queue_size=1)
+    config = _config(
+        session, tmp_path / "run", bc=False, setter_replay=0.0, variant="B", queue_size=1, steps=4
+    )
     result = train_gail(config)
-    assert [line["step"] for line in result["agent"]] == [1, 2]
-    assert [line["step"] for line in result["reward_model"]] == [1, 2]
+    assert [line["step"] for line in result["agent"]] == [1, 2, 3, 4]
+    assert [line["step"] for line in result["reward_model"]] == [1, 2, 3, 4]
     assert not any(k.startswith("bc/") for k in result["agent"][-1])
 
 

@@ -144,9 +144,8 @@ class DatasetActor:
         import ray
 
         while not ray.get(server.status.remote())[0]:
-            if (
-                self.config.bc
-            ):  # without BC (G·A) nobody takes the bc queue: feeding it would block the demo queue
+            # without BC (G·A) nobody takes the bc queue: feeding it would block the demo queue
+            if self.config.bc:
                 _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
             _deliver(self._batch([self.solver_full]), {"demo": queues["demo"]}, server)
             self.batches += 1
