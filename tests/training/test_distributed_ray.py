@@ -129,3 +129,39 @@ def test_actors_that_cannot_all_fit_rays_cpus_are_an_error_not_a_hang(session, t
         _check_cpus(config, 2.0)
     _check_cpus(_config(session, tmp_path / "run", actor_cpus=0.25, probe_every=10), 2.0)
     assert GailTrainConfig(data=("x",), out="y").actor_cpus * 5 <= 2  # the defaults fit a 2-CPU local Ray
+
+
+def test_a_stalled_or_failed_job_is_an_error_not_a_hang():
+    import time
+
+    import ray
+    from ray.util.queue import Queue
+
+    from training.rl.distributed import ParameterServer, _await_learners
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+
+        @ray.remote(num_cpus=0)
+        def blocked(seconds):
+            time.sleep(seconds)
+            return []
+
+        @ray.remote(num_cpus=0)
+        def crashes():
+            raise ValueError("the online actor's room failed to compile")
+
+        server = ray.remote(ParameterServer).options(num_cpus=0).remote()
+        ray.get(server.push.remote("agent", 3, [None]))
+        queues = {"agent": Queue(maxsize=2, actor_options={"num_cpus": 0})}
+        learners = [blocked.remote(600), blocked.remote(600)]
+        with pytest.raises(
+            RuntimeError, match=r"no learner step in 1 s .*'agent': 3.*queue fill \{'agent': 0\}"
+        ):
+            _await_learners(learners, [], server, queues, stall_timeout_s=1.0, poll_s=0.1)
+        with pytest.raises(Exception, match="room failed to compile"):
+            _await_learners(learners, [crashes.remote()], server, queues, stall_timeout_s=0.0, poll_s=0.1)
+        done = [blocked.remote(0), blocked.remote(0)]
+        assert _await_learners(done, [blocked.remote(600)], server, queues, 1.0, poll_s=0.1) == [[], []]
+    finally:
+        ray.shutdown()

@@ -139,6 +139,8 @@ def test_gail_configs_validate_and_name_the_field(tmp_path):
         GailTrainConfig(data=("x",), out="y", bc=False, rl=False)
     with pytest.raises(ValueError, match="discriminator"):
         GailTrainConfig(data=("x",), out="y", discriminator="huge")
+    with pytest.raises(ValueError, match=r"stall_timeout_s: -1.0; need seconds >= 0"):
+        GailTrainConfig(data=("x",), out="y", stall_timeout_s=-1.0)
     path = tmp_path / "c.yaml"
     path.write_text("kind: gail\ndata: [x]\nout: y\nstep: 3\n")
     with pytest.raises(ValueError, match="unknown fields"):

@@ -80,6 +80,9 @@ class GailTrainConfig:
     """Agent-learner steps between probe evaluations by the probe actor (0: no probe actor)."""
     probe_episodes: int = 2
     """Episodes per probe task per evaluation."""
+    stall_timeout_s: float = 1800.0
+    """The run fails when neither learner takes a step for this long (0: wait for ever): a blocked actor or
+    queue becomes an error naming each learner's step and queue's fill, not a hang."""
     queue_size: int = 4
     """Capacity of each queue (batches or unrolls): actors wait when a learner falls behind."""
     actor_cpus: float = 0.25
@@ -135,6 +138,10 @@ class GailTrainConfig:
         if not self.time_budget_s >= 0:
             raise ValueError(
                 f"GailTrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
+            )
+        if not self.stall_timeout_s >= 0:
+            raise ValueError(
+                f"GailTrainConfig.stall_timeout_s: {self.stall_timeout_s!r}; need seconds >= 0 (0: no limit)"
             )
         if not self.actor_cpus >= 0:
             raise ValueError(f"GailTrainConfig.actor_cpus: {self.actor_cpus!r}; need >= 0")

@@ -100,6 +100,10 @@ class ParameterServer:
     def status(self) -> tuple[bool, set[str]]:
         return self.stop, self.closed
 
+    def steps(self) -> dict[str, int]:
+        """Each learner's newest pushed step (its progress, for the driver's stall watchdog)."""
+        return dict(self.versions)
+
     def close(self, queue: str) -> None:
         self.closed.add(queue)
 
@@ -417,6 +421,35 @@ def _check_cpus(config: GailTrainConfig, available: float) -> None:
         )
 
 
+def _await_learners(
+    learning: list, others: list, server, queues: dict, stall_timeout_s: float, poll_s: float = 2.0
+) -> list:
+    """Returns both learners' results. An actor that fails raises its error here at once (its learners would
+    otherwise wait on its queue for ever), and learners that take no step for `stall_timeout_s` (0: no limit)
+    are a RuntimeError naming each learner's step and each queue's fill, not a silent hang."""
+    import ray
+
+    everything = [*learning, *others]
+    seen, since = None, time.monotonic()
+    while True:
+        ready, _ = ray.wait(everything, num_returns=len(everything), timeout=poll_s)
+        for ref in ready:
+            if ref not in learning:
+                ray.get(ref)  # re-raises an actor's exception; one that returned early is fine
+        if all(ref in ready for ref in learning):
+            return ray.get(learning)
+        steps = ray.get(server.steps.remote())
+        if steps != seen:
+            seen, since = steps, time.monotonic()
+        elif stall_timeout_s and time.monotonic() - since > stall_timeout_s:
+            fill = {name: q.qsize() for name, q in queues.items()}
+            raise RuntimeError(
+                f"no learner step in {stall_timeout_s:.0f} s (GailTrainConfig.stall_timeout_s): learner steps "
+                f"{steps or 'none yet'}, queue fill {fill}; an actor or learner is blocked (see the worker "
+                "logs under /tmp/ray/session_latest/logs)"
+            )
+
+
 def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str | None = None) -> dict:
     """Runs (or, with `resume`, continues) interactive training on Ray; returns both learners' metrics."""
     import ray
@@ -469,7 +502,9 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
         probing = []
         if config.probe_every:
             probing = [ray.remote(ProbeActor).options(**options).remote(config).run.remote(server)]
-        agent_lines, reward_lines = ray.get(learning)
+        agent_lines, reward_lines = _await_learners(
+            learning, acting + probing, server, queues, config.stall_timeout_s
+        )
         server.request_stop.remote()
         results = ray.get(acting + probing)
         online_results = results[len(datasets) : len(datasets) + len(online)]
