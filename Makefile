@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy stage2-policy bundled-setter eval-model finetune-table clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy ablation-table stage2-policy bundled-setter eval-model finetune-table clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -54,6 +54,19 @@ bundled-policy: $(STAMP)
 		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
 		--probes $(BUNDLED_RUN)/probes.json
+
+# The BC ablations beside the bundled policy (README "The agent"): B, B(no vis.) and B(no lang.), each trained
+# exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps), then the same probe table.
+# ~2 h of training each on 2 cores; a run left by an interrupted call is resumed from its run directory.
+ABLATION_ARMS := bundled_small_b bundled_small_b_novis bundled_small_b_nolang
+ablation-table: $(STAMP)
+	$(call demos,runs/demos,300,11)
+	$(call demos,runs/demos2,500,12)
+	for arm in $(ABLATION_ARMS); do if test -f runs/$$arm/checkpoints/last; then src="--resume runs/$$arm"; \
+		else src=configs/train/$$arm.yaml; fi; OMP_NUM_THREADS=2 $(BIN)/playroom train $$src || exit 1; done
+	for arm in $(ABLATION_ARMS); do MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver \
+		runs/$$arm/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) --episodes 20 --seed 1 --json \
+		> runs/$$arm/probes.json || exit 1; done
 
 # A second BC stage on 1,500 fresh demonstrations from the bundled policy, then the probe table (README "The
 # agent": it lowered the held-out losses, not the probe rates, so it is measured, not bundled). ~2 h on 2 cores.

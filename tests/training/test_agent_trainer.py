@@ -228,3 +228,16 @@ def test_every_repository_train_config_parses():
     stage2 = TrainConfig.from_yaml(root / "stage2_small_ba.yaml")
     # The measured run's recipe (README): the steps its time budget reached, from the bundled weights.
     assert (stage2.steps, stage2.time_budget_s, stage2.init_from) == (2534, 0.0, "training/policies/default")
+
+
+@pytest.mark.parametrize("name,variant", [("b", "B"), ("b_novis", "B-no-vis"), ("b_nolang", "B-no-lang")])
+def test_the_bc_ablations_are_trained_like_the_bundled_policy(name, variant):
+    from dataclasses import asdict
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2] / "configs" / "train"
+    bundled = asdict(TrainConfig.from_yaml(root / "bundled_small_ba.yaml"))
+    ablation = asdict(TrainConfig.from_yaml(root / f"bundled_small_{name}.yaml"))
+    assert (ablation.pop("variant"), ablation.pop("out")) == (variant, f"runs/bundled_small_{name}")
+    bundled.pop("variant"), bundled.pop("out")
+    assert ablation == bundled
