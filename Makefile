@@ -115,6 +115,8 @@ finetune-table: $(STAMP)
 # scores it on held-out episodes (seed 2: 50 per solver; seeds 4 and 9: the bundled agent). ~2 h on 2 cores.
 EVAL_DATA := out/eval_data
 EVAL_MODEL := out/eval_model/agentvis
+# Models averaged (`--ensemble`): the README row is one model; the 5-model ensemble is not yet measured.
+EVAL_ENSEMBLE ?= 1
 eval-model: $(STAMP)
 	for s in 1 3 5 7; do MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 800 \
 		--out $(EVAL_DATA)/train_s$$s --seed $$s --workers 2 || exit 1; done
@@ -124,7 +126,8 @@ eval-model: $(STAMP)
 		--out $(EVAL_DATA)/agent_default_s$$s --seed $$s --agents default --workers 2 || exit 1; done
 	$(BIN)/playroom eval model train $(EVAL_DATA)/train_s1 $(EVAL_DATA)/train_s3 $(EVAL_DATA)/train_s5 \
 		$(EVAL_DATA)/train_s7 $(EVAL_DATA)/agent_default_s6 --out $(EVAL_MODEL) --steps 3000 --lr 1e-3 \
-		--agent-vision training/policies/default --set num_frames=32 --held-out $(EVAL_DATA)/heldout_s2
+		--agent-vision training/policies/default --set num_frames=32 --ensemble $(EVAL_ENSEMBLE) \
+		--held-out $(EVAL_DATA)/heldout_s2
 	$(BIN)/playroom eval model score $(EVAL_MODEL) $(EVAL_DATA)/heldout_s2 $(EVAL_DATA)/agent_default_s4 \
 		$(EVAL_DATA)/agent_default_s9 --json > $(EVAL_MODEL)/score_all.json
 

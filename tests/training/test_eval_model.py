@@ -244,3 +244,59 @@ def test_instruction_attention_reads_each_frame_with_the_instruction():
     cached = predict(attending, frozen_features(attending, held))
     direct = predict(attending, held)
     np.testing.assert_allclose(cached, direct, rtol=1e-5, atol=1e-6)
+
+
+def test_an_ensemble_averages_its_members_and_round_trips(tmp_path):
+    from training.evaluation.modeling import EvalEnsemble
+    from training.evaluation.trainer import prepare
+
+    data, held = synthetic_examples(48, 4, seed=2), synthetic_examples(24, 4, seed=3)
+    values = dict(data=(), preset="tiny", steps=20, batch_size=8, lr=3e-3, seed=0, threads=1)
+    single = train(TrainEvalModelConfig(out=str(tmp_path / "one"), **values), examples=data, progress=False)
+    summary = train(
+        TrainEvalModelConfig(out=str(tmp_path / "ens"), ensemble=3, **values), examples=data, progress=False
+    )
+    assert summary["members"] == 3 and len(summary["member_validation_balanced_accuracy"]) == 3
+    assert {row["member"] for row in summary["history"]} == {0, 1, 2}
+    ensemble, threshold, meta = load(tmp_path / "ens")
+    assert isinstance(ensemble, EvalEnsemble) and meta["members"] == 3 and threshold == summary["threshold"]
+    one, _, _ = load(tmp_path / "one")
+    for name, value in one.state_dict().items():  # member 0 is the single model of the same seed
+        assert torch.equal(ensemble.members[0].state_dict()[name], value), name
+    assert not torch.equal(ensemble.members[1].success_head[-1].weight, one.success_head[-1].weight)
+    examples = prepare(held, ensemble.config)
+    members = np.stack([predict(m, examples) for m in ensemble.members])
+    mean = predict(ensemble, examples)
+    np.testing.assert_allclose(mean, members.mean(0), rtol=1e-5, atol=1e-6)
+    result = score(tmp_path / "ens", held)
+    assert np.array_equal(np.array(result["probability"], np.float32), mean)  # reloads exactly
+    assert single["validation_episodes"] == summary["validation_episodes"]
+    with pytest.raises(ValueError, match="ensemble: 0; need at least 1"):
+        TrainEvalModelConfig(data=(), out="x", ensemble=0)
+    with pytest.raises(ValueError, match="ensemble"):
+        train(
+            TrainEvalModelConfig(out=str(tmp_path / "m3"), init_from=str(tmp_path / "ens"), **values),
+            examples=data,
+            progress=False,
+        )
+
+
+def test_an_agent_vision_ensemble_encodes_frames_once_and_scores_from_frames(tmp_path):
+    from training.agent.configuration import make_config
+    from training.agent.modeling import Agent
+    from training.agent.policy import save_agent
+    from training.evaluation.trainer import frozen_features, prepare
+
+    torch.manual_seed(5)
+    save_agent(Agent(make_config("tiny")), tmp_path / "agent")
+    data, held = synthetic_examples(32, 4, seed=2), synthetic_examples(16, 4, seed=3)
+    config = TrainEvalModelConfig(
+        data=(), out=str(tmp_path / "m"), preset="tiny", steps=5, batch_size=8, lr=3e-3, threads=1,
+        agent_vision_from=str(tmp_path / "agent"), ensemble=2,
+    )  # fmt: skip
+    train(config, examples=data, progress=False)
+    ensemble, _, _ = load(tmp_path / "m")
+    result = score(tmp_path / "m", held)  # uint8 frames: the shared frozen ResNet runs once per batch
+    cached = frozen_features(ensemble.members[0], prepare(held, ensemble.config))
+    members = np.stack([predict(m, cached) for m in ensemble.members])
+    np.testing.assert_allclose(members.mean(0), result["probability"], rtol=1e-5, atol=1e-6)

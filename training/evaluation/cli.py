@@ -39,6 +39,9 @@ def register_eval_cli(ev_sub) -> None:
     train.add_argument("--batch-size", type=int, default=32)
     train.add_argument("--lr", type=float, default=1e-3)
     train.add_argument("--seed", type=int, default=0)
+    train.add_argument(
+        "--ensemble", type=int, default=1, help="train N models (seeds seed..seed+N-1) and average them"
+    )
     train.add_argument("--success-frame-head", action="store_true", help="add the success-frame head")
     train.add_argument(
         "--temporal-shift", action="store_true", help="temporal shift modules (TSM) in the CNN"
@@ -160,6 +163,7 @@ def _train(args: argparse.Namespace) -> int:
             batch_size=args.batch_size,
             lr=args.lr,
             seed=args.seed,
+            ensemble=args.ensemble,
             threads=args.threads,
         )
         summary = train(config, progress=not args.json)

@@ -306,6 +306,32 @@ class EvalModel(nn.Module):
         return head(pooled)[:, 0]
 
 
+class EvalEnsemble(nn.Module):
+    """Members of one config, trained from different seeds; their success probabilities are averaged.
+
+    A deviation from the appendix's single model: five single `small` runs on the same data scored
+    0.816-0.846 balanced accuracy on the same 525 held-out episodes (README "Evaluation"), a spread as large
+    as the gap to the 85% goal, which averaging narrows. With vision "agent" the frozen ResNet (the same in
+    every member) encodes the frames once.
+    """
+
+    def __init__(self, config: EvalModelConfig, members: int) -> None:
+        super().__init__()
+        if members < 2:
+            raise ValueError(f"EvalEnsemble members: {members}; need >= 2 (one model is an EvalModel)")
+        self.config = config
+        self.members = nn.ModuleList(EvalModel(config) for _ in range(members))
+
+    def forward(
+        self, frames: torch.Tensor, instruction: torch.Tensor, answer: torch.Tensor
+    ) -> dict[str, torch.Tensor]:
+        """Returns {"logit": (B,)}: the logit of the members' mean success probability."""
+        if self.config.vision == "agent" and not frames.is_floating_point():
+            frames = self.members[0].frozen_features(frames)  # (B, F, V*d), shared by every member
+        p = torch.stack([torch.sigmoid(m(frames, instruction, answer)["logit"]) for m in self.members])
+        return {"logit": torch.logit(p.mean(0), eps=1e-7)}
+
+
 def shifted_instructions(
     instruction: torch.Tensor, chosen: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor]:

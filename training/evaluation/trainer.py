@@ -5,7 +5,8 @@ batches ... by selecting an equal number of successful episodes and unsuccessful
 replacement from a seeded generator. The loss is (1 - w) L_EV + w L_ELM (+ the success-frame term when
 its head is on). A validation split, by episode, picks the decision threshold with the best balanced
 accuracy (the paper: "a threshold determined on a human validation dataset"). A model directory holds
-`model.safetensors` and `eval_model.json` (config, threshold, training summary).
+`model.safetensors` and `eval_model.json` (config, threshold, training summary); with `ensemble` > 1 it holds
+several members trained on one split whose probabilities are averaged (`modeling.EvalEnsemble`).
 """
 
 from __future__ import annotations
@@ -22,12 +23,13 @@ import torch
 from training.evaluation.configuration import EvalModelConfig, preset
 from training.evaluation.data import Examples
 from training.evaluation.metrics import balanced_accuracy, best_threshold
-from training.evaluation.modeling import EvalModel, losses
+from training.evaluation.modeling import EvalEnsemble, EvalModel, losses
 
 MODEL_FILE = "model.safetensors"
 META_FILE = "eval_model.json"
 META_FORMAT = "playroom-eval-model"
-META_VERSION = 1
+META_VERSION = 2
+"""2: `members` (an ensemble, `ensemble` > 1); version 1 directories (single models) still load."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +51,8 @@ class TrainEvalModelConfig:
     lr: float = 1e-3
     """Adam learning rate (appendix grid: 3e-3, 1e-3, 3e-4, 1e-4)."""
     seed: int = 0
-    """Seeds the split, the batches, the ELM shuffles and the initial weights."""
+    """Seeds the split, the batches, the ELM shuffles and the initial weights (member k of an ensemble:
+    seed + k for all but the split)."""
     validation_fraction: float = 0.15
     """Share of episodes held out to choose the threshold."""
     threads: int | None = None
@@ -59,12 +62,17 @@ class TrainEvalModelConfig:
     agent_vision_from: str | None = None
     """An agent checkpoint directory (`training/policies/default`, a run's `checkpoints/step_N`): its ResNet,
     frozen, becomes the frame encoder (vision "agent", full-resolution frames)."""
+    ensemble: int = 1
+    """Models to train (seeds seed, seed + 1, ...; one split, seeded by `seed`) whose success probabilities
+    are averaged, with the threshold picked on the average (`modeling.EvalEnsemble`). 1: one model."""
 
     def __post_init__(self) -> None:
         if self.batch_size < 2 or self.batch_size % 2:
             raise ValueError(f"TrainEvalModelConfig.batch_size: {self.batch_size}; need an even number >= 2")
         if self.steps < 1:
             raise ValueError(f"TrainEvalModelConfig.steps: {self.steps}; need at least 1")
+        if self.ensemble < 1:
+            raise ValueError(f"TrainEvalModelConfig.ensemble: {self.ensemble}; need at least 1 model")
         if not 0.0 < self.validation_fraction < 1.0:
             raise ValueError(
                 f"TrainEvalModelConfig.validation_fraction: {self.validation_fraction}; need (0, 1)"
@@ -120,7 +128,7 @@ def split(n: int, fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @torch.no_grad()
-def predict(model: EvalModel, examples: Examples, batch_size: int = 64) -> np.ndarray:
+def predict(model: EvalModel | EvalEnsemble, examples: Examples, batch_size: int = 64) -> np.ndarray:
     """Returns float (N,): the model's success probability of every example."""
     model.eval()
     out = []
@@ -156,36 +164,55 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     examples = prepare(examples, model_config)
     train_index, val_index = split(len(examples), config.validation_fraction, config.seed)
     train_set, val_set = examples.subset(train_index), examples.subset(val_index)
-    torch.manual_seed(config.seed)
-    model = EvalModel(model_config)
-    if agent is not None:
-        model.vision.resnet.load_state_dict(agent.resnet.state_dict())
+    start_state = None
     if config.init_from is not None:
         start_model, _, _ = load(config.init_from)
-        if start_model.config.to_dict() != model_config.to_dict():
+        if start_model.config.to_dict() != model_config.to_dict() or isinstance(start_model, EvalEnsemble):
             raise ValueError(
                 f"init_from {config.init_from}: its model config differs from preset {config.preset!r} "
-                "with these overrides; pass the preset and overrides it was trained with"
+                "with these overrides (or it is an ensemble); pass a single model's preset and overrides"
             )
-        model.load_state_dict(start_model.state_dict())
-    if model_config.vision == "agent":  # frozen: encode every frame once, not at every step
-        train_set, val_set = (frozen_features(model, x) for x in (train_set, val_set))
-    optimiser = torch.optim.Adam(model.parameters(), lr=config.lr)
-    batches = BalancedBatches(train_set.label, config.batch_size, np.random.default_rng([config.seed, 2]))
-    generator = torch.Generator().manual_seed(config.seed)
-    history: list[dict] = []
-    start = time.perf_counter()
-    model.train()
-    for step in range(1, config.steps + 1):
-        terms = losses(model, *_batch(train_set, next(batches)), generator=generator)
-        optimiser.zero_grad()
-        terms["total"].backward()
-        optimiser.step()
-        if step % 25 == 0 or step == config.steps:
-            row = {k: round(float(v.detach()), 4) for k, v in terms.items() if k != "logit"} | {"step": step}
-            history.append(row)
-            if progress:
-                print(json.dumps(row), flush=True)
+        start_state = start_model.state_dict()
+    members, history, start = [], [], time.perf_counter()
+    for member in range(config.ensemble):
+        seed = config.seed + member  # the split above is the same for every member
+        torch.manual_seed(seed)
+        model = EvalModel(model_config)
+        if agent is not None:
+            model.vision.resnet.load_state_dict(agent.resnet.state_dict())
+        if start_state is not None:
+            model.load_state_dict(start_state)
+        # frozen: encode every frame once (for every member), not at every step
+        if member == 0 and model_config.vision == "agent":
+            train_set, val_set = (frozen_features(model, x) for x in (train_set, val_set))
+        optimiser = torch.optim.Adam(model.parameters(), lr=config.lr)
+        batches = BalancedBatches(train_set.label, config.batch_size, np.random.default_rng([seed, 2]))
+        generator = torch.Generator().manual_seed(seed)
+        model.train()
+        for step in range(1, config.steps + 1):
+            terms = losses(model, *_batch(train_set, next(batches)), generator=generator)
+            optimiser.zero_grad()
+            terms["total"].backward()
+            optimiser.step()
+            if step % 25 == 0 or step == config.steps:
+                row = {k: round(float(v.detach()), 4) for k, v in terms.items() if k != "logit"}
+                row |= {"step": step} | ({"member": member} if config.ensemble > 1 else {})
+                history.append(row)
+                if progress:
+                    print(json.dumps(row), flush=True)
+        members.append(model)
+    if config.ensemble == 1:
+        model = members[0]
+    else:
+        model = EvalEnsemble(model_config, config.ensemble)
+        for slot, trained in zip(model.members, members, strict=True):
+            slot.load_state_dict(trained.state_dict())
+    if config.ensemble > 1:
+        member_accuracy = []
+        for trained in members:
+            p = predict(trained, val_set)
+            cut = best_threshold(val_set.label, p) if len(set(val_set.label)) == 2 else 0.5
+            member_accuracy.append(balanced_accuracy(val_set.label, p >= cut))
     probability = predict(model, val_set)
     threshold = best_threshold(val_set.label, probability) if len(set(val_set.label)) == 2 else 0.5
     summary = {
@@ -195,10 +222,13 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
         "train_successes": int(train_set.label.sum()),
         "threshold": threshold,
         "validation_balanced_accuracy": balanced_accuracy(val_set.label, probability >= threshold),
+        "members": config.ensemble,
         "train_seconds": time.perf_counter() - start,
         "history": history,
         "train_config": asdict(config) | {"data": list(config.data)},
     }
+    if config.ensemble > 1:
+        summary["member_validation_balanced_accuracy"] = member_accuracy
     save(model, config.out, threshold, summary)
     return summary
 
@@ -235,7 +265,7 @@ def prepare(examples: Examples, config: EvalModelConfig) -> Examples:
     return Examples(**(vars(examples) | {"frames": pool_frames(frames, config.frame_pool)}))
 
 
-def save(model: EvalModel, directory: str | Path, threshold: float, summary: dict) -> None:
+def save(model: EvalModel | EvalEnsemble, directory: str | Path, threshold: float, summary: dict) -> None:
     """Writes a model directory: weights (safetensors) and its JSON description."""
     from safetensors.torch import save_file
 
@@ -247,6 +277,7 @@ def save(model: EvalModel, directory: str | Path, threshold: float, summary: dic
         "format": META_FORMAT,
         "format_version": META_VERSION,
         "config": model.config.to_dict(),
+        "members": len(model.members) if isinstance(model, EvalEnsemble) else 1,
         "threshold": threshold,
         "summary": summary,
     }
@@ -255,8 +286,9 @@ def save(model: EvalModel, directory: str | Path, threshold: float, summary: dic
     tmp.replace(directory / META_FILE)
 
 
-def load(directory: str | Path) -> tuple[EvalModel, float, dict]:
-    """Returns (model in eval mode, threshold, description) of a model directory; ValueError if it is not one."""
+def load(directory: str | Path) -> tuple[EvalModel | EvalEnsemble, float, dict]:
+    """Returns (model or ensemble in eval mode, threshold, description) of a model directory; ValueError if it
+    is not one."""
     from safetensors.torch import load_file
 
     directory = Path(directory)
@@ -266,12 +298,13 @@ def load(directory: str | Path) -> tuple[EvalModel, float, dict]:
             f"{directory}: no {META_FILE}; pass a directory written by `playroom eval model train`"
         )
     meta = json.loads(meta_path.read_text())
-    if meta.get("format") != META_FORMAT or meta.get("format_version") != META_VERSION:
+    if meta.get("format") != META_FORMAT or meta.get("format_version") not in (1, META_VERSION):
         raise ValueError(
             f"{meta_path}: format {meta.get('format')!r} version {meta.get('format_version')!r}; "
-            f"this build reads {META_FORMAT!r} version {META_VERSION}"
+            f"this build reads {META_FORMAT!r} versions 1 to {META_VERSION}"
         )
-    model = EvalModel(EvalModelConfig.from_dict(meta["config"]))
+    config, members = EvalModelConfig.from_dict(meta["config"]), int(meta.get("members", 1))
+    model = EvalModel(config) if members == 1 else EvalEnsemble(config, members)
     model.load_state_dict(load_file(str(directory / MODEL_FILE)))
     model.eval()
     return model, float(meta["threshold"]), meta
