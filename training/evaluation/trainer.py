@@ -201,20 +201,17 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
                 if progress:
                     print(json.dumps(row), flush=True)
         members.append(model)
+    member_accuracy = []
     if config.ensemble == 1:
         model = members[0]
     else:
         model = EvalEnsemble(model_config, config.ensemble)
         for slot, trained in zip(model.members, members, strict=True):
             slot.load_state_dict(trained.state_dict())
-    if config.ensemble > 1:
-        member_accuracy = []
-        for trained in members:
             p = predict(trained, val_set)
-            cut = best_threshold(val_set.label, p) if len(set(val_set.label)) == 2 else 0.5
-            member_accuracy.append(balanced_accuracy(val_set.label, p >= cut))
+            member_accuracy.append(balanced_accuracy(val_set.label, p >= _threshold(val_set.label, p)))
     probability = predict(model, val_set)
-    threshold = best_threshold(val_set.label, probability) if len(set(val_set.label)) == 2 else 0.5
+    threshold = _threshold(val_set.label, probability)
     summary = {
         "episodes": len(examples),
         "train_episodes": len(train_set),
@@ -231,6 +228,11 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
         summary["member_validation_balanced_accuracy"] = member_accuracy
     save(model, config.out, threshold, summary)
     return summary
+
+
+def _threshold(label: np.ndarray, probability: np.ndarray) -> float:
+    """Returns the best balanced-accuracy threshold, or 0.5 when the labels hold one class only."""
+    return best_threshold(label, probability) if len(set(label)) == 2 else 0.5
 
 
 @torch.no_grad()
