@@ -1,4 +1,4 @@
-"""`playroom generate`, `playroom eval probes` and `playroom bench generate`."""
+"""`playroom generate`, `playroom eval probes`, `playroom bench generate` and `playroom bench probes`."""
 
 from __future__ import annotations
 
@@ -38,6 +38,12 @@ def register_cli(sub, bench) -> None:
     probes.add_argument("--seed", type=int, default=0)
     probes.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     probes.add_argument(
+        "--batch",
+        type=int,
+        default=None,
+        help="episodes a worker plays side by side, a trained solver batched over them (default: 8)",
+    )
+    probes.add_argument(
         "--tasks", nargs="*", default=None, help="subset of colour existence count go lift position"
     )
     probes.add_argument(
@@ -70,6 +76,12 @@ def register_cli(sub, bench) -> None:
     bt.add_argument("--quick", action="store_true", help="fewer timed steps (finishes in under 60 s)")
     bt.add_argument("--json", action="store_true", help="print one JSON object only")
     bt.set_defaults(handler=_bench_train)
+
+    bp = bench.add_parser("probes", help="probe evaluation of a trained solver: one at a time vs batched")
+    bp.add_argument("--quick", action="store_true", help="8 episodes instead of 24")
+    bp.add_argument("--solver", default="default", help="default or a checkpoint directory")
+    bp.add_argument("--json", action="store_true", help="print one JSON object only")
+    bp.set_defaults(handler=_bench_probes)
 
     b = bench.add_parser("generate", help="demonstration generation throughput")
     b.add_argument("--quick", action="store_true")
@@ -106,7 +118,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _eval_probes(args: argparse.Namespace) -> int:
-    from training.probe_eval import PROBE_KINDS, markdown_table, run_probes, summarise
+    from training.probe_eval import BATCH, PROBE_KINDS, markdown_table, run_probes, summarise
 
     kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
     held_out = None
@@ -128,6 +140,7 @@ def _eval_probes(args: argparse.Namespace) -> int:
             kinds,
             progress=True,  # on stderr: with --json, stdout still holds one JSON object only
             held_out=held_out,
+            batch=BATCH if args.batch is None else args.batch,
         )
     except ValueError as exc:
         print(f"playroom eval probes: {exc}", file=sys.stderr)
@@ -135,6 +148,7 @@ def _eval_probes(args: argparse.Namespace) -> int:
     summary = summarise(results, args.solver)
     if args.json:
         extra = {"solver": args.solver, "seed": args.seed, "held_out": list(held_out) if held_out else None}
+        extra["batch"] = BATCH if args.batch is None else args.batch
         json.dump(summary["tasks"] | extra, sys.stdout)
         print()
     else:
@@ -175,6 +189,16 @@ def _bench_train(args: argparse.Namespace) -> int:
     from training.rl.bench import run as run_interactive
 
     return _print_result(run(quick=args.quick) | run_interactive(quick=args.quick), args.json)
+
+
+def _bench_probes(args: argparse.Namespace) -> int:
+    from training.probe_eval import bench_probes
+
+    try:
+        return _print_result(bench_probes(quick=args.quick, solver=args.solver), args.json)
+    except ValueError as exc:
+        print(f"playroom bench probes: {exc}", file=sys.stderr)
+        return 2
 
 
 def _print_result(result: dict, as_json: bool) -> int:

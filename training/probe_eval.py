@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,30 +82,54 @@ def needs_pixels(name: str) -> bool:
     return name not in ("scripted", "random")
 
 
-_WORLDS: dict[bool, object] = {}
+BATCH = 8
+"""Probe episodes a worker plays side by side when the solver is a trained policy (`--batch`): one batched
+forward serves them all (batch-1 inference was ~78% of a probe step; measured in `bench_probes`)."""
+
+_WORLDS: dict[bool, list] = {}
 
 
-def _world(pixels: bool):
-    if pixels not in _WORLDS:
+def _world(pixels: bool, slot: int = 0):
+    """Returns this process's `slot`-th world (worlds are reused across episodes: a renderer costs ~90 ms)."""
+    worlds = _WORLDS.setdefault(pixels, [])
+    while len(worlds) <= slot:
         from sim import Playroom, SimConfig
 
         # Scripted and random solvers read no pixels: rendering nothing makes their episodes ~3x faster.
-        _WORLDS[pixels] = Playroom(SimConfig(rendered_roles=("solver",) if pixels else ()))
-    return _WORLDS[pixels]
+        worlds.append(Playroom(SimConfig(rendered_roles=("solver",) if pixels else ())))
+    return worlds[slot]
 
 
-def play_probe(job: ProbeJob) -> ProbeResult:
-    """Plays one probe episode and returns its result (deterministic in the job)."""
+@dataclass
+class _Episode:
+    """A probe episode under way: its job, run, players and instruction."""
+
+    job: ProbeJob
+    run: object
+    setter: object
+    solver: object
+    text: str
+
+    def result(self) -> ProbeResult:
+        outcome = self.run.outcome()
+        answer = next((t for _, who, t in outcome.transcript if who == "solver"), "")
+        job = self.job
+        return ProbeResult(
+            job.kind, job.index, bool(outcome.success), outcome.steps, outcome.reason, self.text, answer
+        )
+
+
+def _start(job: ProbeJob, slot: int = 0) -> _Episode:
+    """Sets up a job's episode in this process's `slot`-th world (deterministic in the job)."""
     from sim.phrasing import render
     from sim.tasks import make_probe
-    from training.rollout import SayAt, run_episode
+    from training.rollout import EpisodeRun, SayAt
 
     rng = np.random.default_rng([job.seed, PROBE_KINDS.index(job.kind), job.index])
     spec, task = make_probe(job.kind, rng, held_out=job.held_out)
     text = render(task.instruction, rng)
-    world = _world(needs_pixels(job.solver))
+    world = _world(needs_pixels(job.solver), slot)
     observations = world.reset(spec)
-    setter = SayAt(text, task.delay_steps)
     solver = make_solver(job.solver, rng)
     max_steps = task.deadline_step + 2  # the task itself declares the episode lost at its deadline
 
@@ -113,13 +137,74 @@ def play_probe(job: ProbeJob) -> ProbeResult:
         verdict = task.check(scene)
         return verdict.done, verdict.success, verdict.reason
 
-    outcome = run_episode(
-        world, {"setter": setter, "solver": solver}, max_steps, judge, observations=observations
-    )
-    answer = next((t for _, who, t in outcome.transcript if who == "solver"), "")
-    return ProbeResult(
-        job.kind, job.index, bool(outcome.success), outcome.steps, outcome.reason, text, answer
-    )
+    run = EpisodeRun(world, max_steps, judge, observations=observations)
+    return _Episode(job, run, SayAt(text, task.delay_steps), solver, text)
+
+
+def play_probe(job: ProbeJob) -> ProbeResult:
+    """Plays one probe episode and returns its result (deterministic in the job)."""
+    episode = _start(job)
+    run = episode.run
+    while run.observe():
+        observations, scene = run.observations, run.scene
+        run.step(
+            {
+                "setter": episode.setter.act(observations["setter"], scene),
+                "solver": episode.solver.act(observations["solver"], scene),
+            }
+        )
+    return episode.result()
+
+
+def play_probes(jobs: Sequence[ProbeJob], batch: int = BATCH, on_result=None) -> list[ProbeResult]:
+    """Plays jobs in this process, `batch` episodes side by side, and returns their results in job order.
+
+    A trained solver steps every live episode in one batched forward (`training.agent.policy.act_batch`);
+    a finished episode's world takes the next job at once, so the batch stays full. Each episode samples
+    from its own generator, so its result is the one `play_probe` gives up to the float error of a batched
+    forward (a sample flips only where a draw falls within it of a category boundary; measured: README).
+    Other solvers play one episode at a time. `on_result` is called with each result as it comes.
+    """
+    if batch < 1:
+        raise ValueError(f"--batch {batch}; need at least 1")
+    if batch == 1 or not jobs or not needs_pixels(jobs[0].solver):
+        results = []
+        for job in jobs:
+            results.append(play_probe(job))
+            if on_result is not None:
+                on_result(results[-1])
+        return results
+    from training.agent.policy import act_batch
+
+    waiting = list(reversed(jobs))
+    free = list(reversed(range(batch)))
+    live: list[tuple[int, _Episode]] = []
+    done: list[ProbeResult] = []
+    while waiting or live:
+        while waiting and free:
+            slot = free.pop()
+            live.append((slot, _start(waiting.pop(), slot)))
+        going = []
+        for slot, episode in live:
+            if episode.run.observe():
+                going.append((slot, episode))
+                continue
+            done.append(episode.result())
+            free.append(slot)
+            if on_result is not None:
+                on_result(done[-1])
+        live = going
+        if not live:
+            continue
+        solver_actions = act_batch(
+            [episode.solver for _, episode in live],
+            [episode.run.observations["solver"] for _, episode in live],
+        )
+        for (_, episode), action in zip(live, solver_actions, strict=True):
+            run = episode.run
+            run.step({"setter": episode.setter.act(run.observations["setter"], run.scene), "solver": action})
+    by_job = {(r.kind, r.index): r for r in done}
+    return [by_job[(job.kind, job.index)] for job in jobs]
 
 
 def run_probes(
@@ -130,8 +215,13 @@ def run_probes(
     kinds: Iterable[str] = PROBE_KINDS,
     progress=True,
     held_out: tuple[str, str] | None = None,
+    batch: int = BATCH,
 ) -> list[ProbeResult]:
-    """Plays `episodes` episodes of each probe kind over `workers` processes and returns the results."""
+    """Plays `episodes` episodes of each probe kind over `workers` processes and returns the results.
+
+    Each worker plays every `workers`-th job, `batch` at a time (`play_probes`): the same arguments give
+    the same results; another `workers` or `batch` regroups the batches (see `play_probes`).
+    """
     kinds = tuple(kinds)
     for kind in kinds:
         if kind not in PROBE_KINDS:
@@ -144,25 +234,81 @@ def run_probes(
             raise ValueError(f"--held-out applies to {sorted(HELD_OUT_KINDS)}; none of those were asked for")
     if episodes < 1:
         raise ValueError(f"--episodes {episodes}; need at least 1")
+    if batch < 1:
+        raise ValueError(f"--batch {batch}; need at least 1")
     make_solver(solver, np.random.default_rng(0))  # fail fast, before any process starts
     jobs = [ProbeJob(kind, i, seed, solver, held_out) for i in range(episodes) for kind in kinds]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     bar = _progress(len(jobs), progress)
-    results = []
     if workers == 1:
-        for job in jobs:
-            results.append(play_probe(job))
-            bar.update()
+        results = play_probes(jobs, batch, on_result=lambda _: bar.update())
     else:
         import multiprocessing as mp
+        import queue
 
         # spawn: each worker makes its own GL context; a forked EGL context is not safe to share.
-        with mp.get_context("spawn").Pool(workers, initializer=_limit_threads) as pool:
-            for result in pool.imap_unordered(play_probe, jobs, chunksize=1):
-                results.append(result)
-                bar.update()
+        context = mp.get_context("spawn")
+        finished = context.Queue()
+        results = []
+        with context.Pool(workers, initializer=_init_worker, initargs=(finished,)) as pool:
+            shares = [pool.apply_async(_play_share, (jobs[w::workers], batch)) for w in range(workers)]
+            while not all(share.ready() for share in shares):
+                try:
+                    finished.get(timeout=0.5)
+                    bar.update()
+                except queue.Empty:
+                    pass
+            for share in shares:
+                results.extend(share.get())  # re-raises a worker's exception
     bar.close()
     return sorted(results, key=lambda r: (PROBE_KINDS.index(r.kind), r.index))
+
+
+_FINISHED = None
+
+
+def _init_worker(finished) -> None:
+    global _FINISHED
+    _FINISHED = finished
+    _limit_threads()
+
+
+def _play_share(jobs: list[ProbeJob], batch: int) -> list[ProbeResult]:
+    return play_probes(jobs, batch, on_result=lambda _: _FINISHED.put(1))
+
+
+def bench_probes(quick: bool = False, solver: str = "default", batch: int = BATCH, seed: int = 1) -> dict:
+    """Returns `playroom bench probes` numbers: one process playing the same probe episodes of a trained
+    solver one at a time and `batch` side by side (the baseline measured in the same run), and how many
+    of the episodes' results the two agree on."""
+    import time
+
+    import torch
+
+    torch.set_num_threads(1)  # as in a probe worker (`_limit_threads`)
+    per_kind = 2 if quick else 6
+    kinds = ("colour", "existence", "count", "go")  # the short ones: lift and position run ~3,800 steps
+    jobs = [ProbeJob(kind, i, seed, solver) for i in range(per_kind) for kind in kinds]
+    make_solver(solver, np.random.default_rng(0))
+    play_probe(jobs[0])  # loads the weights and makes the first world outside the timings
+    timings = {}
+    for name, size in (("alone", 1), ("batched", batch)):
+        start = time.perf_counter()
+        timings[name] = (play_probes(jobs, size), time.perf_counter() - start)
+    (alone, alone_s), (batched, batched_s) = timings["alone"], timings["batched"]
+    steps = sum(r.steps for r in alone)
+    return {
+        "solver": solver,
+        "episodes": len(jobs),
+        "batch": batch,
+        "probe_steps": steps,
+        "steps_per_s_alone": round(steps / alone_s, 1),
+        "steps_per_s_batched": round(sum(r.steps for r in batched) / batched_s, 1),
+        "speedup": round(alone_s / batched_s, 2),
+        "episodes_identical": sum(a == b for a, b in zip(alone, batched, strict=True)),
+        "note": "one process, one thread; the same episodes (colour, existence, count, go) played one at "
+        "a time, then `batch` side by side",
+    }
 
 
 def _limit_threads() -> None:

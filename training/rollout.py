@@ -182,6 +182,77 @@ Judge = Callable[[SceneState], tuple[bool, bool | None, str]]
 """A task check: scene -> (done, success, state text)."""
 
 
+class EpisodeRun:
+    """One episode played a step at a time: `observe` (judge the current state), then `step` (act).
+
+    `run_episode` is the loop over it for players that act alone; driving several runs side by side lets
+    their players act together (`training.probe_eval` batches trained solvers over episodes this way).
+    `observations` are the reset's (or the previous step's); `episode` is an optional
+    `recordings.writer.EpisodeWriter` that receives every step. The caller ends the recording.
+    """
+
+    def __init__(
+        self,
+        world: Playroom,
+        max_steps: int,
+        judge: Judge | None = None,
+        episode=None,
+        episode_id: int = 0,
+        observations: dict[str, AvatarObservation] | None = None,
+    ) -> None:
+        if observations is None:
+            raise ValueError("run_episode: pass the observations returned by world.reset()")
+        self.world, self.max_steps, self.judge = world, max_steps, judge
+        self.episode, self.episode_id = episode, episode_id
+        self.observations = observations
+        self.scene: SceneState | None = None
+        """The scene of the current observations, once `observe` has looked at them."""
+        self.played = 0
+        self.success: bool | None = None
+        self.success_step: int | None = None
+        self.reason = "timeout"
+        self.state: str | None = None
+        self.over = False
+
+    def observe(self) -> bool:
+        """Judges the current state; returns whether the episode goes on (then `step` must follow)."""
+        if self.over:
+            return False
+        scene = self.scene = self.world.scene(self.observations)
+        last = self.played >= self.max_steps  # judged once more after the last step, then it is over
+        if self.judge is not None:
+            done, self.success, self.state = self.judge(scene)
+            if not last and self.success and self.success_step is None:
+                self.success_step = scene.step
+            if done:
+                self.reason = "success" if self.success else "failure"
+                self.over = True
+                return False
+            if last and self.success is None:
+                self.success = False
+        self.over = last
+        return not last
+
+    def step(self, actions: dict[str, AvatarAction | None]) -> None:
+        """Plays one step of every role's action (None: a no-op), recording it."""
+        if self.over or self.scene is None:
+            raise RuntimeError("EpisodeRun.step: call observe() first, and only while it returns True")
+        parsed = {role: AvatarAction.parse(actions[role]) for role in ROLES}
+        if self.episode is not None:
+            self.episode.add_step(
+                step_message(self.episode_id, self.world, self.observations, parsed, self.state)
+            )
+        self.observations = self.world.step(parsed)
+        self.played += 1
+        self.scene = None
+
+    def outcome(self) -> Outcome:
+        """Returns how the episode went (its final state once `observe` has returned False)."""
+        return Outcome(
+            self.world.step_count, self.reason, self.success, self.success_step, tuple(self.world.transcript)
+        )
+
+
 def run_episode(
     world: Playroom,
     players: dict[str, Player],
@@ -196,30 +267,10 @@ def run_episode(
     `observations` are the reset's (or the previous step's); `episode` is an optional
     `recordings.writer.EpisodeWriter` that receives every step. The caller ends the recording.
     """
-    if observations is None:
-        raise ValueError("run_episode: pass the observations returned by world.reset()")
-    success, success_step, reason, state = None, None, "timeout", None
-    for _ in range(max_steps):
-        scene = world.scene(observations)
-        if judge is not None:
-            done, success, state = judge(scene)
-            if success and success_step is None:
-                success_step = scene.step
-            if done:
-                reason = "success" if success else "failure"
-                break
-        actions = {role: AvatarAction.parse(players[role].act(observations[role], scene)) for role in ROLES}
-        if episode is not None:
-            episode.add_step(step_message(episode_id, world, observations, actions, state))
-        observations = world.step(actions)
-    else:
-        if judge is not None:
-            done, success, state = judge(world.scene(observations))
-            if done:
-                reason = "success" if success else "failure"
-            elif success is None:
-                success = False
-    return Outcome(world.step_count, reason, success, success_step, tuple(world.transcript))
+    run = EpisodeRun(world, max_steps, judge, episode, episode_id, observations)
+    while run.observe():
+        run.step({role: players[role].act(run.observations[role], run.scene) for role in ROLES})
+    return run.outcome()
 
 
 def noop_actions() -> dict[str, AvatarAction]:

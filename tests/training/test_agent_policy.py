@@ -14,7 +14,7 @@ from sim.actions import AvatarAction
 from training.agent.configuration import TINY
 from training.agent.inputs import TextBuffer, steps_since_op
 from training.agent.modeling import Agent
-from training.agent.policy import Policy, load_agent
+from training.agent.policy import Policy, act_batch, load_agent
 
 
 @pytest.fixture(scope="module")
@@ -138,3 +138,43 @@ def test_idle_runs_are_condensed_as_the_training_data_is(world):
 def test_condense_noops_must_keep_a_step():
     with pytest.raises(ValueError, match="condense_noops"):
         Policy(_agent(), condense_noops=0)
+
+
+def test_policies_stepped_together_act_as_each_would_alone(world):
+    """act_batch: one forward for several policies; each row samples its own generator's draws."""
+    agent = _agent(2)
+    rooms = [Playroom(SimConfig(rendered_roles=("solver",))) for _ in range(3)]
+
+    def play(together: bool):
+        policies = [Policy(agent, seed=10 + i) for i in range(3)]
+        observations = [room.reset(seed=i) for i, room in enumerate(rooms)]
+        actions = []
+        for _ in range(8):
+            rows = [obs["solver"] for obs in observations]
+            if together:
+                step = act_batch(policies, rows)
+            else:
+                step = [policy.act(row) for policy, row in zip(policies, rows, strict=True)]
+            actions.append(step)
+            observations = [room.step({"solver": action}) for room, action in zip(rooms, step, strict=True)]
+        return actions, [policy.state for policy in policies]
+
+    alone, alone_states = play(together=False)
+    together, together_states = play(together=True)
+    assert together == alone
+    assert len({a for step in alone for a in step}) > 3  # the rows really act, and differently
+    for mine, theirs in zip(together_states, alone_states, strict=True):
+        torch.testing.assert_close(mine.h, theirs.h)
+        torch.testing.assert_close(mine.c, theirs.c)
+
+
+def test_act_batch_refuses_mismatched_rows(world):
+    obs = world.reset(seed=0)["solver"]
+    one, other = Policy(_agent(), seed=0), Policy(_agent(), seed=0)
+    with pytest.raises(ValueError, match="2 policies but 1 observations"):
+        act_batch([one, Policy(one.agent)], [obs])
+    with pytest.raises(ValueError, match="share one Agent"):
+        act_batch([one, other], [obs, obs])
+    with pytest.raises(ValueError, match="appears twice"):
+        act_batch([one, one], [obs, obs])
+    assert act_batch([], []) == []

@@ -9,6 +9,7 @@ from training.probe_eval import (
     ProbeJob,
     markdown_table,
     play_probe,
+    play_probes,
     run_probes,
     summarise,
     wilson_interval,
@@ -48,3 +49,39 @@ def test_unavailable_solvers_are_refused_clearly(solver):
 def test_a_directory_without_a_checkpoint_is_refused_clearly(tmp_path):
     with pytest.raises(ValueError, match=r"model\.safetensors"):
         run_probes(str(tmp_path), episodes=1, seed=0, workers=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def tiny_checkpoint(tmp_path_factory):
+    import torch
+
+    from training.agent.configuration import TINY
+    from training.agent.modeling import Agent
+    from training.agent.policy import save_agent
+
+    torch.manual_seed(0)
+    agent = Agent(TINY)
+    with torch.no_grad():  # it talks nearly every step, so it answers (wrongly) soon after each question
+        agent.heads.lang_noop[-1].bias.copy_(torch.tensor([-1.5, 1.5]))
+    directory = tmp_path_factory.mktemp("tiny")
+    save_agent(agent, directory)
+    return str(directory)
+
+
+def test_batched_probe_episodes_play_as_each_would_alone(tiny_checkpoint):
+    """A trained solver batched over episodes (refilling finished slots) gives each episode's own result."""
+    jobs = [
+        ProbeJob(kind, i, 0, tiny_checkpoint)
+        for kind, i in [("existence", 0), ("existence", 1), ("count", 2)]
+    ]
+    alone = [play_probe(job) for job in jobs]
+    seen = []
+    assert play_probes(jobs, batch=2, on_result=seen.append) == alone
+    assert sorted(seen, key=lambda r: (r.kind, r.index)) == sorted(alone, key=lambda r: (r.kind, r.index))
+    with pytest.raises(ValueError, match="--batch 0"):
+        play_probes(jobs, batch=0)
+
+
+def test_probe_workers_report_the_same_results(tiny_checkpoint):
+    results = run_probes(tiny_checkpoint, episodes=2, seed=0, workers=2, kinds=["existence"], progress=False)
+    assert results == [play_probe(ProbeJob("existence", i, 0, tiny_checkpoint)) for i in range(2)]

@@ -13,11 +13,15 @@ is always computed (paper: "the motor and language policies always sampled actio
 so its log-probability counts only where its no-op head chose to act.
 
 `PolicyHeads.run` is the one code path for both uses: given actions it scores them (teacher forcing, for
-BC); without, it samples them from a `torch.Generator`.
+BC); without, it samples them from a `torch.Generator`, or from one generator per batch row (`Generators`:
+each row then draws exactly the uniforms it would draw alone at batch 1, so lockstep play of several
+episodes samples what each episode would sample by itself, up to the float error of a batched forward).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import torch
@@ -34,6 +38,10 @@ LOOK_CONDITION = 3
 """(look_op, dx, dy) given to later components."""
 KEY_CONDITION = 1 + MOVES + 1
 """(key_op, one-hot move, grab) given to later components."""
+
+
+Generators = torch.Generator | Sequence[torch.Generator] | None
+"""A sampler: one generator for the batch, one per batch row (in row order), or torch's global one."""
 
 
 def mlp(inputs: int, hidden: int, outputs: int) -> nn.Sequential:
@@ -59,7 +67,20 @@ class HeadOutput(NamedTuple):
     """float (B, T): the value baseline (for later RL)."""
 
 
-def _choose(logits: torch.Tensor, target: torch.Tensor | None, generator: torch.Generator | None):
+def _uniform(shape: tuple[int, ...], generator: Generators, like: torch.Tensor) -> torch.Tensor:
+    """Returns uniform [0, 1) draws of `shape` (batch rows first) from a `Generators` sampler."""
+    if generator is None or isinstance(generator, torch.Generator):
+        return torch.rand(shape, generator=generator, dtype=like.dtype, device=like.device)
+    rows = len(generator)
+    count = math.prod(shape)
+    if rows == 0 or count % rows:
+        raise ValueError(f"generator: {rows} per-row generators for a batch of shape {shape}")
+    per_row = count // rows
+    draws = [torch.rand(per_row, generator=g, dtype=like.dtype, device=like.device) for g in generator]
+    return torch.cat(draws).view(shape)
+
+
+def _choose(logits: torch.Tensor, target: torch.Tensor | None, generator: Generators):
     """Returns (choice int64 (...,), log-prob (...,)) of a target, or of a sample when target is None.
 
     Sampling inverts the cumulative distribution at one uniform draw per choice: the choice is the number
@@ -69,7 +90,7 @@ def _choose(logits: torch.Tensor, target: torch.Tensor | None, generator: torch.
     log_p = F.log_softmax(logits.float(), dim=-1)  # (..., K)
     if target is None:
         cdf = log_p.detach().exp().cumsum(-1)  # (..., K)
-        u = torch.rand((*cdf.shape[:-1], 1), generator=generator, dtype=cdf.dtype, device=cdf.device)
+        u = _uniform((*cdf.shape[:-1], 1), generator, cdf)
         target = (cdf <= u * cdf[..., -1:]).sum(-1).clamp_max(cdf.shape[-1] - 1)
     return target, log_p.gather(-1, target.unsqueeze(-1)).squeeze(-1)
 
@@ -87,7 +108,7 @@ class LookHead(nn.Module):
         nn.init.zeros_(self.out.weight)
         nn.init.zeros_(self.out.bias)
 
-    def forward(self, x: torch.Tensor, target: torch.Tensor | None, generator: torch.Generator | None):
+    def forward(self, x: torch.Tensor, target: torch.Tensor | None, generator: Generators):
         """Returns (choices (..., L), log-prob (...,), logits (..., L, 9)) for inputs (..., inputs)."""
         lead = x.shape[:-1]
         hidden = self.mlp(x.reshape(-1, x.shape[-1]))  # (N, hidden)
@@ -147,7 +168,7 @@ class PolicyHeads(nn.Module):
         step_features: torch.Tensor,
         spoke: torch.Tensor,
         actions: AgentActions | None = None,
-        generator: torch.Generator | None = None,
+        generator: Generators = None,
     ) -> HeadOutput:
         """Scores `actions` (teacher forcing) or, when None, samples them; core (B, T, C)."""
         given = actions is not None

@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from training.agent.configuration import AgentConfig
-from training.agent.heads import HeadOutput, PolicyHeads
+from training.agent.heads import Generators, HeadOutput, PolicyHeads
 from training.agent.inputs import PAD_ID, AgentActions, AgentInputs
 
 
@@ -233,7 +233,7 @@ class Agent(nn.Module):
         output: AgentOutput,
         inputs: AgentInputs,
         actions: AgentActions | None = None,
-        generator: torch.Generator | None = None,
+        generator: Generators = None,
     ) -> HeadOutput:
         """Scores `actions` (BC) or samples actions from the heads."""
         return self.heads.run(output.core, inputs.step_features, inputs.spoke, actions, generator)

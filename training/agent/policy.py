@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -42,8 +43,9 @@ from safetensors.torch import load_model, save_model
 from sim import language
 from sim.actions import AvatarAction
 from training.agent.configuration import AgentConfig
+from training.agent.heads import HeadOutput
 from training.agent.inputs import PAD_ID, AgentInputs, TextBuffer, log_step_features
-from training.agent.modeling import Agent
+from training.agent.modeling import Agent, AgentState
 
 if TYPE_CHECKING:
     from sim.scene import SceneState
@@ -103,8 +105,8 @@ def file_sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def internals(heads) -> dict[str, float | tuple[float, ...]]:
-    """Returns a batch-1 step's head outputs as named numbers for viewers.
+def internals(heads: HeadOutput, row: int = 0) -> dict[str, float | tuple[float, ...]]:
+    """Returns one batch row of a step's head outputs as named numbers for viewers.
 
     "move_probs" (9, in `sim.actions` move order), "grab_prob" (toggle), "look_noop_prob", "key_noop_prob"
     (the motor no-ops) and "lang_noop_prob" (the language no-op; index 0 of a no-op head is "no-op",
@@ -112,7 +114,7 @@ def internals(heads) -> dict[str, float | tuple[float, ...]]:
     """
 
     def probs(name: str) -> torch.Tensor:
-        return torch.softmax(heads.logits[name][0, 0].float(), -1)
+        return torch.softmax(heads.logits[name][row, 0].float(), -1)
 
     out: dict[str, float | tuple[float, ...]] = {
         "move_probs": tuple(float(p) for p in probs("move")),
@@ -120,7 +122,7 @@ def internals(heads) -> dict[str, float | tuple[float, ...]]:
     }
     for name in ("look_noop", "key_noop", "lang_noop"):
         out[f"{name}_prob"] = float(probs(name)[0])
-    out["value"] = float(heads.value[0, 0])
+    out["value"] = float(heads.value[row, 0])
     return out
 
 
@@ -174,9 +176,13 @@ class Policy:
         self.last_internals: dict[str, float | tuple[float, ...]] = {}
         """What the heads gave for the last `act` (viewers plot it): see `internals`."""
 
-    @torch.inference_mode()  # no autograd bookkeeping at all: ~1 ms of a ~11 ms step here
     def act(self, observation: AvatarObservation, scene: SceneState | None = None) -> AvatarAction:
         """Returns this step's action; `scene` (privileged) is not used."""
+        return act_batch([self], [observation])[0]
+
+    def _inputs(self, observation: AvatarObservation) -> tuple[AgentInputs, bool]:
+        """Checks an observation and takes in its heard text; returns its batch-1 inputs and whether it
+        heard something."""
         config = self.config
         rgb = observation.rgb
         if rgb is None:
@@ -198,29 +204,69 @@ class Policy:
             spoke=torch.tensor([[self.spoke]]),
             first=torch.tensor([[self.first]]),
         )
-        output = self.agent(inputs, self.state)
-        heads = self.agent.policy(output, inputs, generator=self.generator)
-        sampled = heads.actions
-        self.last_internals = internals(heads)
+        return inputs, heard
 
-        look_op, key_op, lang_op = (bool(getattr(sampled, k)[0, 0]) for k in ("look_op", "key_op", "lang_op"))
-        move, grab = int(sampled.move[0, 0]) if key_op else 0, bool(sampled.grab[0, 0]) and key_op
-        dx, dy = (float(v) for v in sampled.look[0, 0].clamp(-1.0, 1.0)) if look_op else (0.0, 0.0)
+    def _take(self, heads: HeadOutput, state: AgentState, row: int, heard: bool) -> AvatarAction:
+        """Turns row `row` of a step's sampled heads (and the memory `state` after it) into this policy's
+        action, keeping the memory and counters unless the step is one the data condenses away."""
+        sampled = heads.actions
+        self.last_internals = internals(heads, row)
+        look_op, key_op, lang_op = (
+            bool(getattr(sampled, k)[row, 0]) for k in ("look_op", "key_op", "lang_op")
+        )
+        move, grab = int(sampled.move[row, 0]) if key_op else 0, bool(sampled.grab[row, 0]) and key_op
+        dx, dy = (float(v) for v in sampled.look[row, 0].clamp(-1.0, 1.0)) if look_op else (0.0, 0.0)
         idle = not (move or grab or dx or dy or lang_op or heard)
         if idle and self.condense_noops is not None and self.idle_run >= self.condense_noops:
             # A step the training data never shows: sample from it, remember nothing (pending words were
             # flushed on the run's first step).
             return AvatarAction()
         self.idle_run = self.idle_run + 1 if idle else 0
-        self.state, self.first = output.state, False
+        self.state = AgentState(state.h[row : row + 1], state.c[row : row + 1])
+        self.first = False
         # The counters count what the environment saw, as `training.agent.data` counts the recorded actions.
         self.counts = np.where([bool(dx or dy), bool(move or grab), lang_op], 0, self.counts + 1)
-        word = int(sampled.word[0, 0]) if lang_op else PAD_ID
+        word = int(sampled.word[row, 0]) if lang_op else PAD_ID
         self.prev_word = word
         say = ""
         if lang_op:
             self.spoke = True
             self.pending.append(word)
-        if self.pending and (not lang_op or len(self.pending) >= config.text_tokens):
+        if self.pending and (not lang_op or len(self.pending) >= self.config.text_tokens):
             say, self.pending = language.decode(self.pending), []
         return AvatarAction(move=move, look=(dx, dy), grab=grab, say=say)
+
+
+@torch.inference_mode()  # no autograd bookkeeping at all: ~1 ms of a ~11 ms step here
+def act_batch(policies: Sequence[Policy], observations: Sequence[AvatarObservation]) -> list[AvatarAction]:
+    """Steps several policies of one agent together and returns each one's action.
+
+    One forward pass over the batch; each row samples from its own policy's generator the uniforms it
+    would draw alone, so every policy acts as its own `act` would (lockstep play of several episodes, e.g.
+    `training.probe_eval`), up to the float error of a batched forward: a sample can differ only where a
+    draw falls within that error of a category boundary.
+    """
+    if len(policies) != len(observations):
+        raise ValueError(f"act_batch: {len(policies)} policies but {len(observations)} observations")
+    if not policies:
+        return []
+    agent = policies[0].agent
+    if any(policy.agent is not agent for policy in policies):
+        raise ValueError("act_batch: the policies must share one Agent (load_policy's policies do)")
+    if len(set(map(id, policies))) != len(policies):
+        raise ValueError("act_batch: a policy appears twice; each row is one policy's step")
+    rows = [policy._inputs(obs) for policy, obs in zip(policies, observations, strict=True)]
+    if len(rows) == 1:
+        inputs = rows[0][0]
+        state = policies[0].state
+        generator: torch.Generator | list[torch.Generator] = policies[0].generator
+    else:
+        inputs = AgentInputs(*(torch.cat(field) for field in zip(*(r[0] for r in rows), strict=True)))
+        state = AgentState(*(torch.cat(field) for field in zip(*(p.state for p in policies), strict=True)))
+        generator = [policy.generator for policy in policies]
+    output = agent(inputs, state)
+    heads = agent.policy(output, inputs, generator=generator)
+    return [
+        policy._take(heads, output.state, row, heard)
+        for row, (policy, (_, heard)) in enumerate(zip(policies, rows, strict=True))
+    ]
