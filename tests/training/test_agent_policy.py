@@ -178,3 +178,23 @@ def test_act_batch_refuses_mismatched_rows(world):
     with pytest.raises(ValueError, match="appears twice"):
         act_batch([one, one], [obs, obs])
     assert act_batch([], []) == []
+
+
+def test_a_checkpoint_rewritten_in_place_is_loaded_afresh(tmp_path):
+    """load_policy caches weights per directory and version: a rewritten checkpoint (the GAIL probe actor
+    saves each agent version into one directory) is played, not the first version loaded."""
+    import time
+
+    from training.agent.policy import save_agent
+    from training.policies import load_policy
+
+    save_agent(_agent(0), tmp_path)
+    first = load_policy(str(tmp_path))
+    assert load_policy(str(tmp_path)).agent is first.agent  # read once, shared (act_batch needs that)
+    time.sleep(0.05)  # a later modification time even on coarse filesystem clocks
+    sha = save_agent(_agent(1), tmp_path)
+    second = load_policy(str(tmp_path))
+    assert second.checkpoint_sha256 == sha != first.checkpoint_sha256
+    expected = _agent(1).state_dict()
+    for name, tensor in second.agent.state_dict().items():
+        torch.testing.assert_close(tensor, expected[name], rtol=0, atol=0)

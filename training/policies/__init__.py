@@ -9,7 +9,7 @@ Loading imports torch, so callers import this module only when a trained policy 
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -46,11 +46,16 @@ def load_policy(name: str, seed: int = 0, role: str = "solver"):
     """Returns a fresh `training.agent.policy.Policy` (its own memory and sampler) for a name or directory.
 
     `role` picks which bundled checkpoint `default` means; a setter still needs `Policy.reset(prompt=...)`.
-    The weights are read once per process and shared by every policy made from them.
+    The weights are read once per process (again when the file changes) and shared by every policy made
+    from them, so `training.agent.policy.act_batch` can step those policies together.
     """
     from training.agent.policy import Policy
 
-    agent, sha = _agent(str(policy_dir(name, role).resolve()))
+    directory = policy_dir(name, role).resolve()
+    weights = (directory / "model.safetensors").stat()
+    # Keyed by the weights file's stamp too: a directory rewritten in place (the GAIL probe actor saves
+    # each new agent version into one directory) must not go on playing the first version it loaded.
+    agent, sha = _agent(str(directory), (weights.st_mtime_ns, weights.st_size, weights.st_ino))
     return Policy(agent, checkpoint_sha256=sha, seed=seed)
 
 
@@ -74,8 +79,9 @@ def _provenance_prompts(path: str, stamp: int) -> tuple[str, ...] | None:
     return tuple(prompts) if prompts else None
 
 
-@cache
-def _agent(directory: str):
+@lru_cache(maxsize=4)
+def _agent(directory: str, stamp: tuple[int, int, int]):
+    """Reads a checkpoint once per version of its weights file (the few newest stay in memory)."""
     from training.agent.policy import load_agent
 
     agent, sha = load_agent(directory)

@@ -384,12 +384,11 @@ class ProbeActor:
 
 def probe_scores(solver: str, episodes: int, seed: int) -> dict[str, float]:
     """Returns the success rate of each of the six probe tasks for a checkpoint directory."""
-    from training.probe_eval import PROBE_KINDS, ProbeJob, play_probe
+    from training.probe_eval import PROBE_KINDS, ProbeJob, play_probes
 
-    return {
-        kind: float(np.mean([play_probe(ProbeJob(kind, i, seed, solver)).success for i in range(episodes)]))
-        for kind in PROBE_KINDS
-    }
+    jobs = [ProbeJob(kind, i, seed, solver) for kind in PROBE_KINDS for i in range(episodes)]
+    results = play_probes(jobs)  # batched over episodes: one forward per step for all of them
+    return {kind: float(np.mean([r.success for r in results if r.kind == kind])) for kind in PROBE_KINDS}
 
 
 def _wait_started(actors: list, timeout_s: float) -> None:
