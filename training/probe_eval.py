@@ -260,6 +260,7 @@ def run_probes(
                     pass
             for share in shares:
                 results.extend(share.get())  # re-raises a worker's exception
+        bar.update(len(results) - bar.n)  # the last few results' notes may still be in the queue
     bar.close()
     return sorted(results, key=lambda r: (PROBE_KINDS.index(r.kind), r.index))
 
