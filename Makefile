@@ -100,11 +100,11 @@ bundled-setter: $(STAMP)
 	$(BIN)/python tools/bundle_policy.py $(SETTER_RUN)/checkpoints/$$(cat $(SETTER_RUN)/checkpoints/last) \
 		--role setter --setter-metrics $(SETTER_RUN)/setter.json --prompts $(DEMO_PROMPTS)
 
-# The equal wall-clock table (README "Interactive training"): B·A, BG, BG·A, BGR·A, G·A and B·A + DAgger each
-# fine-tune the bundled policy for 15 minutes on 300 fresh demonstrations, then play the probe tasks (~17 min
-# each). ~3.2 h on 2 cores.
+# The equal wall-clock table (README "Interactive training"): B·A, BG, BG·A, BGR·A, G·A, B·A + DAgger and BGR·A
+# with 4 rooms per actor each fine-tune the bundled policy for 15 minutes on 300 fresh demonstrations, then
+# play the probe tasks (~10 min each, batched). ~3 h on 2 cores.
 FINETUNE_ARMS := finetune_ba_small finetune_bg_small finetune_bga_small finetune_bgra_small finetune_ga_small \
-	finetune_dagger_small
+	finetune_dagger_small finetune_bgra4_small
 finetune-table: $(STAMP)
 	$(call demos,runs/demos3,300,14)
 	for arm in $(FINETUNE_ARMS); do OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train \

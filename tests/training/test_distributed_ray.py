@@ -90,9 +90,12 @@ def test_gail_without_bc_trains_both_learners(session, tmp_path):
     # stopped the actors, and the agent learner, 2 unrolls a step, starved before step 4: the job hung.
     from training.rl.distributed import train_gail
 
+    # Its actors also play 2 rooms each (actor_envs): every round leaves a second unroll waiting on the full
+    # queue, and the job still finishes.
     config = _config(
-        session, tmp_path / "run", bc=False, setter_replay=0.0, variant="B", queue_size=1, steps=4
-    )
+        session, tmp_path / "run", bc=False, setter_replay=0.0, variant="B", queue_size=1, steps=4,
+        actor_envs=2,
+    )  # fmt: skip
     result = train_gail(config)
     assert [line["step"] for line in result["agent"]] == [1, 2, 3, 4]
     assert [line["step"] for line in result["reward_model"]] == [1, 2, 3, 4]

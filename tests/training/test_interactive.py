@@ -88,6 +88,40 @@ def test_setter_replay_rebuilds_the_room_and_replays_the_setter(episodes):
     actor.close()
 
 
+def _actor_unrolls(envs, count, episodes=None):
+    torch.manual_seed(0)
+    agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
+    config = ActorConfig(unroll=T, episode_steps=8, seed=3, envs=envs, setter_replay=episodes is not None)
+    actor = OnlineActor(config, agent, model, episodes)
+    out = [actor.unroll() for _ in range(count)]
+    actor.close()
+    return agent, out
+
+
+@pytest.mark.parametrize("replay", [False, True], ids=["interactive", "setter-replay"])
+def test_an_actor_plays_several_rooms_in_one_batch(episodes, replay):
+    """envs rooms side by side: each round gives one unroll per room, each room's unrolls chain, every row
+    is recorded as its own policy acted, and room 0 plays what a one-room actor plays."""
+    demos = episodes if replay else None
+    agent, out = _actor_unrolls(3, 6, demos)
+    _, alone = _actor_unrolls(1, 2, demos)
+    for room in range(3):
+        first, second = out[room], out[room + 3]
+        for key in ("rgb", "other", "prev_word", "step_features", "first"):
+            np.testing.assert_array_equal(first[key][T], second[key][0])
+    assert not np.array_equal(out[0]["rgb"], out[1]["rgb"])  # the rooms differ
+    for key in ("rgb", "move", "look", "word", "first"):  # room 0 is the one-room actor's room
+        np.testing.assert_array_equal(out[0][key], alone[0][key])
+        np.testing.assert_array_equal(out[3][key], alone[1][key])
+    batch = stack_unrolls(out[:3])
+    heads = agent.policy(agent(batch.inputs, batch.state), batch.inputs, _pad_actions(batch.actions))
+    torch.testing.assert_close(action_log_prob(heads)[:, :T], batch.behaviour_log_prob, rtol=0, atol=1e-5)
+    _, again = _actor_unrolls(3, 6, demos)
+    for mine, theirs in zip(out, again, strict=True):  # deterministic in the seed
+        for key in mine:
+            np.testing.assert_array_equal(mine[key], theirs[key])
+
+
 def _bc_batch(episodes, batch):
     dataset = UnrollDataset(episodes, UnrollConfig(length=T, role="solver"))
     items = [dataset[i % len(dataset)] for i in range(batch)]
@@ -164,3 +198,13 @@ def test_the_ablation_configs_are_the_papers_agents(name):
     }[name]
     got = (config.bc, config.rl, config.setter_replay, agent.lm_weight > 0, disc.lm_weight > 0, config.dagger)
     assert got == expected
+
+
+def test_the_batched_actor_arm_is_bgra_with_four_rooms_per_actor():
+    base = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small.yaml").to_dict()
+    arm = GailTrainConfig.from_yaml("configs/train/finetune_bgra4_small.yaml").to_dict()
+    differ = {k: (base[k], arm[k]) for k in base if base[k] != arm[k]}
+    assert differ == {
+        "out": ("runs/finetune_bgra_small", "runs/finetune_bgra4_small"),
+        "actor_envs": (1, 4),
+    }

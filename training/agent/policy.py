@@ -34,7 +34,7 @@ import hashlib
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import torch
@@ -237,7 +237,15 @@ class Policy:
         return AvatarAction(move=move, look=(dx, dy), grab=grab, say=say)
 
 
-@torch.inference_mode()  # no autograd bookkeeping at all: ~1 ms of a ~11 ms step here
+class BatchStep(NamedTuple):
+    """What one `step_batch` fed the network and what its heads gave, one row per policy (B, 1, ...)."""
+
+    inputs: AgentInputs
+    state: AgentState
+    """The memory before the step (B, layers, H)."""
+    heads: HeadOutput
+
+
 def act_batch(policies: Sequence[Policy], observations: Sequence[AvatarObservation]) -> list[AvatarAction]:
     """Steps several policies of one agent together and returns each one's action.
 
@@ -246,10 +254,19 @@ def act_batch(policies: Sequence[Policy], observations: Sequence[AvatarObservati
     `training.probe_eval`), up to the float error of a batched forward: a sample can differ only where a
     draw falls within that error of a category boundary.
     """
+    return step_batch(policies, observations)[0]
+
+
+@torch.inference_mode()  # no autograd bookkeeping at all: ~1 ms of a ~11 ms step here
+def step_batch(
+    policies: Sequence[Policy], observations: Sequence[AvatarObservation]
+) -> tuple[list[AvatarAction], BatchStep | None]:
+    """`act_batch`, also returning the batch's network inputs, memory and heads (online RL actors record
+    them; None for no policies)."""
     if len(policies) != len(observations):
         raise ValueError(f"act_batch: {len(policies)} policies but {len(observations)} observations")
     if not policies:
-        return []
+        return [], None
     agent = policies[0].agent
     if any(policy.agent is not agent for policy in policies):
         raise ValueError("act_batch: the policies must share one Agent (load_policy's policies do)")
@@ -266,7 +283,8 @@ def act_batch(policies: Sequence[Policy], observations: Sequence[AvatarObservati
         generator = [policy.generator for policy in policies]
     output = agent(inputs, state)
     heads = agent.policy(output, inputs, generator=generator)
-    return [
+    actions = [
         policy._take(heads, output.state, row, heard)
         for row, (policy, (_, heard)) in enumerate(zip(policies, rows, strict=True))
     ]
+    return actions, BatchStep(inputs, state, heads)

@@ -5,7 +5,8 @@
 - `actor_env_steps_per_s`: an interactive actor (`OnlineActor`: the agent as setter and solver in a
   rendered room, one forward pass each per step, the reward model once per unroll) in solver steps per second,
   on one torch thread as the Ray actors run (batch-1 steps on two threads contending with other processes
-  ran 50x slower here);
+  ran 50x slower here); `actor_env_steps_per_s_batched` the same for an actor playing `envs` rooms side by
+  side (`ActorConfig.envs`, its agent steps batched), measured in the same run;
 - `learner_samples_per_s`: the agent learner step on a BC batch plus an RL batch (2 x B unrolls of T),
   forward and backward, in frames per second; and `reward_learner_samples_per_s` likewise for the reward
   model's demonstration plus agent batch.
@@ -38,17 +39,17 @@ from training.rl.interactive import (
 )
 
 
-def run(quick: bool = False, preset: str = "small", learner_threads: int = 1) -> dict:
+def run(quick: bool = False, preset: str = "small", learner_threads: int = 1, envs: int = 4) -> dict:
     """Returns the interactive-training numbers (see the module docstring); the caller's thread count is
     restored afterwards."""
     caller_threads = torch.get_num_threads()
     try:
-        return _run(quick, preset, learner_threads)
+        return _run(quick, preset, learner_threads, envs)
     finally:
         torch.set_num_threads(caller_threads)
 
 
-def _run(quick: bool, preset: str, learner_threads: int) -> dict:
+def _run(quick: bool, preset: str, learner_threads: int, envs: int) -> dict:
     torch.manual_seed(0)
     T, B = (10, 2) if quick else (50, 4)
     repeats = 2 if quick else 3
@@ -63,6 +64,7 @@ def _run(quick: bool, preset: str, learner_threads: int) -> dict:
         unrolls.append(actor.unroll())
         times.append(time.perf_counter() - start)
     actor.close()
+    batched = _batched_actor_steps_per_s(agent, model, T, repeats, envs)
     torch.set_num_threads(learner_threads)
     online = stack_unrolls(unrolls[:B])
     bc = random_batch(config, B, T, torch.Generator().manual_seed(0))
@@ -76,6 +78,8 @@ def _run(quick: bool, preset: str, learner_threads: int) -> dict:
     return {
         "interactive_preset": preset,
         "actor_env_steps_per_s": T / statistics.median(times),
+        "actor_env_steps_per_s_batched": batched,
+        "interactive_actor_envs_batched": envs,
         "learner_samples_per_s": 2 * B * T / learner,
         "reward_learner_samples_per_s": 2 * B * T / rm,
         "interactive_unroll": T,
@@ -83,6 +87,21 @@ def _run(quick: bool, preset: str, learner_threads: int) -> dict:
         "interactive_actor_threads": 1,
         "interactive_learner_threads": learner_threads,
     }
+
+
+def _batched_actor_steps_per_s(agent, model, T: int, repeats: int, envs: int) -> float:
+    """Solver steps per second of an actor playing `envs` rooms side by side (one round: T steps in each)."""
+    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=10 * T, envs=envs), agent, model)
+    for _ in range(envs):
+        actor.unroll()  # warm-up round
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(envs):
+            actor.unroll()
+        times.append(time.perf_counter() - start)
+    actor.close()
+    return envs * T / statistics.median(times)
 
 
 def _median_time(step, repeats: int) -> float:

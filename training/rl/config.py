@@ -74,6 +74,9 @@ class GailTrainConfig:
     `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted)."""
     online_actors: int = 2
     """Interactive plus setter-replay actors."""
+    actor_envs: int = 1
+    """Rooms each online actor plays side by side, its agent steps batched (`ActorConfig.envs`; the paper's
+    actor plays one)."""
     dataset_actors: int = 1
     """Actors that cut demonstration unrolls into BC and reward-model batches."""
     probe_every: int = 0
@@ -111,6 +114,7 @@ class GailTrainConfig:
             "unroll",
             "episode_steps",
             "online_actors",
+            "actor_envs",
             "dataset_actors",
             "probe_episodes",
             "queue_size",

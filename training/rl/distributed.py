@@ -176,6 +176,7 @@ class OnlineRayActor:
             setter_replay=setter_replay,
             dagger=config.dagger,
             seed=config.seed * 1000 + index,
+            envs=config.actor_envs,
         )
         torch.manual_seed(config.seed)
         agent = Agent(make_config(config.preset, config.variant, **config.agent))

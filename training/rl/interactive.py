@@ -33,7 +33,7 @@ from training.agent.heads import action_entropy, action_log_prob
 from training.agent.inputs import PAD_ID, AgentActions, AgentInputs, actions_from_arrays
 from training.agent.losses import LANGUAGE_TERMS, MOTOR_TERMS, Batch, behavioural_cloning, compute_losses
 from training.agent.modeling import Agent, AgentState
-from training.agent.policy import Policy
+from training.agent.policy import Policy, step_batch
 from training.rl.discriminator import DiscInputs, Discriminator, RewardModel, discriminator_losses
 from training.rl.vtrace import ENTROPY_COST, GAMMA, actor_critic_losses, discounts_from_first
 
@@ -59,39 +59,16 @@ class ActorConfig:
     """Label the agent's own solver states with a scripted expert's actions."""
     seed: int = 0
     """Seeds rooms, prompts, demonstration choice and the agent's sampling."""
+    envs: int = 1
+    """Rooms the actor plays side by side: every agent step of all of them (solvers and agent setters) is
+    one batched forward (`training.agent.policy.step_batch`), and each T steps give `envs` unrolls.
+    Batch-1 inference is most of an actor's step on a CPU; one room is the paper's actor."""
 
     def __post_init__(self) -> None:
-        for name in ("unroll", "episode_steps"):
+        for name in ("unroll", "episode_steps", "envs"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"ActorConfig.{name}: {value!r}; need a positive integer")
-
-
-class _Recorder:
-    """Stands in for the `Agent` inside a `Policy` and keeps what the policy fed it and sampled each step."""
-
-    def __init__(self, agent: Agent) -> None:
-        self.agent, self.config = agent, agent.config
-        self.inputs: AgentInputs | None = None
-        self.state: AgentState | None = None
-        self.actions: AgentActions | None = None
-        self.log_prob: float = 0.0
-
-    def eval(self) -> _Recorder:
-        self.agent.eval()
-        return self
-
-    def initial_state(self, batch: int) -> AgentState:
-        return self.agent.initial_state(batch)
-
-    def __call__(self, inputs: AgentInputs, state: AgentState):
-        self.inputs, self.state = inputs, state
-        return self.agent(inputs, state)
-
-    def policy(self, output, inputs, actions=None, generator=None):
-        heads = self.agent.policy(output, inputs, actions, generator)
-        self.actions, self.log_prob = heads.actions, float(action_log_prob(heads)[0, 0])
-        return heads
 
 
 class SetterReplay:
@@ -142,37 +119,26 @@ class _ExpertLabels:
         return action.move, action.look, action.grab, word
 
 
-class OnlineActor:
-    """An interactive (or setter-replay) actor: one room, the agent as solver, the reward model."""
+class _Room:
+    """One room of an online actor: its world, the agent as solver (and as setter, or a replayed setter),
+    the DAgger expert, and the solver steps recorded since the last unroll was cut."""
 
-    def __init__(
-        self,
-        config: ActorConfig,
-        agent: Agent,
-        reward_model: Discriminator,
-        demonstrations: list[EpisodeReader] | None = None,
-    ) -> None:
+    def __init__(self, config: ActorConfig, index: int, agent: Agent, demonstrations: list) -> None:
         from sim import Playroom, SimConfig
 
-        if config.setter_replay and not demonstrations:
-            raise ValueError("ActorConfig.setter_replay: needs demonstrations (recorded episodes) to replay")
-        self.config, self.agent = config, agent
-        self.reward_model = RewardModel(reward_model)
-        self.demonstrations = demonstrations or []
-        seq = np.random.SeedSequence([config.seed, 0x5E77E5])
+        self.config, self.demonstrations = config, demonstrations
+        # Room 0 is seeded as the one-room actor always was; the others from their index.
+        seq = np.random.SeedSequence([config.seed, 0x5E77E5] + ([index] if index else []))
         self.rng = np.random.default_rng(seq)
         self.world = Playroom(SimConfig())
-        self.recorder = _Recorder(agent)
-        self.solver = Policy(self.recorder, seed=config.seed, condense_noops=None)  # type: ignore[arg-type]
+        self.solver = Policy(agent, seed=config.seed, condense_noops=None)
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = _ExpertLabels(np.random.default_rng(seq.spawn(1)[0])) if config.dagger else None
         self.steps: list[dict] = []
-        self.episodes = 0
         self.episode_return = 0.0
-        self.returns: list[float] = []
-        self._new_episode()
+        self.new_episode()
 
-    def _new_episode(self) -> None:
+    def new_episode(self) -> None:
         from sim.prompts import sample_prompt
         from sim.sampling import sample_room
 
@@ -192,44 +158,84 @@ class OnlineActor:
             self.expert.reset()
         self.episode_step = 0
 
+
+class OnlineActor:
+    """An interactive (or setter-replay) actor: `envs` rooms, the agent as solver, the reward model."""
+
+    def __init__(
+        self,
+        config: ActorConfig,
+        agent: Agent,
+        reward_model: Discriminator,
+        demonstrations: list[EpisodeReader] | None = None,
+    ) -> None:
+        if config.setter_replay and not demonstrations:
+            raise ValueError("ActorConfig.setter_replay: needs demonstrations (recorded episodes) to replay")
+        self.config, self.agent = config, agent
+        self.reward_model = RewardModel(reward_model)
+        self.rooms = [_Room(config, i, agent, demonstrations or []) for i in range(config.envs)]
+        self.ready: list[dict[str, np.ndarray]] = []
+        self.episodes = 0
+        self.returns: list[float] = []
+
+    @property
+    def world(self):
+        """The first room's world."""
+        return self.rooms[0].world
+
     def set_weights(self, agent: dict[str, torch.Tensor], reward_model: dict[str, torch.Tensor]) -> None:
         """Loads new parameters (at the start of an unroll, as the paper's actors sync)."""
         self.agent.load_state_dict(agent)
         self.reward_model.model.load_state_dict(reward_model)
 
-    def _step(self) -> dict:
-        """Plays one step; returns the solver's record of it."""
-        scene = self.world.scene(self.observations)
-        solver_action = self.solver.act(self.observations["solver"], scene)
-        r = self.recorder
-        record = {k: getattr(r.inputs, k)[0, 0].numpy() for k in INPUT_KEYS}
-        record.update({k: getattr(r.actions, k)[0, 0].numpy() for k in ACTION_KEYS})
-        record["behaviour_log_prob"] = np.float32(r.log_prob)
-        record["h"], record["c"] = r.state.h[0].numpy(), r.state.c[0].numpy()
-        if self.expert is not None:
-            move, look, grab, word = self.expert.label(self.observations["solver"], scene)
-            record.update(
-                expert_move=np.int64(move),
-                expert_look=np.asarray(look, np.float32),
-                expert_grab=np.bool_(grab),
-                expert_word=np.int64(word),
-            )
-        setter_action = self.setter.act(self.observations["setter"], scene)
-        self.observations = self.world.step({"setter": setter_action, "solver": solver_action})
-        self.episode_step += 1
-        if self.episode_step >= self.limit:
-            self.episodes += 1
-            self._new_episode()
-        return record
+    def _step(self) -> None:
+        """Plays one step in every room, the agent's rows in one forward; records each solver's step."""
+        rooms = self.rooms
+        scenes = [room.world.scene(room.observations) for room in rooms]
+        setters = [room for room in rooms if room.setter is room.setter_policy]
+        policies = [room.solver for room in rooms] + [room.setter_policy for room in setters]
+        observations = [room.observations["solver"] for room in rooms]
+        observations += [room.observations["setter"] for room in setters]
+        actions, batch = step_batch(policies, observations)
+        log_prob = action_log_prob(batch.heads)[:, 0]
+        setter_actions = dict(zip(map(id, setters), actions[len(rooms) :], strict=True))
+        for row, (room, scene) in enumerate(zip(rooms, scenes, strict=True)):
+            record = {k: getattr(batch.inputs, k)[row, 0].numpy() for k in INPUT_KEYS}
+            record.update({k: getattr(batch.heads.actions, k)[row, 0].numpy() for k in ACTION_KEYS})
+            record["behaviour_log_prob"] = np.float32(log_prob[row])
+            record["h"], record["c"] = batch.state.h[row].numpy(), batch.state.c[row].numpy()
+            if room.expert is not None:
+                move, look, grab, word = room.expert.label(room.observations["solver"], scene)
+                record.update(
+                    expert_move=np.int64(move),
+                    expert_look=np.asarray(look, np.float32),
+                    expert_grab=np.bool_(grab),
+                    expert_word=np.int64(word),
+                )
+            room.steps.append(record)
+            if id(room) in setter_actions:
+                setter_action = setter_actions[id(room)]
+            else:
+                setter_action = room.setter.act(room.observations["setter"], scene)
+            room.observations = room.world.step({"setter": setter_action, "solver": actions[row]})
+            room.episode_step += 1
+            if room.episode_step >= room.limit:
+                self.episodes += 1
+                room.new_episode()
 
     def unroll(self) -> dict[str, np.ndarray]:
-        """Plays until T + 1 solver steps are recorded; returns them stacked, rewards filled in."""
+        """Returns the next unroll of T + 1 solver steps, rewards filled in; every room plays T steps
+        whenever none is left, so `envs` unrolls come from each round."""
+        if not self.ready:
+            T = self.config.unroll
+            while len(self.rooms[0].steps) < T + 1:
+                self._step()
+            self.ready = [self._cut(room) for room in self.rooms]
+        return self.ready.pop(0)
+
+    def _cut(self, room: _Room) -> dict[str, np.ndarray]:
         T = self.config.unroll
-        if not self.steps:
-            self.steps.append(self._step())
-        while len(self.steps) < T + 1:
-            self.steps.append(self._step())
-        steps, self.steps = self.steps, self.steps[T:]  # the bootstrap step starts the next unroll
+        steps, room.steps = room.steps, room.steps[T:]  # the bootstrap step starts the next unroll
         out = {k: np.stack([s[k] for s in steps]) for k in steps[0]}
         for k in (*ACTION_KEYS, "behaviour_log_prob") + tuple(k for k in out if k.startswith("expert_")):
             out[k] = out[k][:T]
@@ -237,14 +243,15 @@ class OnlineActor:
         rewards = self.reward_model.rewards(disc_inputs(_to_torch(out, batch=True), T))[0].numpy()
         out["reward"] = rewards.astype(np.float32)
         for first, reward in zip(out["first"][:T], rewards, strict=True):
-            if first and self.episode_return:
-                self.returns.append(self.episode_return)
-                self.episode_return = 0.0
-            self.episode_return += float(reward)
+            if first and room.episode_return:
+                self.returns.append(room.episode_return)
+                room.episode_return = 0.0
+            room.episode_return += float(reward)
         return out
 
     def close(self) -> None:
-        self.world.close()
+        for room in self.rooms:
+            room.world.close()
 
 
 def _to_torch(unroll: dict[str, np.ndarray], batch: bool = False) -> dict[str, torch.Tensor]:
