@@ -200,7 +200,8 @@ class OnlineRayActor:
         import ray
 
         while not ray.get(server.status.remote())[0]:
-            self._sync(server)
+            if not self.actor.ready:  # new weights between rounds: a round's unrolls share one version
+                self._sync(server)
             unroll = self.actor.unroll()
             unroll["agent_version"] = np.int64(self.versions["agent"])
             self.steps += self.actor.config.unroll
