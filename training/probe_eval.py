@@ -82,6 +82,8 @@ def needs_pixels(name: str) -> bool:
     return name not in ("scripted", "random")
 
 
+PLAY_ORDER = ("lift", "position", "go", "colour", "existence", "count")
+"""The order `run_probes` plays the kinds in (results come back in PROBE_KINDS order)."""
 BATCH = 8
 """Probe episodes a worker plays side by side when the solver is a trained policy (`--batch`): one batched
 forward serves them all (batch-1 inference was ~78% of a probe step; measured in `bench_probes`)."""
@@ -238,6 +240,9 @@ def run_probes(
         raise ValueError(f"--batch {batch}; need at least 1")
     make_solver(solver, np.random.default_rng(0))  # fail fast, before any process starts
     jobs = [ProbeJob(kind, i, seed, solver, held_out) for i in range(episodes) for kind in kinds]
+    # Longest first: motor tasks a solver fails run to their ~2 min deadline, questions end at the answer;
+    # starting the long ones first keeps the batches full until the end.
+    jobs.sort(key=lambda job: (PLAY_ORDER.index(job.kind), job.index))
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     bar = _progress(len(jobs), progress)
     if workers == 1:
