@@ -23,6 +23,8 @@ counters far outside anything it was trained on (measured: it then no-ops for th
 `condense_noops=None` steps the memory every step (RL actors, whose unrolls keep every step).
 
 Sampling uses one seeded `torch.Generator`: the same seed, weights and observations give the same actions.
+`act_batch` steps several policies of one agent in one forward (lockstep episodes, rooms of an RL actor),
+each drawing from its own generator what it would draw alone.
 
 Checkpoint: a directory with `model.safetensors` (weights; the tied embedding stored once) and
 `config.json` (the resolved `AgentConfig`); `checkpoint_sha256` is the SHA-256 of the weights file.
