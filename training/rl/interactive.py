@@ -9,8 +9,9 @@ from a recorded demonstration instead. Only the solver's trajectory is kept: the
 `OnlineActor.unroll()` returns T + 1 solver steps as numpy arrays (`UNROLL_KEYS`): IMPALA's layout, where the
 last step is the bootstrap observation and also the first step of the next unroll; the LSTM state before
 the first step is stored with it, so the learner re-runs the agent from where the actor was. Inputs are
-recorded as the acting `Policy` built them (`_Recorder` sees each step's network call), so acting and
-learning read the same rules. With `dagger`, a scripted expert solver (`sim.scripted`, noise off) watches
+recorded as the acting `Policy` built them (`step_batch` returns each step's network inputs and heads), so
+acting and learning read the same rules. An actor may play several rooms side by side (`ActorConfig.envs`),
+all their agent steps in one batched forward. With `dagger`, a scripted expert solver (`sim.scripted`, noise off) watches
 the agent's own states and its actions become BC labels there (DAgger; impossible with human data).
 
 `agent_learner_step` takes a BC batch of demonstration unrolls and an RL batch of online unrolls (2 x B);
