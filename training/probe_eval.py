@@ -11,8 +11,12 @@ import math
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from training.rollout import EpisodeRun, Player
 
 PROBE_KINDS = ("colour", "existence", "count", "go", "lift", "position")
 """The paper's six probe tasks, in the paper's column order."""
@@ -107,9 +111,9 @@ class _Episode:
     """A probe episode under way: its job, run, players and instruction."""
 
     job: ProbeJob
-    run: object
-    setter: object
-    solver: object
+    run: EpisodeRun
+    setter: Player
+    solver: Player
     text: str
 
     def result(self) -> ProbeResult:
@@ -146,15 +150,7 @@ def _start(job: ProbeJob, slot: int = 0) -> _Episode:
 def play_probe(job: ProbeJob) -> ProbeResult:
     """Plays one probe episode and returns its result (deterministic in the job)."""
     episode = _start(job)
-    run = episode.run
-    while run.observe():
-        observations, scene = run.observations, run.scene
-        run.step(
-            {
-                "setter": episode.setter.act(observations["setter"], scene),
-                "solver": episode.solver.act(observations["solver"], scene),
-            }
-        )
+    episode.run.play({"setter": episode.setter, "solver": episode.solver})
     return episode.result()
 
 

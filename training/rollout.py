@@ -246,6 +246,12 @@ class EpisodeRun:
         self.played += 1
         self.scene = None
 
+    def play(self, players: dict[str, Player]) -> Outcome:
+        """Plays to the end with players that act one at a time; returns the outcome."""
+        while self.observe():
+            self.step({role: players[role].act(self.observations[role], self.scene) for role in ROLES})
+        return self.outcome()
+
     def outcome(self) -> Outcome:
         """Returns how the episode went (its final state once `observe` has returned False)."""
         return Outcome(
@@ -267,10 +273,7 @@ def run_episode(
     `observations` are the reset's (or the previous step's); `episode` is an optional
     `recordings.writer.EpisodeWriter` that receives every step. The caller ends the recording.
     """
-    run = EpisodeRun(world, max_steps, judge, episode, episode_id, observations)
-    while run.observe():
-        run.step({role: players[role].act(run.observations[role], run.scene) for role in ROLES})
-    return run.outcome()
+    return EpisodeRun(world, max_steps, judge, episode, episode_id, observations).play(players)
 
 
 def noop_actions() -> dict[str, AvatarAction]:
