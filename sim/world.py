@@ -39,7 +39,7 @@ from sim.render import RoomRenderer, draw_box_outline, project
 from sim.room_scene import furniture_of, landmarks_of
 from sim.room_spec import ROLES, RoomSpec
 from sim.sampling import AVATAR_RADIUS_M, sample_room
-from sim.scene import SceneAvatar, SceneObject, SceneState, aabb_of
+from sim.scene import SceneAvatar, SceneObject, SceneState
 from sim.shapes import get_shape
 
 _RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
@@ -245,24 +245,28 @@ class Playroom:
             raise RuntimeError("scene before reset: call reset(spec or seed) first")
         data, spec = self.data, self.spec
         held_by = {i: role for role, i in self._held.items() if i >= 0}
-        objects = []
-        for i, o in enumerate(spec.objects):
-            body = self._object_bodies[i]
-            corners = data.xpos[body] + self._object_corners[i] @ data.xmat[body].reshape(3, 3).T
-            lo, hi = aabb_of(corners)
-            objects.append(
-                SceneObject(
-                    i,
-                    o.type,
-                    o.colour,
-                    o.size,
-                    tuple(data.xpos[body].tolist()),
-                    tuple(data.site_xpos[self._sight_sites[i]].tolist()),
-                    lo,
-                    hi,
-                    held_by.get(i),
-                )
+        # Every object at once: corners (N, 8, 3) = origin + R @ corner, as lists (one conversion each).
+        bodies = self._object_bodies
+        origins = data.xpos[bodies]  # (N, 3)
+        corners = origins[:, None, :] + self._object_corners @ data.xmat[bodies].reshape(-1, 3, 3).transpose(
+            0, 2, 1
+        )
+        los, his = corners.min(axis=1).tolist(), corners.max(axis=1).tolist()
+        poses, centres = origins.tolist(), data.site_xpos[self._sight_sites[: len(bodies)]].tolist()
+        objects = tuple(
+            SceneObject(
+                i,
+                o.type,
+                o.colour,
+                o.size,
+                tuple(poses[i]),
+                tuple(centres[i]),
+                tuple(los[i]),
+                tuple(his[i]),
+                held_by.get(i),
             )
+            for i, o in enumerate(spec.objects)
+        )
         avatars = {}
         for role in ROLES:
             pose = self.pose(role)
@@ -279,8 +283,9 @@ class Playroom:
             )
         contacts = set()
         keys = self._geom_key
-        for c in data.contact[: data.ncon]:
-            a, b = keys[c.geom1], keys[c.geom2]
+        pairs = data.contact.geom[: data.ncon].tolist()  # (ncon, 2) geom ids
+        for g1, g2 in pairs:
+            a, b = keys[g1], keys[g2]
             if a != b:
                 contacts.add((a, b) if a < b else (b, a))
         return SceneState(
@@ -288,7 +293,7 @@ class Playroom:
             time_s=self.time_s,
             room_size_m=spec.size_m,
             notch_m=spec.notch_m,
-            objects=tuple(objects),
+            objects=objects,
             furniture=self._scene_furniture,
             landmarks=self._landmarks,
             avatars=avatars,
