@@ -270,6 +270,12 @@ def test_an_ensemble_averages_its_members_and_round_trips(tmp_path):
     np.testing.assert_allclose(mean, members.mean(0), rtol=1e-5, atol=1e-6)
     result = score(tmp_path / "ens", held)
     assert np.array_equal(np.array(result["probability"], np.float32), mean)  # reloads exactly
+    # each member is also scored alone, with the threshold it would have had alone: member 0 is the single run
+    alone = score(tmp_path / "one", held)
+    assert [m["member"] for m in result["members"]] == [0, 1, 2]
+    assert result["members"][0]["threshold"] == alone["threshold"] == summary["member_thresholds"][0]
+    assert result["members"][0]["balanced_accuracy"] == alone["balanced_accuracy"]
+    assert "members" not in alone
     assert single["validation_episodes"] == summary["validation_episodes"]
     with pytest.raises(ValueError, match="ensemble: 0; need at least 1"):
         TrainEvalModelConfig(data=(), out="x", ensemble=0)

@@ -195,6 +195,11 @@ def _score(args: argparse.Namespace) -> int:
         return 0
     print(f"balanced accuracy {result['balanced_accuracy']:.4f} on {result['episodes']} episodes")
     print(f"R² across agents  {result['r2_across_agents']:.4f} (trend line)")
+    for row in result.get("members", ()):
+        print(
+            f"  member {row['member']} alone: balanced accuracy {row['balanced_accuracy']:.4f}, "
+            f"R² {row['r2_across_agents']:.4f}"
+        )
     for agent, row in result["per_agent"].items():
         print(
             f"  {agent:14s} measured {row['measured_success']:.2f} predicted {row['predicted_success']:.2f}"

@@ -201,7 +201,7 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
                 if progress:
                     print(json.dumps(row), flush=True)
         members.append(model)
-    member_accuracy = []
+    member_accuracy, member_thresholds = [], []
     if config.ensemble == 1:
         model = members[0]
     else:
@@ -209,7 +209,8 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
         for slot, trained in zip(model.members, members, strict=True):
             slot.load_state_dict(trained.state_dict())
             p = predict(trained, val_set)
-            member_accuracy.append(balanced_accuracy(val_set.label, p >= _threshold(val_set.label, p)))
+            member_thresholds.append(_threshold(val_set.label, p))  # what it would have alone
+            member_accuracy.append(balanced_accuracy(val_set.label, p >= member_thresholds[-1]))
     probability = predict(model, val_set)
     threshold = _threshold(val_set.label, probability)
     summary = {
@@ -226,6 +227,7 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
     }
     if config.ensemble > 1:
         summary["member_validation_balanced_accuracy"] = member_accuracy
+        summary["member_thresholds"] = member_thresholds
     save(model, config.out, threshold, summary)
     return summary
 
@@ -313,11 +315,17 @@ def load(directory: str | Path) -> tuple[EvalModel | EvalEnsemble, float, dict]:
 
 
 def score(directory: str | Path, examples: Examples) -> dict:
-    """Returns the model's probabilities, decisions and accuracy on labelled examples, overall and per agent."""
+    """Returns the model's probabilities, decisions and accuracy on labelled examples, overall and per agent.
+
+    For an ensemble, `members` also scores each member alone with the threshold it would have had alone
+    (picked on the same validation split): the single-model baseline of the same run.
+    """
     from training.evaluation.metrics import expected_calibration_error, r_squared, reliability_bins
 
-    model, threshold, _ = load(directory)
+    model, threshold, meta = load(directory)
     examples = prepare(examples, model.config)
+    if model.config.vision == "agent":  # encode the frames once, for the ensemble and every member
+        examples = frozen_features(model.members[0] if isinstance(model, EvalEnsemble) else model, examples)
     probability = predict(model, examples)
     decided = probability >= threshold
     per_agent = {}
@@ -334,6 +342,20 @@ def score(directory: str | Path, examples: Examples) -> dict:
     measured = [a["measured_success"] for a in per_agent.values()]
     predicted = [a["predicted_success"] for a in per_agent.values()]
     r2 = r_squared(measured, predicted)
+    members = []
+    thresholds = meta.get("summary", {}).get("member_thresholds")
+    if isinstance(model, EvalEnsemble) and thresholds:
+        for k, (member, t) in enumerate(zip(model.members, thresholds, strict=True)):
+            alone = predict(member, examples) >= t
+            rates = [float(alone[examples.agent == a].mean()) for a in per_agent]
+            members.append(
+                {
+                    "member": k,
+                    "threshold": t,
+                    "balanced_accuracy": balanced_accuracy(examples.label, alone),
+                    "r2_across_agents": r_squared(measured, rates)["trend_line"],
+                }
+            )
     return {
         "episodes": len(examples),
         "successes": int(examples.label.sum()),
@@ -347,7 +369,7 @@ def score(directory: str | Path, examples: Examples) -> dict:
         "reliability_bins": bins,
         "expected_calibration_error": expected_calibration_error(bins),
         "probability": probability.tolist(),
-    }
+    } | ({"members": members} if members else {})
 
 
 def train_and_score(config: TrainEvalModelConfig, held_out: Sequence[str], progress: bool = True) -> dict:
