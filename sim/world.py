@@ -248,9 +248,8 @@ class Playroom:
         # Every object at once: corners (N, 8, 3) = origin + R @ corner, as lists (one conversion each).
         bodies = self._object_bodies
         origins = data.xpos[bodies]  # (N, 3)
-        corners = origins[:, None, :] + self._object_corners @ data.xmat[bodies].reshape(-1, 3, 3).transpose(
-            0, 2, 1
-        )
+        rotations = data.xmat[bodies].reshape(-1, 3, 3)  # (N, 3, 3)
+        corners = origins[:, None, :] + self._object_corners @ rotations.transpose(0, 2, 1)
         los, his = corners.min(axis=1).tolist(), corners.max(axis=1).tolist()
         poses, centres = origins.tolist(), data.site_xpos[self._sight_sites[: len(bodies)]].tolist()
         objects = tuple(
