@@ -118,8 +118,8 @@ finetune-table: $(STAMP)
 # scores it on held-out episodes (seed 2: 50 per solver; seeds 4 and 9: the bundled agent). ~2 h on 2 cores.
 EVAL_DATA := out/eval_data
 EVAL_MODEL := out/eval_model/agentvis
-# Models averaged (`--ensemble`): 1 gives the single-model rows of the README, 5 its ensemble row (held-out 0.862).
-EVAL_ENSEMBLE ?= 1
+# Models averaged (`--ensemble`): 5 (default) gives the README's ensemble row (held-out 0.862), 1 its single-model rows.
+EVAL_ENSEMBLE ?= 5
 eval-model: $(STAMP)
 	for s in 1 3 5 7; do MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval model generate --episodes 800 \
 		--out $(EVAL_DATA)/train_s$$s --seed $$s --workers 2 || exit 1; done
