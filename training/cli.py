@@ -1,4 +1,4 @@
-"""`playroom generate`, `playroom eval probes`, `playroom bench generate` and `playroom bench probes`."""
+"""`playroom generate`, `playroom eval probes` and `compare`, `playroom bench generate` and `bench probes`."""
 
 from __future__ import annotations
 
@@ -54,6 +54,15 @@ def register_cli(sub, bench) -> None:
     )
     probes.add_argument("--json", action="store_true", help="print one JSON object only")
     probes.set_defaults(handler=_eval_probes)
+    compare = ev_sub.add_parser(
+        "compare", help="two solvers' probe runs (`eval probes --json`), paired episode by episode"
+    )
+    compare.add_argument("a", help="the baseline's `playroom eval probes --json` output")
+    compare.add_argument("b", help="the other solver's, same --seed")
+    compare.add_argument("--resamples", type=int, default=10_000, help="bootstrap resamples of the interval")
+    compare.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
+    compare.add_argument("--json", action="store_true", help="print one JSON object only")
+    compare.set_defaults(handler=_eval_compare)
     setter = ev_sub.add_parser("setter", help="automated setter metrics of recorded episodes")
     setter.add_argument("dir", help="a session directory or a directory of sessions")
     setter.add_argument("--json", action="store_true", help="print one JSON object only")
@@ -118,7 +127,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _eval_probes(args: argparse.Namespace) -> int:
-    from training.probe_eval import BATCH, PROBE_KINDS, markdown_table, run_probes, summarise
+    from training.probe_eval import BATCH, PROBE_KINDS, markdown_table, probe_json, run_probes, summarise
 
     kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
     held_out = None
@@ -145,14 +154,36 @@ def _eval_probes(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"playroom eval probes: {exc}", file=sys.stderr)
         return 2
-    summary = summarise(results, args.solver)
     if args.json:
-        extra = {"solver": args.solver, "seed": args.seed, "held_out": list(held_out) if held_out else None}
-        extra["batch"] = BATCH if args.batch is None else args.batch
-        json.dump(summary["tasks"] | extra, sys.stdout)
+        batch = BATCH if args.batch is None else args.batch
+        json.dump(probe_json(results, args.solver, args.seed, held_out, batch), sys.stdout)
         print()
     else:
-        print(markdown_table(summary))
+        print(markdown_table(summarise(results, args.solver)))
+    return 0
+
+
+def _eval_compare(args: argparse.Namespace) -> int:
+    from training.probe_eval import compare_probes, comparison_table
+
+    runs = []
+    for path in (args.a, args.b):
+        try:
+            with open(path, encoding="utf-8") as f:
+                runs.append(json.load(f))
+        except (OSError, json.JSONDecodeError) as exc:
+            print(f"playroom eval compare: {path}: not a readable JSON file ({exc})", file=sys.stderr)
+            return 2
+    try:
+        comparison = compare_probes(*runs, resamples=args.resamples, seed=args.seed)
+    except ValueError as exc:
+        print(f"playroom eval compare: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        json.dump(comparison, sys.stdout)
+        print()
+    else:
+        print(comparison_table(comparison))
     return 0
 
 

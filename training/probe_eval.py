@@ -343,6 +343,122 @@ def summarise(results: list[ProbeResult], solver: str) -> dict:
     return out
 
 
+def probe_json(results: list[ProbeResult], solver: str, seed: int, held_out, batch: int) -> dict:
+    """Returns what `playroom eval probes --json` prints: per task its rate and 95% interval, the run's
+    arguments, and under "outcomes" every episode's result by task (what `compare_probes` pairs)."""
+    out = summarise(results, solver)["tasks"]
+    out |= {"solver": solver, "seed": seed, "held_out": list(held_out) if held_out else None, "batch": batch}
+    out["outcomes"] = {
+        kind: [
+            {
+                "index": r.index,
+                "success": bool(r.success),
+                "steps": r.steps,
+                "reason": r.reason,
+                "answer": r.answer,
+            }
+            for r in results
+            if r.kind == kind
+        ]
+        for kind in PROBE_KINDS
+        if any(r.kind == kind for r in results)
+    }
+    return out
+
+
+def mcnemar_p(only_a: int, only_b: int) -> float:
+    """Returns the exact two-sided McNemar p-value of paired binary outcomes: the probability, were both
+    solvers equally good, of discordant pairs at least this lopsided (a binomial(n, 1/2) test on them)."""
+    n = only_a + only_b
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(min(only_a, only_b) + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
+def compare_probes(a: dict, b: dict, resamples: int = 10_000, seed: int = 0) -> dict:
+    """Returns how solver `b` did against solver `a` on the same probe episodes (two `probe_json` results).
+
+    Probe episode (seed, kind, index) is the same room, task and instruction whatever the solver, so the
+    two runs pair episode by episode: per task and over all tasks pooled, the counts of episodes only one
+    solver won, the difference of success rates (b - a), the exact McNemar p-value, and a paired bootstrap
+    95% interval of the difference (episodes resampled within each task; seeded). Paired, the test sees
+    differences that two separate 95% intervals hide. ValueError names what does not pair.
+    """
+    for name, run in (("first", a), ("second", b)):
+        if not isinstance(run, dict) or not isinstance(run.get("outcomes"), dict):
+            raise ValueError(
+                f"{name} result: no per-episode 'outcomes' (written by `playroom eval probes --json` since "
+                "2026-12-18); rerun the probes to compare"
+            )
+    if resamples < 1:
+        raise ValueError(f"--resamples {resamples}; need at least 1")
+    for key in ("seed", "held_out"):
+        if a.get(key) != b.get(key):
+            raise ValueError(f"{key!r} differs ({a.get(key)!r} vs {b.get(key)!r}): the episodes do not pair")
+    kinds = [k for k in PROBE_KINDS if k in a["outcomes"] and k in b["outcomes"]]
+    if not kinds:
+        raise ValueError("the two results share no probe task")
+    pairs: dict[str, np.ndarray] = {}
+    for kind in kinds:
+        wins_a = {int(e["index"]): bool(e["success"]) for e in a["outcomes"][kind]}
+        wins_b = {int(e["index"]): bool(e["success"]) for e in b["outcomes"][kind]}
+        shared = sorted(wins_a.keys() & wins_b.keys())
+        if not shared:
+            raise ValueError(f"task {kind!r}: the two results share no episode index")
+        pairs[kind] = np.array([[wins_a[i], wins_b[i]] for i in shared], dtype=np.int64)
+    rng = np.random.default_rng(seed)
+
+    def row(groups: list[np.ndarray]) -> dict:
+        both = np.concatenate(groups)
+        only_a = int(np.sum((both[:, 0] == 1) & (both[:, 1] == 0)))
+        only_b = int(np.sum((both[:, 0] == 0) & (both[:, 1] == 1)))
+        # Stratified bootstrap: each task keeps its episode count, as the probe runs did.
+        diffs = np.zeros(resamples)
+        for g in groups:
+            picks = rng.integers(0, len(g), size=(resamples, len(g)))
+            diffs += (g[:, 1] - g[:, 0])[picks].sum(axis=1)
+        diffs /= len(both)
+        low, high = np.quantile(diffs, [0.025, 0.975])
+        return {
+            "episodes": len(both),
+            "success_a": round(float(both[:, 0].mean()), 4),
+            "success_b": round(float(both[:, 1].mean()), 4),
+            "difference": round(float((both[:, 1] - both[:, 0]).mean()), 4),
+            "ci95_low": round(float(low), 4),
+            "ci95_high": round(float(high), 4),
+            "only_a": only_a,
+            "only_b": only_b,
+            "mcnemar_p": round(mcnemar_p(only_a, only_b), 4),
+        }
+
+    tasks = {kind: row([pairs[kind]]) for kind in kinds}
+    return {
+        "a": str(a.get("solver")),
+        "b": str(b.get("solver")),
+        "seed": a.get("seed"),
+        "tasks": tasks,
+        "pooled": row([pairs[k] for k in kinds]),
+        "note": "b - a on the same episodes; only_a / only_b: episodes one solver won and the other lost",
+    }
+
+
+def comparison_table(comparison: dict) -> str:
+    """Returns a `compare_probes` result as a Markdown table."""
+    lines = [
+        f"b = {comparison['b']} against a = {comparison['a']} (seed {comparison['seed']}, paired episodes)",
+        "",
+        "| task | episodes | a | b | b - a | 95% interval | only a | only b | McNemar p |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, r in list(comparison["tasks"].items()) + [("**pooled**", comparison["pooled"])]:
+        lines.append(
+            f"| {name} | {r['episodes']} | {r['success_a']:.2f} | {r['success_b']:.2f} | {r['difference']:+.2f} | "
+            f"{r['ci95_low']:+.2f} to {r['ci95_high']:+.2f} | {r['only_a']} | {r['only_b']} | {r['mcnemar_p']:.3f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def markdown_table(summary: dict) -> str:
     """Returns the results as a Markdown table beside the paper's rows."""
     from sim.catalogue import paper_probe_scores

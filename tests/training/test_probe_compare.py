@@ -1,0 +1,115 @@
+"""Paired comparison of two solvers' probe runs: per-episode outcomes in the JSON, McNemar, bootstrap."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from playroom_cli.main import main
+from training.probe_eval import ProbeResult, compare_probes, comparison_table, mcnemar_p, probe_json
+
+
+def _run(solver: str, wins: dict[str, list[int]], seed: int = 1) -> dict:
+    results = [
+        ProbeResult(kind, i, bool(w), 100 + i, "checked", "instruction", "")
+        for kind, row in wins.items()
+        for i, w in enumerate(row)
+    ]
+    return probe_json(results, solver, seed, None, 8)
+
+
+def test_mcnemar_exact_values():
+    assert mcnemar_p(0, 0) == 1.0
+    assert mcnemar_p(3, 3) == 1.0
+    assert mcnemar_p(0, 6) == pytest.approx(2 / 64)  # all six discordant pairs one way
+    assert mcnemar_p(6, 0) == mcnemar_p(0, 6)
+    assert mcnemar_p(1, 5) == pytest.approx(2 * (1 + 6) / 64)
+
+
+def test_probe_json_keeps_every_episode_and_the_rates():
+    run = _run("x", {"go": [1, 0, 1, 1], "lift": [0, 0]})
+    assert run["go"]["success"] == 0.75 and run["lift"]["episodes"] == 2
+    assert [e["success"] for e in run["outcomes"]["go"]] == [True, False, True, True]
+    assert run["outcomes"]["lift"][1] == {
+        "index": 1,
+        "success": False,
+        "steps": 101,
+        "reason": "checked",
+        "answer": "",
+    }
+    assert json.loads(json.dumps(run)) == run
+
+
+def test_pairs_episode_by_episode():
+    a = _run("a", {"go": [0] * 10 + [1] * 10, "lift": [1, 0, 0, 0]})
+    b = _run("b", {"go": [1] * 10 + [1] * 10, "lift": [0, 1, 0, 0]})
+    result = compare_probes(a, b, resamples=2_000)
+    go = result["tasks"]["go"]
+    assert (go["only_a"], go["only_b"], go["difference"]) == (0, 10, 0.5)
+    assert go["mcnemar_p"] == pytest.approx(2 / 1024, abs=1e-4)
+    assert 0.2 < go["ci95_low"] <= 0.5 <= go["ci95_high"] <= 0.8
+    lift = result["tasks"]["lift"]
+    assert (lift["only_a"], lift["only_b"], lift["difference"], lift["mcnemar_p"]) == (1, 1, 0.0, 1.0)
+    pooled = result["pooled"]
+    assert pooled["episodes"] == 24 and (pooled["only_a"], pooled["only_b"]) == (1, 11)
+    assert pooled["difference"] == pytest.approx(10 / 24, abs=1e-4)
+    assert "**pooled**" in comparison_table(result)
+    # The same solver against itself: no difference, nothing to test.
+    same = compare_probes(a, a, resamples=500)["pooled"]
+    assert (same["difference"], same["ci95_low"], same["ci95_high"], same["mcnemar_p"]) == (
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    )
+
+
+def test_the_bootstrap_is_seeded():
+    a = _run("a", {"go": [0, 1, 0, 1, 1, 0], "count": [1, 0, 0]})
+    b = _run("b", {"go": [1, 1, 0, 0, 1, 1], "count": [0, 1, 1]})
+    assert compare_probes(a, b, seed=3) == compare_probes(a, b, seed=3)
+
+
+def test_only_episodes_in_both_runs_are_paired():
+    a = _run("a", {"go": [1, 0, 1, 0]})
+    b = _run("b", {"go": [1, 1]})
+    assert compare_probes(a, b)["tasks"]["go"]["episodes"] == 2
+
+
+@pytest.mark.parametrize(
+    "mangle, match",
+    [
+        (lambda r: r.pop("outcomes"), "outcomes"),
+        (lambda r: r.update(seed=2), "'seed' differs"),
+        (lambda r: r.update(held_out=["orange", "rubber duck"]), "'held_out' differs"),
+        (lambda r: r.update(outcomes={"colour": r["outcomes"]["go"]}), "share no probe task"),
+    ],
+)
+def test_runs_that_do_not_pair_are_refused_by_name(mangle, match):
+    a = _run("a", {"go": [1, 0]})
+    b = _run("b", {"go": [1, 1]})
+    mangle(b)
+    with pytest.raises(ValueError, match=match):
+        compare_probes(a, b)
+
+
+def test_cli_compares_two_probe_runs(tmp_path, capsys):
+    # A real probe run (the scripted solver reads no pixels: one colour episode is quick) against a
+    # hand-made one with the episode lost.
+    assert (
+        main(["eval", "probes", "--solver", "scripted", "--tasks", "colour", "--episodes", "1"] + ["--json"])
+        == 0
+    )
+    scripted = json.loads(capsys.readouterr().out)
+    assert scripted["outcomes"]["colour"][0]["success"] is True
+    lost = json.loads(json.dumps(scripted))
+    lost["outcomes"]["colour"][0]["success"] = False
+    (tmp_path / "a.json").write_text(json.dumps(scripted))
+    (tmp_path / "b.json").write_text(json.dumps(lost))
+    assert main(["eval", "compare", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["pooled"]["difference"] == -1.0 and result["pooled"]["only_a"] == 1
+    (tmp_path / "bad.json").write_text("{not json")
+    assert main(["eval", "compare", str(tmp_path / "a.json"), str(tmp_path / "bad.json")]) == 2
+    assert "bad.json: not a readable JSON file" in capsys.readouterr().err
