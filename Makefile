@@ -57,7 +57,8 @@ bundled-policy: $(STAMP)
 
 # The BC ablations beside the bundled policy (README "The agent"): B, B(no vis.) and B(no lang.), each trained
 # exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps), then the same probe table
-# for them and, played the same (batched) way, for the bundled policy itself.
+# for them and, played the same (batched) way, for the bundled policy itself; then each arm paired with the
+# bundled policy episode by episode (`playroom eval compare`).
 # ~2 h of training each on 2 cores; a run left by an interrupted call is resumed from its run directory.
 ABLATION_ARMS := bundled_small_b bundled_small_b_novis bundled_small_b_nolang
 ablation-table: $(STAMP)
@@ -70,6 +71,8 @@ ablation-table: $(STAMP)
 		> runs/$$arm/probes.json || exit 1; done
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver default --episodes 20 --seed 1 --json \
 		> runs/bundled_probes.json
+	for arm in $(ABLATION_ARMS); do $(BIN)/playroom eval compare runs/bundled_probes.json runs/$$arm/probes.json \
+		|| exit 1; done
 
 # A second BC stage on 1,500 fresh demonstrations from the bundled policy, then the probe table (README "The
 # agent": it lowered the held-out losses, not the probe rates, so it is measured, not bundled). ~2 h on 2 cores.
