@@ -401,8 +401,7 @@ def compare_probes(a: dict, b: dict, resamples: int = 10_000, seed: int = 0) -> 
         raise ValueError("the two results share no probe task")
     pairs: dict[str, np.ndarray] = {}
     for kind in kinds:
-        wins_a = {int(e["index"]): bool(e["success"]) for e in a["outcomes"][kind]}
-        wins_b = {int(e["index"]): bool(e["success"]) for e in b["outcomes"][kind]}
+        wins_a, wins_b = _wins(a, "first", kind), _wins(b, "second", kind)
         shared = sorted(wins_a.keys() & wins_b.keys())
         if not shared:
             raise ValueError(f"task {kind!r}: the two results share no episode index")
@@ -441,6 +440,23 @@ def compare_probes(a: dict, b: dict, resamples: int = 10_000, seed: int = 0) -> 
         "pooled": row([pairs[k] for k in kinds]),
         "note": "b - a on the same episodes; only_a / only_b: episodes one solver won and the other lost",
     }
+
+
+def _wins(run: dict, name: str, kind: str) -> dict[int, bool]:
+    """Returns a probe result's episode index -> success for one task; ValueError names a malformed entry."""
+    entries = run["outcomes"][kind]
+    ok = isinstance(entries, list) and all(
+        isinstance(e, dict)
+        and isinstance(e.get("index"), int)
+        and not isinstance(e.get("index"), bool)
+        and isinstance(e.get("success"), bool)
+        for e in entries
+    )
+    if not ok:
+        raise ValueError(
+            f"{name} result: outcomes[{kind!r}] must be a list of {{'index': int, 'success': bool, ...}}"
+        )
+    return {e["index"]: e["success"] for e in entries}
 
 
 def comparison_table(comparison: dict) -> str:

@@ -84,6 +84,9 @@ def test_only_episodes_in_both_runs_are_paired():
         (lambda r: r.update(seed=2), "'seed' differs"),
         (lambda r: r.update(held_out=["orange", "rubber duck"]), "'held_out' differs"),
         (lambda r: r.update(outcomes={"colour": r["outcomes"]["go"]}), "share no probe task"),
+        (lambda r: r["outcomes"]["go"][0].pop("index"), r"outcomes\['go'\] must be a list"),
+        (lambda r: r["outcomes"]["go"][1].update(success="yes"), r"outcomes\['go'\] must be a list"),
+        (lambda r: r["outcomes"].update(go="11"), r"second result: outcomes\['go'\]"),
     ],
 )
 def test_runs_that_do_not_pair_are_refused_by_name(mangle, match):
