@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy ablation-table stage2-policy bundled-setter eval-model finetune-table clean
+.PHONY: setup play test test-slow test-all lint bench catalogue bundled-policy ablation-table stage2-policy bundled-setter eval-model finetune-table finetune-long clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -115,6 +115,19 @@ finetune-table: $(STAMP)
 	for arm in $(FINETUNE_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
 		MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 \
 		--seed 1 --json > runs/$$arm/probes.json || exit 1; done
+
+# The longer equal wall-clock pair (README "Interactive training"): B·A and BGR·A fine-tune the bundled policy
+# for 50 minutes each, one after the other, then play 40 episodes a probe task each and are paired
+# (`playroom eval compare`). ~2 h on 2 cores.
+LONG_ARMS := finetune_ba_small_50min finetune_bgra_small_50min
+finetune-long: $(STAMP)
+	$(call demos,runs/demos3,300,14)
+	for arm in $(LONG_ARMS); do OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train \
+		configs/train/$$arm.yaml || exit 1; done
+	for arm in $(LONG_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
+		MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 40 \
+		--seed 1 --json > runs/$$arm/probes.json || exit 1; done
+	$(BIN)/playroom eval compare runs/finetune_ba_small_50min/probes.json runs/finetune_bgra_small_50min/probes.json
 
 # Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
 # 3, 5, 7) and 100 of the bundled agent (seed 6), the bundled agent's ResNet as the frozen frame encoder, then

@@ -4,6 +4,7 @@ setter replay from a recording, and both learner steps (BC + V-trace, GAIL-only,
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -26,6 +27,8 @@ from training.rl.interactive import (
     agent_learner_step,
     reward_learner_step,
     stack_unrolls,
+    start_value_at_chance,
+    value_at_chance,
 )
 
 T = 6
@@ -208,3 +211,59 @@ def test_the_batched_actor_arm_is_bgra_with_four_rooms_per_actor():
         "out": ("runs/finetune_bgra_small", "runs/finetune_bgra4_small"),
         "actor_envs": (1, 4),
     }
+
+
+def test_the_50_minute_arms_differ_from_the_15_minute_ones_in_budget_run_directory_and_value_start():
+    from dataclasses import asdict
+
+    from training.agent.trainer import TrainConfig
+
+    for arm, load, as_dict in (
+        ("bgra", GailTrainConfig.from_yaml, GailTrainConfig.to_dict),
+        ("ba", TrainConfig.from_yaml, asdict),
+    ):
+        base = as_dict(load(f"configs/train/finetune_{arm}_small.yaml"))
+        long = as_dict(load(f"configs/train/finetune_{arm}_small_50min.yaml"))
+        differ = {k: (base[k], long[k]) for k in base if base[k] != long[k]}
+        expected = {
+            "out": (f"runs/finetune_{arm}_small", f"runs/finetune_{arm}_small_50min"),
+            "time_budget_s": (900.0, 3000.0),
+        }
+        if arm == "bgra":
+            expected["value_at_chance"] = (False, True)
+        assert differ == expected
+
+
+def test_a_value_started_at_chance_makes_the_first_rl_update_on_a_chance_reward_zero(unrolls):
+    from training.rl.discriminator import reward_from_logit
+
+    # D = 1/2 (logit 0) is the reward ln 2 a step, so its discounted return is ln 2 / (1 - gamma).
+    assert value_at_chance(0.9) == pytest.approx(float(reward_from_logit(torch.zeros(()))) / 0.1)
+    online = stack_unrolls(unrolls[2][:2])
+    online = online._replace(  # one episode throughout, the reward a reward model at chance gives
+        inputs=online.inputs._replace(first=torch.zeros_like(online.inputs.first)),
+        reward=torch.full_like(online.reward, math.log(2.0)),
+        expert=None,
+    )
+    config = LearnerConfig(bc=False, gamma=0.9)
+    terms = {}
+    for at_chance in (False, True):
+        torch.manual_seed(0)
+        agent = Agent(TINY).train()
+        if at_chance:
+            start_value_at_chance(agent, 0.9)
+        optimizer = torch.optim.Adam(agent.parameters(), lr=1e-3)
+        terms[at_chance] = agent_learner_step(agent, optimizer, config, None, online)
+    # A value head at 0 (as BC leaves it): every advantage is about +ln 2 / (1 - gamma) at the unroll's
+    # start, a push towards whatever was sampled; at chance the advantages and the baseline error vanish.
+    assert terms[False]["rl/policy_gradient"] > 1.0 and terms[False]["rl/baseline"] > 1.0
+    assert abs(terms[True]["rl/policy_gradient"]) < 1e-4 and terms[True]["rl/baseline"] < 1e-8
+
+
+def test_value_at_chance_needs_rl_and_a_discount_below_one():
+    with pytest.raises(ValueError, match="value_at_chance"):
+        GailTrainConfig(data=("x",), out="y", value_at_chance=True, rl=False, dagger=True)
+    with pytest.raises(ValueError, match="value_at_chance"):
+        GailTrainConfig(data=("x",), out="y", value_at_chance=True, gamma=1.0)
+    with pytest.raises(ValueError, match="gamma"):
+        value_at_chance(1.0)

@@ -36,6 +36,11 @@ class GailTrainConfig:
     """A checkpoint directory (e.g. training/policies/default, a BC run's step) whose weights start the
     agent (the paper trains from scratch; fine-tuning a BC policy is the CPU-sized comparison); its
     AgentConfig must equal this run's. The optimisers and the reward model start fresh."""
+    value_at_chance: bool = False
+    """Start the agent's value head at the discounted return of a reward model at chance, ln 2 / (1 - gamma)
+    (`training.rl.interactive.start_value_at_chance`), instead of the 0 a BC policy's untrained value head
+    gives, which makes every early advantage large and positive. Beyond the paper (it trains from scratch);
+    a resumed run keeps its checkpoint's value head."""
     discriminator: str = "small"
     """Reward-model size: a key of `training.rl.discriminator.DISCRIMINATOR_PRESETS`."""
     discriminator_overrides: dict = field(default_factory=dict)
@@ -135,6 +140,11 @@ class GailTrainConfig:
             )
         if not (self.lr > 0 and self.reward_lr > 0 and 0 < self.gamma <= 1 and self.entropy_cost >= 0):
             raise ValueError("GailTrainConfig: need lr, reward_lr > 0, gamma in (0, 1], entropy_cost >= 0")
+        if self.value_at_chance and not (self.rl and self.gamma < 1):
+            raise ValueError(
+                "GailTrainConfig.value_at_chance: needs rl: true and gamma < 1 (the return at chance is "
+                f"ln 2 / (1 - gamma)); got rl={self.rl}, gamma={self.gamma}"
+            )
         if not (self.bc or self.rl or self.dagger):
             raise ValueError(
                 "GailTrainConfig: bc, rl and dagger are all false; nothing would train the agent"

@@ -297,6 +297,10 @@ class AgentLearner(_Learner):
             from training.agent.policy import init_weights
 
             init_weights(agent, config.init_from)  # a resumed run's checkpoint overrides it in _setup
+        if config.value_at_chance:
+            from training.rl.interactive import start_value_at_chance
+
+            start_value_at_chance(agent, config.gamma)  # likewise
         optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=config.betas)
         self._setup(config, agent, optimizer, resume)
 

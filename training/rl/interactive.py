@@ -20,6 +20,7 @@ the agent's own states and its actions become BC labels there (DAgger; impossibl
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -321,6 +322,27 @@ class LearnerConfig:
     """Entropy scale (paper: 1e-5)."""
     rl_weight: float = 1.0
     """Weight of the V-trace losses against the BC total (the paper adds them)."""
+
+
+def value_at_chance(gamma: float) -> float:
+    """Returns the discounted return of a reward model at chance (D = 1/2, r = -ln(1 - D) = ln 2 every step)."""
+    if not 0.0 < gamma < 1.0:
+        raise ValueError(f"gamma: {gamma!r}; the return at chance is finite only for gamma in (0, 1)")
+    return math.log(2.0) / (1.0 - gamma)
+
+
+def start_value_at_chance(agent: Agent, gamma: float) -> None:
+    """Makes the value head output `value_at_chance(gamma)` for every input (last layer's weights zero).
+
+    BC never trains the value head, so a BC policy's baseline is 0 while the GAIL reward starts at ln 2 a
+    step: every early advantage is then about +ln 2 / (1 - gamma), and V-trace raises the probability of
+    whatever the agent happened to sample. Starting the baseline at the return of a reward model at chance
+    makes those first advantages 0 (beyond the paper, which trains from scratch; `GailTrainConfig.value_at_chance`).
+    """
+    last = agent.heads.value[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.fill_(value_at_chance(gamma))
 
 
 def agent_learner_step(

@@ -1,0 +1,45 @@
+# The same arm as finetune_bgra_small.yaml with 50 minutes of training instead of 15 and the value head
+# started at the return of a reward model at chance (`value_at_chance`: the bundled policy's value head
+# never trained, so its 0 made every early advantage ~ +6.9); only `out`, `time_budget_s` and that differ
+# (a test pins it). Paired with finetune_ba_small_50min: does BGR·A pull ahead of B·A given more time?
+# README "Interactive training", `make finetune-long`.
+# Equal wall-clock fine-tuning from the bundled policy (issue: GAIL/RL vs BC on CPU). Each run starts
+# from training/policies/default (`small` B·A, BC on 800 demonstrations) and trains for 50 minutes
+# (`time_budget_s`) on 300 fresh scripted demonstrations the bundled policy never saw:
+#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#     --prompts go lift "position object" "question about colour" "question about existence" count
+#   playroom train configs/train/finetune_bgra_small_50min.yaml
+# then: playroom eval probes --solver RUN/.../checkpoints/last-step --episodes 40 --seed 1 --json
+# Deviations (CPU): fine-tuning instead of training from scratch (the paper trains every agent from
+# scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); BGR·A: B = 4 BC + 4 RL unrolls, 2 online actors (one replays a
+# demonstration's setter), 30 s episodes; the reward model starts untrained.
+kind: gail
+data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
+out: runs/finetune_bgra_small_50min
+init_from: training/policies/default
+variant: B.A
+bc: true
+rl: true
+value_at_chance: true
+setter_replay: 0.5
+dagger: false
+preset: small
+discriminator: small
+steps: 100000
+time_budget_s: 3000
+batch_size: 4
+unroll: 50
+lr: 1.0e-4
+reward_lr: 1.0e-4
+gamma: 0.9
+entropy_cost: 1.0e-5
+episode_steps: 900
+online_actors: 2
+dataset_actors: 1
+probe_every: 0
+queue_size: 4
+actor_cpus: 0.25
+seed: 0
+checkpoint_every: 50
+keep_checkpoints: 2
+log_every: 5
