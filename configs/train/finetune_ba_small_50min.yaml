@@ -7,7 +7,7 @@
 #   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/train/finetune_ba_small_50min.yaml
-# then: playroom eval probes --solver RUN/.../checkpoints/last-step --episodes 40 --seed 1 --json
+# then: playroom eval probes --solver RUN/.../checkpoints/last-step --episodes 20 --seed 1 --json
 # Deviations (CPU): fine-tuning instead of training from scratch (the paper trains every agent from
 # scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); BC batch 8 = the GAIL learner's 2 x B.
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]

@@ -9,7 +9,7 @@
 #   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/train/finetune_bgra_small_50min.yaml
-# then: playroom eval probes --solver RUN/.../checkpoints/last-step --episodes 40 --seed 1 --json
+# then: playroom eval probes --solver RUN/.../checkpoints/last-step --episodes 20 --seed 1 --json
 # Deviations (CPU): fine-tuning instead of training from scratch (the paper trains every agent from
 # scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); BGR·A: B = 4 BC + 4 RL unrolls, 2 online actors (one replays a
 # demonstration's setter), 30 s episodes; the reward model starts untrained.
