@@ -108,25 +108,25 @@ bundled-setter: $(STAMP)
 # play the probe tasks (~10 min each, batched). ~3 h on 2 cores.
 FINETUNE_ARMS := finetune_ba_small finetune_bg_small finetune_bga_small finetune_bgra_small finetune_ga_small \
 	finetune_dagger_small finetune_bgra4_small
-# $(call finetune,ARMS,EPISODES): trains each arm's config one after another on runs/demos3, then plays
-# EPISODES a probe task with each arm's last checkpoint into runs/ARM/probes.json.
+# $(call finetune,ARMS): trains each arm's config one after another on runs/demos3, then plays 20 episodes
+# a probe task (seed 1) with each arm's last checkpoint into runs/ARM/probes.json.
 define finetune
 	$(call demos,runs/demos3,300,14)
 	for arm in $(1); do OMP_NUM_THREADS=2 MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom train \
 		configs/train/$$arm.yaml || exit 1; done
 	for arm in $(1); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
 		MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) \
-		--episodes $(2) --seed 1 --json > runs/$$arm/probes.json || exit 1; done
+		--episodes 20 --seed 1 --json > runs/$$arm/probes.json || exit 1; done
 endef
 finetune-table: $(STAMP)
-	$(call finetune,$(FINETUNE_ARMS),20)
+	$(call finetune,$(FINETUNE_ARMS))
 
 # The longer equal wall-clock pair (README "Interactive training"): B·A and BGR·A fine-tune the bundled policy
 # for 50 minutes each, one after the other, then play 20 episodes a probe task each and are paired
 # (`playroom eval compare`). ~2 h on 2 cores.
 LONG_ARMS := finetune_ba_small_50min finetune_bgra_small_50min
 finetune-long: $(STAMP)
-	$(call finetune,$(LONG_ARMS),20)
+	$(call finetune,$(LONG_ARMS))
 	$(BIN)/playroom eval compare runs/finetune_ba_small_50min/probes.json runs/finetune_bgra_small_50min/probes.json
 
 # Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
