@@ -78,6 +78,13 @@ def register_cli(sub, bench) -> None:
     train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
     train.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory bit-identically")
     train.add_argument("--steps", type=int, help="stop at this step instead of the config's")
+    train.add_argument(
+        "--time-budget",
+        type=float,
+        metavar="SECONDS",
+        help="stop after this many seconds of training in all, counting those before a resume (0: none), "
+        "instead of the config's time_budget_s",
+    )
     train.add_argument("--ray-address", help="GAIL configs (kind: gail): a Ray cluster (default: local Ray)")
     train.set_defaults(handler=_train)
 
@@ -212,7 +219,9 @@ def _train(args: argparse.Namespace) -> int:
     from training.agent.trainer import main
 
     argv = ([args.config] if args.config else []) + (["--resume", args.resume] if args.resume else [])
-    return main(argv + (["--steps", str(args.steps)] if args.steps else []))
+    argv += ["--steps", str(args.steps)] if args.steps else []
+    argv += ["--time-budget", str(args.time_budget)] if args.time_budget is not None else []
+    return main(argv)
 
 
 def _bench_train(args: argparse.Namespace) -> int:

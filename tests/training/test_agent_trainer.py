@@ -85,6 +85,29 @@ def test_resume_from_the_run_directory_alone(session, tmp_path):
     assert [line["step"] for line in lines] == [3]
 
 
+def test_the_time_budget_counts_the_seconds_before_a_resume(session, tmp_path):
+    from training.agent.trainer import main, resume_run
+
+    run = tmp_path / "run"
+    train(_config(session, run, steps=2))
+    trained = json.loads((run / "checkpoints" / "step_00000002" / "trainer.json").read_text())[
+        "train_seconds"
+    ]
+    assert trained > 0
+    # A budget the checkpoint has spent is refused by name, before a step and with the run untouched.
+    with pytest.raises(ValueError, match="time_budget_s .* is spent"):
+        resume_run(run, steps=4, time_budget_s=trained / 2)
+    with pytest.raises(ValueError, match="--time-budget"):
+        main(["--resume", str(run), "--time-budget", str(trained / 2)])
+    assert (run / "checkpoints" / "last").read_text() == "step_00000002"
+    # The clock goes on from the checkpoint's seconds: a budget a hair above them allows exactly one step
+    # (a fresh clock would allow about as many steps as the first two took).
+    lines = resume_run(run, steps=10, time_budget_s=trained + 1e-6)
+    assert [line["step"] for line in lines] == [3] and lines[0]["wall_s"] > trained
+    later = json.loads((run / "checkpoints" / "step_00000003" / "trainer.json").read_text())
+    assert later["train_seconds"] > trained
+
+
 def test_repository_train_preset_parses():
     from pathlib import Path
 

@@ -82,6 +82,30 @@ def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
     assert trainer["step"] == 3
     lines = (run / "agent" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(line)["step"] for line in lines] == [1, 2, 3]
+    for name in ("agent", "reward_model"):  # the seconds trained go on across the resume
+        before, after = (
+            json.loads((run / name / "checkpoints" / f"step_{s:08d}" / "trainer.json").read_text())
+            for s in (2, 3)
+        )
+        assert after["train_seconds"] > before["train_seconds"] > 0
+
+
+def test_resuming_a_gail_run_whose_time_budget_is_spent_is_refused(session, tmp_path):
+    from training.rl.distributed import TRAIN_CONFIG, resume_gail
+
+    run = tmp_path / "run"
+    config = _config(session, run, time_budget_s=60)
+    run.mkdir()
+    (run / TRAIN_CONFIG).write_text(json.dumps(config.to_dict()))
+    for name, seconds in (("agent", 58.0), ("reward_model", 61.5)):
+        checkpoint = run / name / "checkpoints" / "step_00000040"
+        checkpoint.mkdir(parents=True)
+        (checkpoint / "trainer.json").write_text(json.dumps({"step": 40, "train_seconds": seconds}))
+        (run / name / "checkpoints" / "last").write_text(checkpoint.name)
+    with pytest.raises(ValueError, match=r"reward_model: time_budget_s 60 s is spent \(61.5 s trained"):
+        resume_gail(run)
+    with pytest.raises(ValueError, match=r"agent: time_budget_s 55 s is spent \(58.0 s trained"):
+        resume_gail(run, time_budget_s=55)  # --time-budget overrides the saved config's
 
 
 def test_gail_without_bc_trains_both_learners(session, tmp_path):

@@ -7,7 +7,8 @@ recorded sessions and writes a run directory:
     OUT/train_config.json           the TrainConfig and the resolved AgentConfig
     OUT/metrics.jsonl               one line per logged step: every loss term
     OUT/checkpoints/step_00000100/  model.safetensors + config.json (a `Policy` checkpoint),
-                                    optimizer.safetensors, trainer.json (step, data cursor, RNG state)
+                                    optimizer.safetensors, trainer.json (step, data cursor, RNG state,
+                                    seconds trained)
     OUT/checkpoints/last            the newest checkpoint's directory name
 
 Determinism: the model is initialised from `torch.manual_seed(seed)`; batches are drawn without
@@ -96,7 +97,9 @@ class TrainConfig:
     """Keep the training frames in `OUT/cache/frames.u8` (memory-mapped) instead of process memory."""
     time_budget_s: float = 0.0
     """Stop after the first step that ends this many seconds of training (0: run all `steps`), with a final
-    checkpoint: runs compared at equal wall-clock. Where it stops depends on the machine's speed."""
+    checkpoint: runs compared at equal wall-clock. Where it stops depends on the machine's speed. The seconds
+    count across resumes (each checkpoint records those trained to it), so a resumed run stops at the same
+    total; `--time-budget` raises it to continue a run that spent it."""
     init_from: str | None = None
     """A checkpoint directory (e.g. training/policies/default) whose weights start the run instead of a
     random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
@@ -169,10 +172,18 @@ def _load_optimizer(optimizer: torch.optim.Optimizer, tensors: dict[str, torch.T
 
 
 def save_checkpoint(
-    run: Path, step: int, agent: Agent, optimizer, cursor: tuple[int, int], keep: int, keep_every: int = 0
+    run: Path,
+    step: int,
+    agent: Agent,
+    optimizer,
+    cursor: tuple[int, int],
+    keep: int,
+    keep_every: int = 0,
+    train_seconds: float = 0.0,
 ) -> Path:
     """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`, except
-    milestones (steps that are multiples of `keep_every`, when it is not 0)."""
+    milestones (steps that are multiples of `keep_every`, when it is not 0). `train_seconds`: the seconds
+    of training up to it, over all resumes (what `time_budget_s` counts)."""
     root = run / "checkpoints"
     final = root / f"step_{step:08d}"
     tmp = root / f".{final.name}.tmp"
@@ -181,7 +192,13 @@ def save_checkpoint(
     tensors, groups = _optimizer_tensors(optimizer)
     tensors["torch_rng_state"] = torch.get_rng_state()
     save_file(tensors, str(tmp / "optimizer.safetensors"))
-    trainer = {"step": step, "epoch": cursor[0], "position": cursor[1], "param_groups": groups}
+    trainer = {
+        "step": step,
+        "epoch": cursor[0],
+        "position": cursor[1],
+        "train_seconds": round(train_seconds, 3),
+        "param_groups": groups,
+    }
     (tmp / "trainer.json").write_text(json.dumps(trainer, indent=1), encoding="utf-8")
     shutil.rmtree(final, ignore_errors=True)
     os.replace(tmp, final)
@@ -210,6 +227,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         agent.train()
         trainer = json.loads((checkpoint / "trainer.json").read_text(encoding="utf-8"))
         step, cursor = trainer["step"], (trainer["epoch"], trainer["position"])
+        check_budget(run, config.time_budget_s, trainer_seconds(trainer))
     else:
         if (run / "checkpoints").exists() and not resume:
             raise FileExistsError(
@@ -242,7 +260,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     written: list[dict] = []
     epoch, position = cursor
     order = _permutation(config.seed, epoch, len(dataset))
-    start = time.perf_counter()
+    start = time.perf_counter() - (trainer_seconds(trainer) if trainer is not None else 0.0)
     bar = _progress(config.steps, step, progress)
     while step < config.steps:
         indices = []
@@ -270,8 +288,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         evaluate = config.eval_every and (step % config.eval_every == 0 or final)
         if evaluate or step % config.checkpoint_every == 0 or final:
             checkpoint = save_checkpoint(
-                run, step, agent, optimizer, (epoch, position), config.keep_checkpoints, config.keep_every
-            )
+                run, step, agent, optimizer, (epoch, position), config.keep_checkpoints,
+                config.keep_every, time.perf_counter() - start,
+            )  # fmt: skip
             if evaluate:
                 line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
         if line is not None:
@@ -343,10 +362,34 @@ class _MetricsLog:
             self.stream.disconnect()
 
 
-def resume_run(run: str | Path, steps: int | None = None, progress: bool = False) -> list[dict]:
-    """Continues a run from its directory alone (its saved TrainConfig), optionally to a new step count."""
+def trainer_seconds(trainer: dict) -> float:
+    """The seconds of training a checkpoint's trainer.json records (0 for checkpoints written before it
+    recorded them: those resume with their whole budget again, as they used to)."""
+    return float(trainer.get("train_seconds", 0.0))
+
+
+def check_budget(run: Path, budget: float, trained: float) -> None:
+    """Refuses to resume a run whose `time_budget_s` its checkpoint has already spent."""
+    if budget and trained >= budget:
+        raise ValueError(
+            f"{run}: time_budget_s {budget:g} s is spent ({trained:.1f} s trained to its last checkpoint); "
+            "pass a larger --time-budget (seconds in all, counting those) to continue it"
+        )
+
+
+def resume_run(
+    run: str | Path,
+    steps: int | None = None,
+    progress: bool = False,
+    time_budget_s: float | None = None,
+) -> list[dict]:
+    """Continues a run from its directory alone (its saved TrainConfig), optionally to a new step count
+    or a new `time_budget_s` (seconds of training in all, counting those before the resume)."""
     saved = json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8"))["train"]
-    config = TrainConfig(**{**saved, "out": str(run), **({"steps": steps} if steps else {})})
+    overrides = {"steps": steps} if steps else {}
+    if time_budget_s is not None:
+        overrides["time_budget_s"] = time_budget_s
+    config = TrainConfig(**{**saved, "out": str(run), **overrides})
     return train(config, resume=True, progress=progress)
 
 
@@ -360,15 +403,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory")
     parser.add_argument("--steps", type=int, help="stop at this step instead of the config's")
+    parser.add_argument(
+        "--time-budget", type=float, metavar="SECONDS", help="seconds of training in all, over resumes"
+    )
     args = parser.parse_args(argv)
     if bool(args.config) == bool(args.resume):
         parser.error("give either CONFIG.yaml or --resume RUN_DIR")
     if args.resume:
-        resume_run(args.resume, args.steps, progress=True)
+        resume_run(args.resume, args.steps, progress=True, time_budget_s=args.time_budget)
     else:
         config = TrainConfig.from_yaml(args.config)
-        if args.steps:
-            config = TrainConfig(**{**asdict(config), "steps": args.steps})
+        overrides = {"steps": args.steps} if args.steps else {}
+        if args.time_budget is not None:
+            overrides["time_budget_s"] = args.time_budget
+        if overrides:
+            config = TrainConfig(**{**asdict(config), **overrides})
         train(config, progress=True)
     return 0
 

@@ -43,7 +43,8 @@ def train_gail(args: argparse.Namespace) -> int:
     """Runs `playroom train` for a GAIL config or run."""
     from training.rl.distributed import main
 
-    return main(args.config, args.resume, args.steps, getattr(args, "ray_address", None))
+    budget = getattr(args, "time_budget", None)
+    return main(args.config, args.resume, args.steps, getattr(args, "ray_address", None), budget)
 
 
 def _counterfactual(args: argparse.Namespace) -> int:

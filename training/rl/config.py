@@ -76,7 +76,8 @@ class GailTrainConfig:
     """Steps per interactive episode (30 s; the paper's 120 s is too long for a CPU actor)."""
     time_budget_s: float = 0.0
     """Each learner stops after the first step that ends this many seconds of its training (0: run all
-    `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted)."""
+    `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted).
+    The seconds count across resumes, as for BC (`TrainConfig.time_budget_s`)."""
     online_actors: int = 2
     """Interactive plus setter-replay actors."""
     actor_envs: int = 1

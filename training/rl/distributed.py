@@ -20,8 +20,9 @@ on it. Every actor runs with OMP_NUM_THREADS=1 and one torch thread.
 Checkpoints: each learner writes its own, atomically, as the BC trainer does
 (`training.agent.trainer.save_checkpoint`): `RUN/agent/checkpoints/step_N/` (a `Policy` checkpoint:
 `--solver DIR` plays it; plus optimizer and trainer.json) and `RUN/reward_model/checkpoints/step_N/` (a
-`RewardModel` directory). `--resume` reloads both learners' weights, optimizers and step counters; the
-actors' episodes restart (asynchronous collection is not bit-identical, unlike BC).
+`RewardModel` directory). `--resume` reloads both learners' weights, optimizers, step counters and seconds
+trained (`time_budget_s` counts across resumes); the actors' episodes restart (asynchronous collection is
+not bit-identical, unlike BC).
 """
 
 from __future__ import annotations
@@ -219,11 +220,11 @@ class _Learner:
         import torch
         from safetensors.torch import load_file
 
-        from training.agent.trainer import _load_optimizer, _truncate_metrics
+        from training.agent.trainer import _load_optimizer, _truncate_metrics, trainer_seconds
 
         self.config, self.module, self.optimizer = config, module, optimizer
         self.root = Path(config.out) / self.name
-        self.step = 0
+        self.step, self.trained_s = 0, 0.0
         last = self.root / "checkpoints" / "last"
         if resume and last.is_file():
             checkpoint = self.root / "checkpoints" / last.read_text(encoding="utf-8").strip()
@@ -235,6 +236,7 @@ class _Learner:
             torch.set_rng_state(tensors.pop("torch_rng_state"))
             _load_optimizer(optimizer, tensors, trainer["param_groups"])
             self.step = int(trainer["step"])
+            self.trained_s = trainer_seconds(trainer)
             _truncate_metrics(self.root / "metrics.jsonl", self.step)
         self.root.mkdir(parents=True, exist_ok=True)
 
@@ -243,11 +245,13 @@ class _Learner:
 
         server.push.remote(self.name, self.step, [ray.put(_numpy_state(self.module))])
 
-    def _save(self) -> None:
+    def _save(self, start: float) -> None:
         from training.agent.trainer import save_checkpoint
 
+        seconds = time.perf_counter() - start
+        config = self.config
         save_checkpoint(
-            self.root, self.step, self.module, self.optimizer, (0, 0), self.config.keep_checkpoints
+            self.root, self.step, self.module, self.optimizer, (0, 0), config.keep_checkpoints, 0, seconds
         )
 
     def _train(self, server, learn_step, queues: tuple[str, ...]) -> list[dict]:
@@ -255,7 +259,7 @@ class _Learner:
         parameters after each, logging and checkpointing on schedule; closes `queues` at the end."""
         config = self.config
         self._publish(server)
-        lines, start = [], time.perf_counter()
+        lines, start = [], time.perf_counter() - self.trained_s  # the budget counts across resumes
         budget = config.time_budget_s
         while self.step < config.steps:
             terms = learn_step()
@@ -265,7 +269,7 @@ class _Learner:
             if self.step % config.log_every == 0 or final:
                 lines.append(self._log(terms, start))
             if self.step % config.checkpoint_every == 0 or final:
-                self._save()
+                self._save(start)
             if final:
                 break
         for name in queues:
@@ -469,6 +473,10 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
             raise ValueError(
                 f"{run}: trained with other agent or reward-model sizes; resume with the same config"
             )
+        from training.agent.trainer import check_budget
+
+        for name in ("agent", "reward_model"):
+            check_budget(run / name, config.time_budget_s, _trained_seconds(run / name))
     elif (run / "agent" / "checkpoints").exists():
         raise FileExistsError(f"{run}: already has checkpoints; pass --resume or a new out directory")
     run.mkdir(parents=True, exist_ok=True)
@@ -525,21 +533,49 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
             ray.shutdown()
 
 
-def resume_gail(run: str | Path, steps: int | None = None, ray_address: str | None = None) -> dict:
-    """Continues a run from its directory alone (its saved config), optionally to a new step count."""
+def _trained_seconds(root: Path) -> float:
+    """The seconds of training a learner's last checkpoint records (0 when it has none)."""
+    from training.agent.trainer import trainer_seconds
+
+    last = root / "checkpoints" / "last"
+    if not last.is_file():
+        return 0.0
+    trainer = root / "checkpoints" / last.read_text(encoding="utf-8").strip() / "trainer.json"
+    return trainer_seconds(json.loads(trainer.read_text(encoding="utf-8")))
+
+
+def resume_gail(
+    run: str | Path,
+    steps: int | None = None,
+    ray_address: str | None = None,
+    time_budget_s: float | None = None,
+) -> dict:
+    """Continues a run from its directory alone (its saved config), optionally to a new step count or a
+    new `time_budget_s` (each learner's seconds of training in all, counting those before the resume)."""
     saved = json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8"))
     values = {**saved, "out": str(run), **({"steps": steps} if steps else {})}
+    if time_budget_s is not None:
+        values["time_budget_s"] = time_budget_s
     return train_gail(GailTrainConfig.from_dict(values), resume=True, ray_address=ray_address)
 
 
-def main(config_path: str | None, resume: str | None, steps: int | None, ray_address: str | None) -> int:
-    """`playroom train GAIL.yaml | --resume RUN_DIR [--steps N] [--ray-address ADDR]`."""
+def main(
+    config_path: str | None,
+    resume: str | None,
+    steps: int | None,
+    ray_address: str | None,
+    time_budget_s: float | None = None,
+) -> int:
+    """`playroom train GAIL.yaml | --resume RUN_DIR [--steps N] [--time-budget S] [--ray-address ADDR]`."""
     if resume:
-        result = resume_gail(resume, steps, ray_address)
+        result = resume_gail(resume, steps, ray_address, time_budget_s)
     else:
         config = GailTrainConfig.from_yaml(config_path)
-        if steps:
-            config = GailTrainConfig(**{**asdict(config), "steps": steps})
+        overrides = {"steps": steps} if steps else {}
+        if time_budget_s is not None:
+            overrides["time_budget_s"] = time_budget_s
+        if overrides:
+            config = GailTrainConfig(**{**asdict(config), **overrides})
         result = train_gail(config, ray_address=ray_address)
     last = (result["agent"] or [{}])[-1]
     print(
