@@ -160,3 +160,35 @@ def test_save_and_load_round_trip_exactly(tmp_path):
         torch.testing.assert_close(y, x, rtol=0, atol=0, msg=name)
     with pytest.raises(FileNotFoundError, match="model.safetensors"):
         load_discriminator(tmp_path)
+
+
+def test_the_encoder_can_start_from_a_policy_checkpoint(tmp_path):
+    from dataclasses import replace
+
+    from safetensors.torch import load_file
+
+    from training.agent.policy import save_agent
+    from training.rl.discriminator import ENCODER_PREFIXES, init_from_policy
+
+    torch.manual_seed(0)
+    agent = Agent(TINY)
+    save_agent(agent, tmp_path / "policy")
+    policy = load_file(str(tmp_path / "policy" / "model.safetensors"))
+    # Another MMT width than the agent's is refused, naming the tensors and the override.
+    with pytest.raises(ValueError, match=r"layers\.0\.mlp\.0\.weight .*mmt_mlp"):
+        init_from_policy(Discriminator(replace(TINY_D, mmt_mlp=2 * TINY.mmt_mlp)), tmp_path / "policy")
+    torch.manual_seed(1)
+    model = Discriminator(TINY_D)  # the tiny presets' encoders match
+    before = {k: v.clone() for k, v in model.state_dict().items()}
+    copied = init_from_policy(model, tmp_path / "policy")
+    after = model.state_dict()
+    assert copied and any(n.startswith("resnet.") for n in copied) and "embedding.weight" in copied
+    for name, value in after.items():
+        if name.startswith(ENCODER_PREFIXES):
+            assert name in copied and torch.equal(value, policy[name]), name
+        else:  # LM head, temporal transformer, D head: the discriminator's own start
+            assert name not in copied and torch.equal(value, before[name]), name
+    agent_tensors = {p.data_ptr() for p in agent.parameters()}
+    assert agent_tensors.isdisjoint(p.data_ptr() for p in model.parameters())  # a copy, not a share
+    with pytest.raises(FileNotFoundError, match="reward_init_from: .*model.safetensors"):
+        init_from_policy(model, tmp_path / "nowhere")

@@ -192,3 +192,14 @@ def test_a_stalled_or_failed_job_is_an_error_not_a_hang():
         assert _await_learners(done, [blocked.remote(600)], server, queues, 1.0, poll_s=0.1) == [[], []]
     finally:
         ray.shutdown()
+
+
+def test_a_reward_model_start_that_does_not_fit_is_refused_before_ray_starts(session, tmp_path):
+    from training.rl.distributed import train_gail
+
+    run = tmp_path / "run"
+    with pytest.raises(FileNotFoundError, match="reward_init_from"):
+        train_gail(_config(session, run, reward_init_from=str(tmp_path / "nowhere")))
+    with pytest.raises(ValueError, match="reward_init_from: .*mmt_mlp"):  # small agent, tiny reward model
+        train_gail(_config(session, run, reward_init_from="training/policies/default"))
+    assert not run.exists()

@@ -234,6 +234,21 @@ def test_the_50_minute_arms_differ_from_the_15_minute_ones_in_budget_run_directo
         assert differ == expected
 
 
+def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_start_only():
+    base = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min.yaml").to_dict()
+    arm = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_rminit.yaml").to_dict()
+    differ = {k: (base[k], arm[k]) for k in base if base[k] != arm[k]}
+    assert differ == {
+        "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_rminit"),
+        "reward_init_from": (None, "training/policies/default"),
+        "discriminator_overrides": ({}, {"mmt_mlp": 256}),  # the agent's MMT width, so its MMT copies
+    }
+    from training.rl.discriminator import Discriminator, init_from_policy
+
+    config = GailTrainConfig.from_dict(arm)
+    assert init_from_policy(Discriminator(config.discriminator_config()), config.reward_init_from)
+
+
 def test_a_value_started_at_chance_makes_the_first_rl_update_on_a_chance_reward_zero(unrolls):
     from training.rl.discriminator import reward_from_logit
 

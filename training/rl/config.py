@@ -45,6 +45,11 @@ class GailTrainConfig:
     """Reward-model size: a key of `training.rl.discriminator.DISCRIMINATOR_PRESETS`."""
     discriminator_overrides: dict = field(default_factory=dict)
     """DiscriminatorConfig field overrides (e.g. lm_weight: 0, augment: false for BG)."""
+    reward_init_from: str | None = None
+    """A policy checkpoint directory whose ResNet, word embedding and MMT start the reward model's encoder
+    (`training.rl.discriminator.init_from_policy`; its sizes must match, e.g. `mmt_mlp` through
+    discriminator_overrides). Beyond the paper (its reward model starts untrained); a resumed run keeps its
+    checkpoint's reward model."""
     bc: bool = True
     """Train on the BC batch (False: G·A)."""
     setter_replay: float = 0.0

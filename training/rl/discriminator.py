@@ -445,3 +445,43 @@ def load_discriminator(directory: str | Path) -> Discriminator:
     model = Discriminator(config)
     load_model(model, str(source / WEIGHTS))
     return model.eval()
+
+
+ENCODER_PREFIXES = ("resnet.", "embedding.", "cls", "layers.", "norm.")
+"""The discriminator's parameters that have the agent's names and roles: ResNet, word embedding, CLS tokens
+and MMT (the paper's discriminator has "the same kinds of encoders" as the agent)."""
+
+
+def init_from_policy(model: Discriminator, directory: str | Path) -> list[str]:
+    """Copies a policy checkpoint's ResNet, word embedding, CLS tokens and MMT into `model`'s encoder and
+    returns the names copied; the language-matching head, temporal transformer and D head keep their
+    initialisation (the agent has no counterparts of those shapes).
+
+    Beyond the paper, whose reward model starts untrained: with a CPU's few hundred reward-model steps an
+    untrained encoder barely separates demonstrations from a BC policy's play, so the reward stays at
+    chance. The copy is a start, not a share: the two models train apart from there. Every encoder
+    parameter must match by name and shape, or a ValueError names those that do not (the discriminator's
+    MMT sizes, e.g. `mmt_mlp`, must be the agent's)."""
+    from safetensors.torch import load_file
+
+    path = Path(directory) / WEIGHTS
+    if not path.is_file():
+        raise FileNotFoundError(f"reward_init_from: {path}: missing; need a policy checkpoint directory")
+    source = load_file(str(path))
+    own = model.state_dict()
+    names = [name for name in own if name.startswith(ENCODER_PREFIXES)]
+    wrong = [
+        f"{name} {tuple(own[name].shape)} vs {tuple(source[name].shape) if name in source else 'absent'}"
+        for name in names
+        if name not in source or source[name].shape != own[name].shape
+    ]
+    if wrong:
+        raise ValueError(
+            f"reward_init_from: {directory}: the policy's encoder differs from the reward model's in "
+            f"{len(wrong)} tensors ({'; '.join(wrong[:3])}{'; ...' if len(wrong) > 3 else ''}); give the "
+            "discriminator the agent's encoder sizes (discriminator_overrides, e.g. mmt_mlp)"
+        )
+    with torch.no_grad():
+        for name in names:
+            own[name].copy_(source[name])
+    return names

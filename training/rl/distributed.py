@@ -336,10 +336,12 @@ class RewardLearner(_Learner):
     def __init__(self, config: GailTrainConfig, resume: bool) -> None:
         import torch
 
-        from training.rl.discriminator import Discriminator
+        from training.rl.discriminator import Discriminator, init_from_policy
 
         torch.manual_seed(config.seed + 1)
         model = Discriminator(config.discriminator_config()).train()
+        if config.reward_init_from is not None:
+            init_from_policy(model, config.reward_init_from)  # a resumed run's checkpoint overrides it
         optimizer = torch.optim.Adam(model.parameters(), lr=config.reward_lr, betas=config.reward_betas)
         self._setup(config, model, optimizer, resume)
         self.generator = torch.Generator().manual_seed(config.seed * 1_000_003 + self.step)
@@ -479,6 +481,10 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
             check_budget(run / name, config.time_budget_s, _trained_seconds(run / name))
     elif (run / "agent" / "checkpoints").exists():
         raise FileExistsError(f"{run}: already has checkpoints; pass --resume or a new out directory")
+    if config.reward_init_from is not None:  # refused here, by name, rather than inside a Ray actor
+        from training.rl.discriminator import Discriminator, init_from_policy
+
+        init_from_policy(Discriminator(config.discriminator_config()), config.reward_init_from)
     run.mkdir(parents=True, exist_ok=True)
     (run / TRAIN_CONFIG).write_text(json.dumps(record, indent=1, sort_keys=True), encoding="utf-8")
 
