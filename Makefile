@@ -121,13 +121,15 @@ endef
 finetune-table: $(STAMP)
 	$(call finetune,$(FINETUNE_ARMS))
 
-# The longer equal wall-clock pair (README "Interactive training"): B·A and BGR·A fine-tune the bundled policy
-# for 50 minutes each, one after the other, then play 20 episodes a probe task each and are paired
-# (`playroom eval compare`). ~2 h on 2 cores.
-LONG_ARMS := finetune_ba_small_50min finetune_bgra_small_50min
+# The longer equal wall-clock arms (README "Interactive training"): B·A, BGR·A and BGR·A with the reward
+# model's encoder started from the bundled policy fine-tune the bundled policy for 50 minutes each, one after
+# the other, then play 20 episodes a probe task each; each BGR·A arm is paired with B·A (`playroom eval
+# compare`). ~3 h on 2 cores.
+LONG_ARMS := finetune_ba_small_50min finetune_bgra_small_50min finetune_bgra_small_50min_rminit
 finetune-long: $(STAMP)
 	$(call finetune,$(LONG_ARMS))
-	$(BIN)/playroom eval compare runs/finetune_ba_small_50min/probes.json runs/finetune_bgra_small_50min/probes.json
+	for arm in finetune_bgra_small_50min finetune_bgra_small_50min_rminit; do $(BIN)/playroom eval compare \
+		runs/finetune_ba_small_50min/probes.json runs/$$arm/probes.json || exit 1; done
 
 # Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
 # 3, 5, 7) and 100 of the bundled agent (seed 6), the bundled agent's ResNet as the frozen frame encoder, then
