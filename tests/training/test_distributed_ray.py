@@ -139,11 +139,11 @@ def test_the_agent_learner_starts_from_init_from_and_resume_overrides_it(session
     with torch.no_grad():
         for p in learner.module.parameters():
             p.add_(1.0)  # stands in for training
-    learner._save()
+    learner._save(12.5)  # as if after 12.5 s of training
     resumed = AgentLearner(_config(session, tmp_path / "run", init_from=str(tmp_path / "bc")), resume=True)
     for name, value in learner.module.state_dict().items():
         assert torch.equal(resumed.module.state_dict()[name], value), name  # the run's own checkpoint wins
-    assert resumed.start_step() == 0
+    assert resumed.start_step() == 0 and resumed.trained_s == 12.5  # its clock goes on from there
 
 
 def test_actors_that_cannot_all_fit_rays_cpus_are_an_error_not_a_hang(session, tmp_path):

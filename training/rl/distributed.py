@@ -245,10 +245,10 @@ class _Learner:
 
         server.push.remote(self.name, self.step, [ray.put(_numpy_state(self.module))])
 
-    def _save(self, start: float) -> None:
+    def _save(self, seconds: float) -> None:
+        """Checkpoints the learner; `seconds`: its seconds of training so far, over all resumes."""
         from training.agent.trainer import save_checkpoint
 
-        seconds = time.perf_counter() - start
         config = self.config
         save_checkpoint(
             self.root, self.step, self.module, self.optimizer, (0, 0), config.keep_checkpoints, 0, seconds
@@ -269,7 +269,7 @@ class _Learner:
             if self.step % config.log_every == 0 or final:
                 lines.append(self._log(terms, start))
             if self.step % config.checkpoint_every == 0 or final:
-                self._save(start)
+                self._save(time.perf_counter() - start)
             if final:
                 break
         for name in queues:
