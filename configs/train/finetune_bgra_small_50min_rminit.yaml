@@ -4,7 +4,8 @@
 # pins it). Why: in 50 minutes the untrained reward model took ~500 of its ~700 steps to start telling
 # demonstrations from the agent (README "Interactive training"), so most of the RL ran on a reward near
 # chance. Beyond the paper (its reward model trains from scratch, as does its agent); the copy is a start,
-# not a share: the two models train apart.
+# not a share: the two models train apart. Measured: it separated no sooner, and the arm is not
+# measurably ahead of B·A (README).
 #   playroom train configs/train/finetune_bgra_small_50min_rminit.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
 kind: gail

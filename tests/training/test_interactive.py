@@ -203,10 +203,14 @@ def test_the_ablation_configs_are_the_papers_agents(name):
     assert got == expected
 
 
+def _gail_config_difference(base: str, arm: str) -> dict:
+    """{field: (base value, arm value)} for the fields where two configs/train GAIL configs differ."""
+    a, b = (GailTrainConfig.from_yaml(f"configs/train/{name}.yaml").to_dict() for name in (base, arm))
+    return {k: (a[k], b[k]) for k in a if a[k] != b[k]}
+
+
 def test_the_batched_actor_arm_is_bgra_with_four_rooms_per_actor():
-    base = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small.yaml").to_dict()
-    arm = GailTrainConfig.from_yaml("configs/train/finetune_bgra4_small.yaml").to_dict()
-    differ = {k: (base[k], arm[k]) for k in base if base[k] != arm[k]}
+    differ = _gail_config_difference("finetune_bgra_small", "finetune_bgra4_small")
     assert differ == {
         "out": ("runs/finetune_bgra_small", "runs/finetune_bgra4_small"),
         "actor_envs": (1, 4),
@@ -235,9 +239,7 @@ def test_the_50_minute_arms_differ_from_the_15_minute_ones_in_budget_run_directo
 
 
 def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_start_only():
-    base = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min.yaml").to_dict()
-    arm = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_rminit.yaml").to_dict()
-    differ = {k: (base[k], arm[k]) for k in base if base[k] != arm[k]}
+    differ = _gail_config_difference("finetune_bgra_small_50min", "finetune_bgra_small_50min_rminit")
     assert differ == {
         "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_rminit"),
         "reward_init_from": (None, "training/policies/default"),
@@ -245,7 +247,7 @@ def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_s
     }
     from training.rl.discriminator import Discriminator, init_from_policy
 
-    config = GailTrainConfig.from_dict(arm)
+    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_rminit.yaml")
     assert init_from_policy(Discriminator(config.discriminator_config()), config.reward_init_from)
 
 

@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 import torch.nn.functional as F
-from safetensors.torch import load_model, save_model
+from safetensors.torch import load_file, load_model, save_model
 from torch import nn
 
 from training.agent.configuration import PAPER, VOCAB_SIZE, AgentConfig
@@ -457,13 +457,12 @@ def init_from_policy(model: Discriminator, directory: str | Path) -> list[str]:
     returns the names copied; the language-matching head, temporal transformer and D head keep their
     initialisation (the agent has no counterparts of those shapes).
 
-    Beyond the paper, whose reward model starts untrained: with a CPU's few hundred reward-model steps an
-    untrained encoder barely separates demonstrations from a BC policy's play, so the reward stays at
-    chance. The copy is a start, not a share: the two models train apart from there. Every encoder
-    parameter must match by name and shape, or a ValueError names those that do not (the discriminator's
-    MMT sizes, e.g. `mmt_mlp`, must be the agent's)."""
-    from safetensors.torch import load_file
-
+    Beyond the paper, whose reward model starts untrained; tried because in a CPU's few hundred
+    reward-model steps an untrained one barely separates demonstrations from a BC policy's play. Measured
+    (README "Interactive training"): in 50 minutes it separated no sooner. The copy is a start, not a
+    share: the two models train apart from there. Every encoder parameter must match by name and shape, or
+    a ValueError names those that do not (the discriminator's MMT sizes, e.g. `mmt_mlp`, must be the
+    agent's)."""
     path = Path(directory) / WEIGHTS
     if not path.is_file():
         raise FileNotFoundError(f"reward_init_from: {path}: missing; need a policy checkpoint directory")
