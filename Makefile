@@ -121,15 +121,20 @@ endef
 finetune-table: $(STAMP)
 	$(call finetune,$(FINETUNE_ARMS))
 
-# The longer equal wall-clock arms (README "Interactive training"): B·A, BGR·A and BGR·A with the reward
-# model's encoder started from the bundled policy fine-tune the bundled policy for 50 minutes each, one after
-# the other, then play 20 episodes a probe task each; each BGR·A arm is paired with B·A (`playroom eval
-# compare`). ~3 h on 2 cores.
-LONG_ARMS := finetune_ba_small_50min finetune_bgra_small_50min finetune_bgra_small_50min_rminit
+# The longer equal wall-clock arms (README "Interactive training"): B·A, BGR·A, BGR·A with the reward
+# model's encoder started from the bundled policy and BGR·A with every setter replayed fine-tune the bundled
+# policy for 50 minutes each, one after the other, then play 20 episodes a probe task each with probe seeds 1
+# and 2; each BGR·A arm is paired with B·A over both seeds (`playroom eval compare --pair`). ~4.5 h on 2 cores.
+LONG_BGRA := finetune_bgra_small_50min finetune_bgra_small_50min_rminit finetune_bgra_small_50min_allreplay
+LONG_ARMS := finetune_ba_small_50min $(LONG_BGRA)
 finetune-long: $(STAMP)
 	$(call finetune,$(LONG_ARMS))
-	for arm in finetune_bgra_small_50min finetune_bgra_small_50min_rminit; do $(BIN)/playroom eval compare \
-		runs/finetune_ba_small_50min/probes.json runs/$$arm/probes.json || exit 1; done
+	for arm in $(LONG_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
+		MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) \
+		--episodes 20 --seed 2 --json > runs/$$arm/probes_s2.json || exit 1; done
+	for arm in $(LONG_BGRA); do base=runs/finetune_ba_small_50min; $(BIN)/playroom eval compare \
+		$$base/probes.json runs/$$arm/probes.json --pair $$base/probes_s2.json runs/$$arm/probes_s2.json \
+		|| exit 1; done
 
 # Reproduces the README's evaluation model: 3,200 labelled episodes of the scripted-quality solvers (seeds 1,
 # 3, 5, 7) and 100 of the bundled agent (seed 6), the bundled agent's ResNet as the frozen frame encoder, then

@@ -251,6 +251,16 @@ def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_s
     assert init_from_policy(Discriminator(config.discriminator_config()), config.reward_init_from)
 
 
+def test_the_all_replay_arm_differs_from_bgra_50min_in_its_setter_replay_fraction_only():
+    differ = _gail_config_difference("finetune_bgra_small_50min", "finetune_bgra_small_50min_allreplay")
+    assert differ == {
+        "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_allreplay"),
+        "setter_replay": (0.5, 1.0),
+    }
+    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_allreplay.yaml")
+    assert config.replay_actors == config.online_actors == 2  # every online actor replays a setter
+
+
 def test_a_value_started_at_chance_makes_the_first_rl_update_on_a_chance_reward_zero(unrolls):
     from training.rl.discriminator import reward_from_logit
 
