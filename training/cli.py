@@ -59,6 +59,14 @@ def register_cli(sub, bench) -> None:
     )
     compare.add_argument("a", help="the baseline's `playroom eval probes --json` output")
     compare.add_argument("b", help="the other solver's, same --seed")
+    compare.add_argument(
+        "--pair",
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("A", "B"),
+        help="the same two solvers' results of another probe seed, pooled with the first pair (repeatable)",
+    )
     compare.add_argument("--resamples", type=int, default=10_000, help="bootstrap resamples of the interval")
     compare.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
     compare.add_argument("--json", action="store_true", help="print one JSON object only")
@@ -173,16 +181,17 @@ def _eval_probes(args: argparse.Namespace) -> int:
 def _eval_compare(args: argparse.Namespace) -> int:
     from training.probe_eval import compare_probes, comparison_table
 
-    runs = []
-    for path in (args.a, args.b):
-        try:
-            with open(path, encoding="utf-8") as f:
-                runs.append(json.load(f))
-        except (OSError, json.JSONDecodeError) as exc:
-            print(f"playroom eval compare: {path}: not a readable JSON file ({exc})", file=sys.stderr)
-            return 2
+    sides: tuple[list, list] = ([], [])
+    for pair in [(args.a, args.b), *args.pair]:
+        for side, path in zip(sides, pair, strict=True):
+            try:
+                with open(path, encoding="utf-8") as f:
+                    side.append(json.load(f))
+            except (OSError, json.JSONDecodeError) as exc:
+                print(f"playroom eval compare: {path}: not a readable JSON file ({exc})", file=sys.stderr)
+                return 2
     try:
-        comparison = compare_probes(*runs, resamples=args.resamples, seed=args.seed)
+        comparison = compare_probes(*sides, resamples=args.resamples, seed=args.seed)
     except ValueError as exc:
         print(f"playroom eval compare: {exc}", file=sys.stderr)
         return 2

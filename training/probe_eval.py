@@ -7,6 +7,7 @@ rates get Wilson 95% intervals and sit beside the paper's rows (section "Scripte
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Iterable, Sequence
@@ -376,45 +377,68 @@ def mcnemar_p(only_a: int, only_b: int) -> float:
     return min(1.0, 2 * tail)
 
 
-def compare_probes(a: dict, b: dict, resamples: int = 10_000, seed: int = 0) -> dict:
-    """Returns how solver `b` did against solver `a` on the same probe episodes (two `probe_json` results).
+def compare_probes(
+    a: dict | list[dict], b: dict | list[dict], resamples: int = 10_000, seed: int = 0
+) -> dict:
+    """Returns how solver `b` did against solver `a` on the same probe episodes (`probe_json` results).
 
     Probe episode (seed, kind, index) is the same room, task and instruction whatever the solver, so the
     two runs pair episode by episode: per task and over all tasks pooled, the counts of episodes only one
     solver won, the difference of success rates (b - a), the exact McNemar p-value, and a paired bootstrap
-    95% interval of the difference (episodes resampled within each task; seeded). Paired, the test sees
-    differences that two separate 95% intervals hide. ValueError names what does not pair.
+    95% interval of the difference (episodes resampled within each task and seed; seeded). Paired, the test
+    sees differences that two separate 95% intervals hide. `a` and `b` may each be a list of results of
+    several probe seeds, i-th with i-th (same seed and held-out variant): their episodes are pooled, so more
+    seeds narrow the interval. ValueError names what does not pair.
     """
-    for name, run in (("first", a), ("second", b)):
-        if not isinstance(run, dict) or not isinstance(run.get("outcomes"), dict):
-            raise ValueError(
-                f"{name} result: no per-episode 'outcomes' (written by `playroom eval probes --json` since "
-                "2026-12-18); rerun the probes to compare"
-            )
+    runs_a, runs_b = (list(r) if isinstance(r, list | tuple) else [r] for r in (a, b))
+    if not runs_a or len(runs_a) != len(runs_b):
+        raise ValueError(
+            f"{len(runs_a)} baseline result(s) against {len(runs_b)}: need one or more pairs, one a side each"
+        )
     if resamples < 1:
         raise ValueError(f"--resamples {resamples}; need at least 1")
-    for key in ("seed", "held_out"):
-        if a.get(key) != b.get(key):
-            raise ValueError(f"{key!r} differs ({a.get(key)!r} vs {b.get(key)!r}): the episodes do not pair")
-    kinds = [k for k in PROBE_KINDS if k in a["outcomes"] and k in b["outcomes"]]
-    if not kinds:
-        raise ValueError("the two results share no probe task")
-    pairs: dict[str, np.ndarray] = {}
-    for kind in kinds:
-        wins_a, wins_b = _wins(a, "first", kind), _wins(b, "second", kind)
-        shared = sorted(wins_a.keys() & wins_b.keys())
-        if not shared:
-            raise ValueError(f"task {kind!r}: the two results share no episode index")
-        pairs[kind] = np.array([[wins_a[i], wins_b[i]] for i in shared], dtype=np.int64)
+    # groups[kind] lists one [episodes, 2] array of (a won, b won) per pair of runs (one probe seed each).
+    groups: dict[str, list[np.ndarray]] = {}
+    seen: list[tuple] = []
+    for number, (run_a, run_b) in enumerate(zip(runs_a, runs_b, strict=True)):
+        label = "" if len(runs_a) == 1 else f"pair {number + 1}: "
+        for name, run in (("first", run_a), ("second", run_b)):
+            if not isinstance(run, dict) or not isinstance(run.get("outcomes"), dict):
+                raise ValueError(
+                    f"{label}{name} result: no per-episode 'outcomes' (written by `playroom eval probes "
+                    "--json` since 2026-12-18); rerun the probes to compare"
+                )
+        for key in ("seed", "held_out"):
+            if run_a.get(key) != run_b.get(key):
+                raise ValueError(
+                    f"{label}{key!r} differs ({run_a.get(key)!r} vs {run_b.get(key)!r}): the episodes do not pair"
+                )
+        episodes = (run_a.get("seed"), json.dumps(run_a.get("held_out")))
+        if episodes in seen:
+            raise ValueError(
+                f"{label}probe seed {run_a.get('seed')!r} (held_out {run_a.get('held_out')!r}) given twice: "
+                "its episodes would count twice"
+            )
+        seen.append(episodes)
+        kinds = [k for k in PROBE_KINDS if k in run_a["outcomes"] and k in run_b["outcomes"]]
+        if not kinds:
+            raise ValueError(f"{label}the two results share no probe task")
+        for kind in kinds:
+            wins_a, wins_b = _wins(run_a, f"{label}first", kind), _wins(run_b, f"{label}second", kind)
+            shared = sorted(wins_a.keys() & wins_b.keys())
+            if not shared:
+                raise ValueError(f"{label}task {kind!r}: the two results share no episode index")
+            pair = np.array([[wins_a[i], wins_b[i]] for i in shared], dtype=np.int64)
+            groups.setdefault(kind, []).append(pair)
     rng = np.random.default_rng(seed)
 
-    def row(groups: list[np.ndarray]) -> dict:
-        both = np.concatenate(groups)
+    def row(strata: list[np.ndarray]) -> dict:
+        both = np.concatenate(strata)
         only_a = int(np.sum((both[:, 0] == 1) & (both[:, 1] == 0)))
         only_b = int(np.sum((both[:, 0] == 0) & (both[:, 1] == 1)))
-        # Stratified bootstrap: each task keeps its episode count, as the probe runs did.
+        # Stratified bootstrap: each task of each seed keeps its episode count, as the probe runs did.
         diffs = np.zeros(resamples)
-        for g in groups:
+        for g in strata:
             picks = rng.integers(0, len(g), size=(resamples, len(g)))
             diffs += (g[:, 1] - g[:, 0])[picks].sum(axis=1)
         diffs /= len(both)
@@ -431,13 +455,15 @@ def compare_probes(a: dict, b: dict, resamples: int = 10_000, seed: int = 0) -> 
             "mcnemar_p": round(mcnemar_p(only_a, only_b), 4),
         }
 
-    tasks = {kind: row([pairs[kind]]) for kind in kinds}
+    kinds = [k for k in PROBE_KINDS if k in groups]
+    tasks = {kind: row(groups[kind]) for kind in kinds}
+    seeds = [run.get("seed") for run in runs_a]
     return {
-        "a": str(a.get("solver")),
-        "b": str(b.get("solver")),
-        "seed": a.get("seed"),
+        "a": str(runs_a[0].get("solver")),
+        "b": str(runs_b[0].get("solver")),
+        "seed": seeds[0] if len(seeds) == 1 else seeds,
         "tasks": tasks,
-        "pooled": row([pairs[k] for k in kinds]),
+        "pooled": row([g for k in kinds for g in groups[k]]),
         "note": "b - a on the same episodes; only_a / only_b: episodes one solver won and the other lost",
     }
 
@@ -462,7 +488,7 @@ def _wins(run: dict, name: str, kind: str) -> dict[int, bool]:
 def comparison_table(comparison: dict) -> str:
     """Returns a `compare_probes` result as a Markdown table."""
     lines = [
-        f"b = {comparison['b']} against a = {comparison['a']} (seed {comparison['seed']}, paired episodes)",
+        f"b = {comparison['b']} against a = {comparison['a']} ({_seeds(comparison['seed'])}, paired episodes)",
         "",
         "| task | episodes | a | b | b - a | 95% interval | only a | only b | McNemar p |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -473,6 +499,10 @@ def comparison_table(comparison: dict) -> str:
             f"{r['ci95_low']:+.2f} to {r['ci95_high']:+.2f} | {r['only_a']} | {r['only_b']} | {r['mcnemar_p']:.3f} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _seeds(seed) -> str:
+    return f"seeds {', '.join(map(str, seed))}" if isinstance(seed, list) else f"seed {seed}"
 
 
 def markdown_table(summary: dict) -> str:

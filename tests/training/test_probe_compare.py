@@ -97,6 +97,41 @@ def test_runs_that_do_not_pair_are_refused_by_name(mangle, match):
         compare_probes(a, b)
 
 
+def test_results_of_several_seeds_pool_episode_by_episode():
+    a1 = _run("a", {"go": [0, 0, 1, 1], "lift": [0, 1]}, seed=1)
+    b1 = _run("b", {"go": [1, 1, 1, 0], "lift": [0, 1]}, seed=1)
+    a2 = _run("a", {"go": [0, 0, 0, 1]}, seed=2)
+    b2 = _run("b", {"go": [1, 1, 0, 1]}, seed=2)
+    pooled = compare_probes([a1, a2], [b1, b2], resamples=500)
+    go = pooled["tasks"]["go"]
+    assert (go["episodes"], go["only_a"], go["only_b"]) == (8, 1, 4)
+    assert go["difference"] == pytest.approx(3 / 8, abs=1e-4)
+    assert pooled["pooled"]["episodes"] == 10 and pooled["seed"] == [1, 2]
+    assert "seeds 1, 2" in comparison_table(pooled)
+    # One seed alone is the one-pair comparison, whichever way it is given.
+    assert compare_probes([a1], [b1], seed=4) == compare_probes(a1, b1, seed=4)
+    # Pooled McNemar counts are the sums of the seeds' counts.
+    one, two = (compare_probes(x, y)["pooled"] for x, y in ((a1, b1), (a2, b2)))
+    assert pooled["pooled"]["only_b"] == one["only_b"] + two["only_b"]
+    assert pooled["pooled"]["only_a"] == one["only_a"] + two["only_a"]
+
+
+@pytest.mark.parametrize(
+    "sides, match",
+    [
+        (([1, 2], [1]), r"2 baseline result\(s\) against 1"),
+        (([], []), "need one or more pairs"),
+        (([1, 1], [1, 1]), "pair 2: probe seed 1 .* given twice"),
+        (([1, 2], [1, 3]), "pair 2: 'seed' differs"),
+    ],
+)
+def test_pooled_results_that_do_not_pair_are_refused_by_name(sides, match):
+    side_a = [_run("a", {"go": [1, 0]}, seed=s) for s in sides[0]]
+    side_b = [_run("b", {"go": [1, 1]}, seed=s) for s in sides[1]]
+    with pytest.raises(ValueError, match=match):
+        compare_probes(side_a, side_b)
+
+
 def test_cli_compares_two_probe_runs(tmp_path, capsys):
     # A real probe run (the scripted solver reads no pixels: one colour episode is quick) against a
     # hand-made one with the episode lost.
@@ -113,6 +148,17 @@ def test_cli_compares_two_probe_runs(tmp_path, capsys):
     assert main(["eval", "compare", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["pooled"]["difference"] == -1.0 and result["pooled"]["only_a"] == 1
+    # --pair pools another seed's results (here hand-made) with the first pair.
+    other = json.loads(json.dumps(scripted)) | {"seed": 2}
+    (tmp_path / "a2.json").write_text(json.dumps(other))
+    (tmp_path / "b2.json").write_text(json.dumps(other))
+    argv = ["eval", "compare", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "--json"]
+    assert main(argv + ["--pair", str(tmp_path / "a2.json"), str(tmp_path / "b2.json")]) == 0
+    pooled = json.loads(capsys.readouterr().out)
+    assert pooled["seed"] == [0, 2] and pooled["pooled"]["episodes"] == 2
+    assert pooled["pooled"]["difference"] == -0.5
+    assert main(argv + ["--pair", str(tmp_path / "a.json"), str(tmp_path / "b.json")]) == 2
+    assert "given twice" in capsys.readouterr().err
     (tmp_path / "bad.json").write_text("{not json")
     assert main(["eval", "compare", str(tmp_path / "a.json"), str(tmp_path / "bad.json")]) == 2
     assert "bad.json: not a readable JSON file" in capsys.readouterr().err
