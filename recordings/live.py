@@ -5,7 +5,7 @@ checks); this module adds what only a live session needs: a client asks a server
 drives it (`OpenSession`, `NewEpisode`, `Say`, `Teleop`, `EndEpisode`, `Pause`, ...), the server answers
 every request with a `Reply`, and publishes one `LiveStep` per step with JPEG frames at viewer size.
 
-Wire encoding (version `LIVE_VERSION`), the same framing as `recordings.protocol`, all little-endian:
+Wire encoding (version `LIVE_VERSION`), the framing of `recordings.framing` (shared with `recordings.protocol`), all little-endian:
 
     offset  size  field
     0       4     magic b"PLRL"
@@ -32,11 +32,13 @@ import unicodedata
 from dataclasses import dataclass, field
 from typing import Any
 
-from recordings.protocol import MOVES, NOT_A_LEAF, ROLES, ProtocolError, fields_of, unframe, value_from_json
+from recordings.framing import HEADER, NOT_A_LEAF, ProtocolError, fields_of, frame, unframe, value_from_json
+from recordings.framing import check as _check
+from recordings.framing import fail as _fail
+from recordings.protocol import MOVES, ROLES
 
 LIVE_VERSION = 1
 MAGIC = b"PLRL"
-_HEADER = struct.Struct("<4sHBBI")
 
 MAX_REQUEST_BYTES = 64 * 1024
 """Largest control request a server decodes; bigger payloads get an error reply without being parsed."""
@@ -64,15 +66,6 @@ class Internal:
     """Wire type of one policy internal: a finite float (a probability, a value, a reward) or a tuple of at
     most `MAX_INTERNAL_VALUES` finite floats (a distribution). A marker for the decoder and the type check;
     the values themselves are plain floats and tuples."""
-
-
-def _fail(path: str, problem: str) -> typing.NoReturn:
-    raise ProtocolError(f"{path}: {problem}")
-
-
-def _check(path: str, ok: bool, allowed: str, value: Any) -> None:
-    if not ok:
-        _fail(path, f"expected {allowed}, got {value!r:.80}")
 
 
 def is_id(value: Any) -> bool:
@@ -419,8 +412,7 @@ def encode(message: LiveMessage) -> bytes:
     blobs: list[bytes] = []
     fields = _to_json(message, blobs)
     text = json.dumps({"fields": fields, "blobs": [len(b) for b in blobs]}, separators=(",", ":")).encode()
-    head = _HEADER.pack(MAGIC, LIVE_VERSION, LIVE_KINDS.index(kind), 0, len(text))
-    return b"".join([head, text, *blobs])
+    return frame(MAGIC, LIVE_VERSION, LIVE_KINDS.index(kind), text, blobs)
 
 
 def decode(data: bytes | bytearray | memoryview, max_bytes: int | None = None) -> LiveMessage:
@@ -522,7 +514,7 @@ def _typecheck(hint: Any, value: Any, path: str) -> None:
 def request_name(data: bytes | memoryview) -> str:
     """Returns the message name a payload's header announces, or "unknown" (for error replies)."""
     try:
-        magic, version, kind, _, _ = _HEADER.unpack_from(memoryview(data).cast("B"))
+        magic, version, kind, _, _ = HEADER.unpack_from(memoryview(data).cast("B"))
     except struct.error:
         return "unknown"
     if magic != MAGIC or version != LIVE_VERSION or kind >= len(LIVE_KINDS):

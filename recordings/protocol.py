@@ -21,19 +21,20 @@ only builds the dataclasses below from JSON scalars and typed arrays, and refuse
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
-import struct
-import types
-import typing
 from dataclasses import dataclass, field
-from typing import Any, get_type_hints
+from typing import Any
 
 import numpy as np
 
+# ProtocolError is imported from here too (`recordings.protocol.ProtocolError`): every decoder of ours raises it.
+from recordings.framing import NOT_A_LEAF, ProtocolError, unframe, value_from_json
+from recordings.framing import check as _check
+from recordings.framing import fail as _fail
+from recordings.framing import frame as _frame
+
 PROTOCOL_VERSION = 1
 MAGIC = b"PLRM"
-_HEADER = struct.Struct("<4sHBBI")
 
 # The two players of a language game (paper, section 2): the setter sees the prompt, the solver does not.
 ROLES = ("setter", "solver")
@@ -67,14 +68,6 @@ KEY_RATING = "playroom/{session}/rating"
 KEY_ALL = "playroom/{session}/**"
 
 
-class ProtocolError(ValueError):
-    """A message or its bytes do not follow the protocol; the text names the field and what is allowed."""
-
-
-def _fail(path: str, problem: str) -> typing.NoReturn:
-    raise ProtocolError(f"{path}: {problem}")
-
-
 def _array(path: str, value: Any, dtype: str, shape: tuple[int | None, ...]) -> np.ndarray:
     """Returns `value` as a C-contiguous array of `dtype` whose shape matches `shape` (None: any length)."""
     try:
@@ -88,11 +81,6 @@ def _array(path: str, value: Any, dtype: str, shape: tuple[int | None, ...]) -> 
     ):
         _fail(path, f"expected shape {tuple('*' if s is None else s for s in shape)}, got {out.shape}")
     return out
-
-
-def _check(path: str, ok: bool, allowed: str, value: Any) -> None:
-    if not ok:
-        _fail(path, f"expected {allowed}, got {value!r:.80}")
 
 
 def _set(obj: Any, name: str, value: Any) -> None:
@@ -489,39 +477,7 @@ def encode(message: Message) -> bytes:
         specs.append({"dtype": a.dtype.str, "shape": list(a.shape), "offset": offset})
         offset += a.nbytes
     text = json.dumps({"fields": fields, "arrays": specs}, separators=(",", ":"), allow_nan=True).encode()
-    head = _HEADER.pack(MAGIC, PROTOCOL_VERSION, MESSAGE_KINDS.index(kind), 0, len(text))
-    return b"".join([head, text, *(a.tobytes() for a in arrays)])
-
-
-def unframe(data: memoryview, magic: bytes, version: int, kinds: int, what: str) -> tuple[int, object, int]:
-    """Returns (kind index, parsed JSON, offset after the JSON) of a framed message; ProtocolError if bad.
-
-    The framing is shared by `decode` here and by `recordings.live`: magic, uint16 version, uint8 kind,
-    reserved byte, uint32 JSON length, JSON, then the payload bytes the JSON describes.
-    """
-    if len(data) < _HEADER.size:
-        _fail("header", f"expected at least {_HEADER.size} bytes, got {len(data)}")
-    got_magic, got_version, kind, _, json_len = _HEADER.unpack_from(data)
-    if got_magic != magic:
-        _fail("header.magic", f"expected {magic!r}, got {bytes(got_magic)!r}: not a Playroom {what} message")
-    if got_version != version:
-        _fail(
-            "header.version",
-            f"this build reads {what} version {version}, got {got_version}; upgrade the older side",
-        )
-    if kind >= kinds:
-        _fail("header.kind", f"expected 0..{kinds - 1}, got {kind}")
-    body_start = _HEADER.size + json_len
-    if body_start > len(data):
-        _fail(
-            "header.json_length",
-            f"{json_len} bytes of JSON declared but only {len(data) - _HEADER.size} follow",
-        )
-    try:
-        doc = json.loads(bytes(data[_HEADER.size : body_start]))
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:  # deep nesting is bad input too
-        _fail("json", f"expected UTF-8 JSON ({type(exc).__name__}: {exc})")
-    return kind, doc, body_start
+    return _frame(MAGIC, PROTOCOL_VERSION, MESSAGE_KINDS.index(kind), text, [a.tobytes() for a in arrays])
 
 
 def decode(data: bytes | bytearray | memoryview) -> Message:
@@ -570,58 +526,6 @@ def _to_json(value: Any, arrays: list[np.ndarray]) -> Any:
         return {k: _to_json(v, arrays) for k, v in value.items()}
     if isinstance(value, tuple | list):
         return [_to_json(v, arrays) for v in value]
-    return value
-
-
-@functools.cache
-def fields_of(cls: type) -> tuple[dict[str, Any], frozenset[str]]:
-    """Returns (resolved type hints, field names) of a message dataclass (cached)."""
-    return get_type_hints(cls), frozenset(f.name for f in dataclasses.fields(cls))
-
-
-NOT_A_LEAF = object()
-"""What a `value_from_json` leaf handler returns for a type it does not handle."""
-
-
-def value_from_json(hint: Any, value: Any, path: str, leaf, max_items: int | None = None) -> Any:
-    """Returns `value` (parsed JSON) as the type `hint` describes; ProtocolError names the bad field.
-
-    Walks unions with None, message dataclasses, dicts and tuples, and checks int/str/bool exactly;
-    `leaf(hint, value, path)` decodes what the framing carries outside the JSON (arrays, blobs) and
-    numbers, or returns NOT_A_LEAF. Shared by this module and `recordings.live`.
-    """
-    origin = typing.get_origin(hint)
-    if origin in (typing.Union, types.UnionType):
-        options = typing.get_args(hint)
-        if value is None and type(None) in options:
-            return None
-        (inner,) = [o for o in options if o is not type(None)]
-        return value_from_json(inner, value, path, leaf, max_items)
-    if dataclasses.is_dataclass(hint):
-        if not isinstance(value, dict):
-            _fail(path, f"expected an object, got {type(value).__name__}")
-        hints, names = fields_of(hint)
-        if set(value) != names:
-            _fail(path, f"expected fields {sorted(names)}, got {sorted(value)[:20]}")
-        return hint(
-            **{k: value_from_json(hints[k], v, f"{path}.{k}", leaf, max_items) for k, v in value.items()}
-        )
-    decoded = leaf(hint, value, path)
-    if decoded is not NOT_A_LEAF:
-        return decoded
-    if origin is dict:
-        _, inner = typing.get_args(hint)
-        if not isinstance(value, dict):
-            _fail(path, f"expected an object, got {type(value).__name__}")
-        return {k: value_from_json(inner, v, f"{path}[{k!r}]", leaf, max_items) for k, v in value.items()}
-    if origin is tuple:
-        inner = typing.get_args(hint)[0]
-        if not isinstance(value, list) or (max_items is not None and len(value) > max_items):
-            limit = "" if max_items is None else f" (at most {max_items} items)"
-            _fail(path, f"expected a list{limit}, got {type(value).__name__}")
-        return tuple(value_from_json(inner, v, f"{path}[{i}]", leaf, max_items) for i, v in enumerate(value))
-    if hint in (int, str, bool) and type(value) is not hint:
-        _fail(path, f"expected {hint.__name__}, got {value!r:.60}")
     return value
 
 
