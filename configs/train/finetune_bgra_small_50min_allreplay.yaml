@@ -6,7 +6,8 @@
 # ~0.31 and ~0.62 batch to batch in the 50-minute BGR·A). With every setter replayed, the only difference left
 # between positives and negatives is the solver's behaviour, and every RL unroll follows a real instruction,
 # as the probes do. A deviation from the paper (its setter replay is half the episodes; its agent's setter
-# was trained on both roles).
+# was trained on both roles). Measured: the reward model stayed at chance (D 0.50 / 0.49-0.50 throughout), and
+# the arm is not measurably ahead of B·A (+0.03 over 240 paired probe episodes, p 0.44; README).
 #   playroom train configs/train/finetune_bgra_small_50min_allreplay.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
 kind: gail
