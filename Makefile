@@ -122,10 +122,12 @@ finetune-table: $(STAMP)
 	$(call finetune,$(FINETUNE_ARMS))
 
 # The longer equal wall-clock arms (README "Interactive training"): B·A, BGR·A, BGR·A with the reward
-# model's encoder started from the bundled policy and BGR·A with every setter replayed fine-tune the bundled
-# policy for 50 minutes each, one after the other, then play 20 episodes a probe task each with probe seeds 1
-# and 2; each BGR·A arm is paired with B·A over both seeds (`playroom eval compare --pair`). ~4.5 h on 2 cores.
-LONG_BGRA := finetune_bgra_small_50min finetune_bgra_small_50min_rminit finetune_bgra_small_50min_allreplay
+# model's encoder started from the bundled policy, BGR·A with every setter replayed and the same with the reward
+# model unregularised fine-tune the bundled policy for 50 minutes each, one after the other, then play 20
+# episodes a probe task each with probe seeds 1 and 2; each BGR·A arm is paired with B·A over both seeds
+# (`playroom eval compare --pair`). ~5.5 h on 2 cores.
+LONG_BGRA := finetune_bgra_small_50min finetune_bgra_small_50min_rminit finetune_bgra_small_50min_allreplay \
+	finetune_bgra_small_50min_allreplay_unreg
 LONG_ARMS := finetune_ba_small_50min $(LONG_BGRA)
 finetune-long: $(STAMP)
 	$(call finetune,$(LONG_ARMS))

@@ -261,6 +261,20 @@ def test_the_all_replay_arm_differs_from_bgra_50min_in_its_setter_replay_fractio
     assert config.replay_actors == config.online_actors == 2  # every online actor replays a setter
 
 
+def test_the_unregularised_all_replay_arm_differs_in_its_reward_model_regularisers_only():
+    differ = _gail_config_difference(
+        "finetune_bgra_small_50min_allreplay", "finetune_bgra_small_50min_allreplay_unreg"
+    )
+    assert differ == {
+        "out": ("runs/finetune_bgra_small_50min_allreplay", "runs/finetune_bgra_small_50min_allreplay_unreg"),
+        "discriminator_overrides": ({}, {"lm_weight": 0.0, "augment": False}),  # BG's reward model
+    }
+    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_allreplay_unreg.yaml")
+    disc = config.discriminator_config()
+    agent = make_config(config.preset, config.variant, **config.agent)
+    assert (disc.lm_weight, disc.augment, agent.lm_weight > 0) == (0.0, False, True)  # the agent keeps its ·A
+
+
 def test_a_value_started_at_chance_makes_the_first_rl_update_on_a_chance_reward_zero(unrolls):
     from training.rl.discriminator import reward_from_logit
 
