@@ -5,7 +5,7 @@ checks); this module adds what only a live session needs: a client asks a server
 drives it (`OpenSession`, `NewEpisode`, `Say`, `Teleop`, `EndEpisode`, `Pause`, ...), the server answers
 every request with a `Reply`, and publishes one `LiveStep` per step with JPEG frames at viewer size.
 
-Wire encoding (version `LIVE_VERSION`), the framing of `recordings.framing` (shared with `recordings.protocol`), all little-endian:
+Wire encoding (version `LIVE_VERSION`), the framing `recordings.framing` gives both formats, little-endian:
 
     offset  size  field
     0       4     magic b"PLRL"

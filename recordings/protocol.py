@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-# ProtocolError is imported from here too (`recordings.protocol.ProtocolError`): every decoder of ours raises it.
+# ProtocolError is also imported from here (`recordings.protocol.ProtocolError`): every decoder raises it.
 from recordings.framing import NOT_A_LEAF, ProtocolError, unframe, value_from_json
 from recordings.framing import check as _check
 from recordings.framing import fail as _fail
