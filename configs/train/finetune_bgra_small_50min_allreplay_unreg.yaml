@@ -5,6 +5,8 @@
 # BG's agent batches held the agent's own setter. With the setter the same on both sides, does the
 # unregularised reward model tell the agent's solver from the expert's, and does that reward help? The
 # agent keeps its auxiliary losses (the ·A); the paper regularises its discriminator, so this is a deviation.
+# Measured: D stayed at 0.50 / 0.50 for all 792 steps (BG's separation was the agent's own setter), and the
+# arm is -0.02 of B·A over 240 paired probe episodes (p 0.62; README).
 #   playroom train configs/train/finetune_bgra_small_50min_allreplay_unreg.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
 kind: gail
