@@ -10,9 +10,8 @@ from recordings import live, protocol
 from recordings.framing import HEADER, ProtocolError, frame, unframe
 
 
-def _framed(kind: int = 2, doc: object = None, payload: bytes = b"\x01\x02") -> bytes:
-    text = json.dumps({"n": 1} if doc is None else doc).encode()
-    return frame(b"TEST", 3, kind, text, [payload[:1], payload[1:]])
+def _framed(kind: int = 2) -> bytes:
+    return frame(b"TEST", 3, kind, json.dumps({"n": 1}).encode(), [b"\x01", b"\x02"])
 
 
 def test_a_frame_round_trips():
