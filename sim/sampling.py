@@ -4,11 +4,16 @@ All randomness flows through one `np.random.Generator`, so `sample_room(seed)` i
 seed. Placement is by rejection: a room whose items cannot all be placed is redrawn from the same
 generator, which keeps the result deterministic. Every footprint is an axis-aligned rectangle (walls are
 axis-aligned and furniture stands square to them), so overlap tests are exact.
+
+Colour-object pairs in `HELD_OUT_PAIRS` (the paper's orange duck, appendix "Colour-Object Generalisation")
+never appear in a sampled room unless `exclude=()` asks for the unrestricted distribution; the held-out
+probes of `sim.tasks.probe_setup` add theirs after sampling.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +46,11 @@ SHELF_DEPTH_M, SHELF_THICKNESS_M = 0.3, 0.04
 _GAP_M = 0.01  # clearance between things placed next to each other at reset
 _MAX_ATTEMPTS = 200
 
+HELD_OUT_PAIRS: tuple[tuple[str, str], ...] = (("orange", "rubber duck"),)
+"""(colour, type) pairs kept out of sampled rooms by default: the paper removed every orange duck from the
+training data and the environment to probe colour-object generalisation (appendix "Colour-Object
+Generalisation"). `exclude=()` restores the unrestricted distribution."""
+
 
 @dataclass(frozen=True)
 class Rect:
@@ -61,20 +71,84 @@ class Rect:
         )
 
 
-def sample_room(seed: int) -> RoomSpec:
+def sample_room(seed: int, *, exclude: Iterable[tuple[str, str]] = HELD_OUT_PAIRS) -> RoomSpec:
     """Returns the room of a seed: `sample_room_from(np.random.default_rng(seed))` with the seed recorded."""
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ValueError(f"seed: {seed!r}; need a non-negative integer")
-    return sample_room_from(np.random.default_rng(int(seed)), seed=int(seed))
+    return sample_room_from(np.random.default_rng(int(seed)), seed=int(seed), exclude=exclude)
 
 
-def sample_room_from(rng: np.random.Generator, seed: int | None = None) -> RoomSpec:
-    """Returns a random room drawn from `rng`."""
+def sample_room_from(
+    rng: np.random.Generator,
+    seed: int | None = None,
+    *,
+    exclude: Iterable[tuple[str, str]] = HELD_OUT_PAIRS,
+) -> RoomSpec:
+    """Returns a random room drawn from `rng`, holding no (colour, type) pair of `exclude`."""
+    excluded = checked_pairs(exclude, "sample_room exclude")
     for _ in range(_MAX_ATTEMPTS):
-        spec = _try_room(rng, seed)
+        spec = _try_room(rng, seed, excluded)
         if spec is not None:
+            # The colour draws already avoid `excluded`; this guards the promise against a future draw
+            # that bypasses `_draw_colour`.
+            found = held_out_pairs_in(spec, excluded)
+            if found:
+                raise RuntimeError(f"sample_room: room of seed {seed} holds excluded pairs {found}")
             return spec
     raise RuntimeError(f"could not place a room in {_MAX_ATTEMPTS} attempts (seed {seed})")
+
+
+def checked_pairs(pairs: Iterable[tuple[str, str]], where: str) -> frozenset[tuple[str, str]]:
+    """Returns `pairs` as a set, after checking each is a (colour, type) the catalogue knows.
+
+    Raises ValueError naming `where` if a pair is malformed or would leave some type with no colour.
+    """
+    if isinstance(pairs, str | bytes) or not isinstance(pairs, Iterable):
+        raise ValueError(f"{where}: {pairs!r}; need (colour, type) pairs, e.g. {HELD_OUT_PAIRS}, or ()")
+    out = set()
+    for pair in pairs:
+        if not isinstance(pair, tuple) or len(pair) != 2:
+            raise ValueError(f"{where}: {pair!r} is not a (colour, type) pair, e.g. {HELD_OUT_PAIRS[0]}")
+        colour, type_ = pair
+        if colour not in OBJECT_COLOURS:
+            raise ValueError(f"{where}: colour {colour!r} of {pair!r}; allowed: {list(OBJECT_COLOURS)}")
+        if type_ not in SMALL_OBJECTS and type_ not in FURNITURE:
+            raise ValueError(
+                f"{where}: type {type_!r} of {pair!r}; allowed: {list(SMALL_OBJECTS) + list(FURNITURE)}"
+            )
+        out.add((colour, type_))
+    for type_ in {t for _, t in out}:
+        if all((c, type_) in out for c in OBJECT_COLOURS):
+            raise ValueError(f"{where}: excludes every colour of {type_!r}; leave at least one out")
+    return frozenset(out)
+
+
+def colours_for(type_: str, exclude: Iterable[tuple[str, str]] = HELD_OUT_PAIRS) -> tuple[str, ...]:
+    """Returns the colours an object or furniture `type_` may take in a room, in catalogue order."""
+    excluded = checked_pairs(exclude, "colours_for exclude")
+    return tuple(c for c in OBJECT_COLOURS if (c, type_) not in excluded)
+
+
+def held_out_pairs_in(
+    room: RoomSpec, pairs: Iterable[tuple[str, str]] = HELD_OUT_PAIRS
+) -> tuple[tuple[str, str], ...]:
+    """Returns the (colour, type) pairs of `pairs` that some object or furniture item of `room` has, sorted."""
+    wanted = checked_pairs(pairs, "held_out_pairs_in pairs")
+    present = {(e.colour, e.type) for e in room.objects + room.furniture}
+    return tuple(sorted(present & wanted))
+
+
+def _draw_colour(rng: np.random.Generator, type_: str, excluded: frozenset[tuple[str, str]]) -> str:
+    colour = str(rng.choice(OBJECT_COLOURS))
+    if (colour, type_) in excluded:
+        # Redraw once, with the same generator, from the colours left to this type: the room stays a pure
+        # function of the generator, and each remaining colour of the type stays equally likely (1/9 for
+        # the duck). The extra draw happens only here, so a seed whose attempts never drew an excluded
+        # pair gets the room `exclude=()` gives; one that did (also in an attempt placement rejected, so
+        # about 15% of seeds for the duck) gets another room from there on.
+        left = [c for c in OBJECT_COLOURS if (c, type_) not in excluded]
+        colour = left[int(rng.integers(len(left)))]
+    return colour
 
 
 def furniture_footprint(
@@ -111,7 +185,9 @@ def furniture_surfaces(item: FurnitureSpec) -> list[tuple[Rect, float, float, bo
     return out
 
 
-def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
+def _try_room(
+    rng: np.random.Generator, seed: int | None, excluded: frozenset[tuple[str, str]]
+) -> RoomSpec | None:
     w, d = (float(v) for v in rng.uniform(6.0, 10.0, size=2))
     # The outer walls W and D must stay the two longest: W >= D - nd and D >= W - nw.
     notch = (float(rng.uniform(max(1.5, w - d), w - 4.0)), float(rng.uniform(max(1.5, d - w), d - 4.0)))
@@ -151,7 +227,7 @@ def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
     for _ in range(int(rng.integers(2, 5))):  # furniture: 2-4 (paper)
         type_ = str(rng.choice(FURNITURE))
         size = str(rng.choice(SIZES))
-        colour = str(rng.choice(OBJECT_COLOURS))
+        colour = _draw_colour(rng, type_, excluded)
         shape = get_shape(type_)
         half_along = shape.half_extents[1] * FURNITURE_SIZE_SCALE[size]
         height = shape.height_m * FURNITURE_SIZE_SCALE[size]
@@ -220,7 +296,8 @@ def _try_room(rng: np.random.Generator, seed: int | None) -> RoomSpec | None:
     discs: list[tuple[float, float, float]] = []  # (x, y, radius) of floor objects
 
     def draw_looks() -> tuple[str, str, str]:
-        return str(rng.choice(SMALL_OBJECTS)), str(rng.choice(OBJECT_COLOURS)), str(rng.choice(SIZES))
+        type_ = str(rng.choice(SMALL_OBJECTS))
+        return type_, _draw_colour(rng, type_, excluded), str(rng.choice(SIZES))
 
     for _ in range(int(rng.integers(2, 7))):  # on the floor: 2-6 (paper)
         type_, colour, size = draw_looks()

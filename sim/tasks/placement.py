@@ -3,7 +3,9 @@
 Mirrors `sim.sampling` (a floor object keeps clear of walls, furniture, door aprons, other floor objects and
 the avatars; a raised one sits inside a furniture surface or shelf board it fits under, apart from the
 others there), and also keeps new floor objects from under shelves so they stay in easy reach. The result
-is a valid spec whose new items interpenetrate nothing, like a sampled room.
+is a valid spec whose new items interpenetrate nothing, like a sampled room. Like the sampler, adding or
+recolouring refuses a pair of `sim.sampling.HELD_OUT_PAIRS` unless the caller passes `exclude` without it
+(the held-out probes do, on purpose).
 """
 
 from __future__ import annotations
@@ -16,7 +18,14 @@ import numpy as np
 
 from sim.catalogue import FURNITURE_SIZE_SCALE, SIZE_SCALE, SIZES
 from sim.room_spec import ObjectSpec, RoomSpec, floor_contains
-from sim.sampling import AVATAR_RADIUS_M, Rect, furniture_footprint, furniture_surfaces
+from sim.sampling import (
+    AVATAR_RADIUS_M,
+    HELD_OUT_PAIRS,
+    Rect,
+    checked_pairs,
+    furniture_footprint,
+    furniture_surfaces,
+)
 from sim.shapes import get_shape
 
 GAP_M = 0.01
@@ -136,9 +145,16 @@ def add_object(
     type_: str,
     colour: str,
     size: str | None = None,
+    *,
+    exclude: Iterable[tuple[str, str]] = HELD_OUT_PAIRS,
     **placement,
 ) -> RoomSpec | None:
-    """Returns the room with one more object (size drawn if None), or None if it does not fit."""
+    """Returns the room with one more object (size drawn if None), or None if it does not fit.
+
+    Raises ValueError if (colour, type_) is in `exclude`: draw random colours from
+    `sim.sampling.colours_for(type_)`, and pass an `exclude` without the pair to add one on purpose.
+    """
+    _refuse_excluded("add_object", colour, type_, exclude)
     size = str(rng.choice(SIZES)) if size is None else size
     spot = draw_placement(spec, rng, type_, size, **placement)
     if spot is None:
@@ -165,7 +181,20 @@ def remove_objects(spec: RoomSpec, indices: Iterable[int]) -> RoomSpec:
     return dataclasses.replace(spec, objects=tuple(o for i, o in enumerate(spec.objects) if i not in gone))
 
 
-def recolour_object(spec: RoomSpec, index: int, colour: str) -> RoomSpec:
-    """Returns the room with object `index` in another colour (same place)."""
+def recolour_object(
+    spec: RoomSpec, index: int, colour: str, *, exclude: Iterable[tuple[str, str]] = HELD_OUT_PAIRS
+) -> RoomSpec:
+    """Returns the room with object `index` in another colour (same place); refuses pairs as `add_object`."""
+    _refuse_excluded("recolour_object", colour, spec.objects[index].type, exclude)
     o = dataclasses.replace(spec.objects[index], colour=colour)
     return dataclasses.replace(spec, objects=spec.objects[:index] + (o,) + spec.objects[index + 1 :])
+
+
+def _refuse_excluded(where: str, colour: str, type_: str, exclude: Iterable[tuple[str, str]]) -> None:
+    excluded = checked_pairs(exclude, f"{where} exclude")
+    if (colour, type_) in excluded:
+        raise ValueError(
+            f"{where} colour: {colour!r} {type_} is held out of rooms (exclude={sorted(excluded)}); draw "
+            f"colours from sim.sampling.colours_for({type_!r}), or pass an exclude without "
+            f"{(colour, type_)!r} to add one on purpose"
+        )

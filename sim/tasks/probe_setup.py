@@ -5,6 +5,9 @@ appendix "Scripted Probe Tasks" and "Colour-Object Generalisation"); the task it
 on the finished room, so the answer key is computed, never assumed. A room the setup cannot fix is dropped
 and another drawn from the same generator, which keeps everything a pure function of the generator.
 
+Every setup keeps `sim.sampling.HELD_OUT_PAIRS` (the orange duck) out of its room, as the sampler does,
+except the held-out variant, which adds or recolours exactly the pair it holds out (`_allowing`).
+
 Choices the paper leaves open (module constants below): how often X is furniture or a landmark; the
 count distribution (the paper: zero, one and two most frequent); Go never picks a target already within
 1 m of the solver; the furniture type "shelf" is never asked about (it reads like the wall shelves).
@@ -19,7 +22,7 @@ from sim.instructions import Instruction, Ref
 from sim.relations import NEAR_M, distance_to, matches
 from sim.room_scene import scene_of_room
 from sim.room_spec import RoomSpec
-from sim.sampling import sample_room_from
+from sim.sampling import HELD_OUT_PAIRS, colours_for, sample_room_from
 from sim.tasks.base import CONTROL_HZ, MAX_DELAY_S, Task
 from sim.tasks.builder import task_for
 from sim.tasks.placement import add_object, move_object, recolour_object, remove_objects
@@ -97,17 +100,25 @@ def _indices(
     ]
 
 
+def _allowing(held_out: tuple[str, str]) -> tuple[tuple[str, str], ...]:
+    """Returns the default exclusion less the pair a held-out probe puts in its room on purpose."""
+    return tuple(p for p in HELD_OUT_PAIRS if p != held_out)
+
+
 def _with_held_out(room: RoomSpec, rng: np.random.Generator, held_out) -> RoomSpec | None:
     """Returns the room with at least one `colour type` and one `type` of another colour."""
     colour, type_ = held_out
     if not _indices(room, type_, colour):
         others = _indices(room, type_, not_colour=colour)
         if len(others) >= 2:
-            room = recolour_object(room, others[int(rng.integers(len(others)))], colour)
+            room = recolour_object(
+                room, others[int(rng.integers(len(others)))], colour, exclude=_allowing(held_out)
+            )
         else:
-            room = add_object(room, rng, type_, colour)
+            room = add_object(room, rng, type_, colour, exclude=_allowing(held_out))
     if room is not None and not _indices(room, type_, not_colour=colour):
-        room = add_object(room, rng, type_, _pick(rng, set(OBJECT_COLOURS) - {colour}))
+        # The distractor is an ordinary object: no held-out colour of its type either.
+        room = add_object(room, rng, type_, _pick(rng, set(colours_for(type_)) - {colour}))
     return room
 
 
@@ -195,9 +206,10 @@ def _setup_colour(room, rng, held_out):
         same = _indices(room, type_)
         if same:
             keep = same[int(rng.integers(len(same)))]
-            room = remove_objects(recolour_object(room, keep, colour), [i for i in same if i != keep])
+            recoloured = recolour_object(room, keep, colour, exclude=_allowing(held_out))
+            room = remove_objects(recoloured, [i for i in same if i != keep])
         else:
-            room = add_object(room, rng, type_, colour)
+            room = add_object(room, rng, type_, colour, exclude=_allowing(held_out))
         return None if room is None else (room, Instruction("colour", target=Ref("object", type_)))
     if _question_category(rng) == "furniture":
         types = [f.type for f in room.furniture]
@@ -233,7 +245,9 @@ def _setup_count(room, rng, held_out):
         drop = rng.choice(len(have), size=len(have) - want, replace=False)
         room = remove_objects(room, [have[int(j)] for j in drop])
     for _ in range(want - len(have)):
-        room = add_object(room, rng, type_, _pick(rng, OBJECT_COLOURS))
+        # Only the type's allowed colours, so Count never makes an orange duck (the set is all ten colours,
+        # and the draw the old one, for every other type).
+        room = add_object(room, rng, type_, _pick(rng, colours_for(type_)))
         if room is None:
             return None
     return room, Instruction("count", target=Ref("object", type_))

@@ -13,6 +13,7 @@ from test_tasks_helpers import avatar, furn, obj, scene
 from sim import Playroom, SimConfig
 from sim.instructions import Instruction, Ref
 from sim.relations import NEAR_M, distance_to, is_near, matches
+from sim.sampling import held_out_pairs_in, sample_room
 from sim.tasks import (
     PROBE_KINDS,
     Colour,
@@ -26,6 +27,7 @@ from sim.tasks import (
     scene_of_room,
     task_for,
 )
+from sim.tasks.placement import add_object, recolour_object
 
 DUCK = Ref("object", "rubber duck")
 DELAY = 30  # the instruction is said when step_count == 30, so it sits at transcript step 31
@@ -317,12 +319,34 @@ def test_held_out_instructions_name_the_combination_and_have_a_distractor(kind):
         assert (target.colour, target.type) == HELD_OUT
         ducks = [o.colour for o in room.objects if o.type == "rubber duck"]
         assert "orange" in ducks and any(c != "orange" for c in ducks)
+        assert held_out_pairs_in(room) == (HELD_OUT,)  # the sampler's exclusion is lifted for it only
 
 
 def test_held_out_colour_has_a_single_orange_duck():
     for room, task in probes("colour", range(20), HELD_OUT):
         assert [o.colour for o in room.objects if o.type == "rubber duck"] == ["orange"]
         assert task.answers == frozenset({"orange"}) and task.instruction.target.colour is None
+
+
+def test_ordinary_probes_never_hold_an_orange_duck():
+    # Count adds objects in random colours; 600 seeds give it ~30 ducks to colour.
+    for kind in PROBE_KINDS:
+        for room, _ in probes(kind, range(600) if kind == "count" else SEEDS):
+            assert held_out_pairs_in(room) == (), kind
+
+
+def test_placement_refuses_a_held_out_pair_unless_the_caller_lifts_it():
+    room, rng = sample_room(0), np.random.default_rng(0)
+    with pytest.raises(ValueError, match="add_object colour: 'orange' rubber duck is held out"):
+        add_object(room, rng, "rubber duck", "orange")
+    with_red = add_object(room, rng, "rubber duck", "red")
+    duck = len(with_red.objects) - 1
+    with pytest.raises(ValueError, match="recolour_object colour: 'orange' rubber duck is held out"):
+        recolour_object(with_red, duck, "orange")
+    assert held_out_pairs_in(recolour_object(with_red, duck, "orange", exclude=())) == (HELD_OUT,)
+    with_orange = add_object(room, rng, "rubber duck", "orange", exclude=())
+    assert held_out_pairs_in(with_orange) == (HELD_OUT,)
+    assert held_out_pairs_in(with_orange, ()) == ()
 
 
 @pytest.mark.parametrize("kind", PROBE_KINDS)
