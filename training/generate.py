@@ -50,6 +50,9 @@ class GenerateConfig:
     """Recorded sessions whose setters solver-offline episodes replay."""
     stop_at_verdict: bool = False
     """End offline episodes at the task check's verdict instead of the paper's fixed 2 minutes."""
+    linger_s: float = 1.0
+    """Demonstrations play on this long after the setter's verdict (beyond the paper, whose human episodes
+    ran on): without it a clone never sees a step after its answer and repeats the answer in live play."""
 
     def __post_init__(self) -> None:
         from training.annotation import EPISODE_TYPES, OFFLINE_TYPES
@@ -68,6 +71,8 @@ class GenerateConfig:
             raise ValueError(f"GenerateConfig.episodes: {self.episodes}; need at least 1")
         if self.workers < 1:
             raise ValueError(f"GenerateConfig.workers: {self.workers}; need at least 1")
+        if not 0.0 <= self.linger_s <= self.max_seconds:
+            raise ValueError(f"GenerateConfig.linger_s: {self.linger_s}; need seconds in [0, max_seconds]")
         if self.prompts is not None:
             from sim.prompts import PROMPTS, judgeable
 
@@ -95,8 +100,11 @@ def finished_episodes(session_dir: Path) -> set[int]:
     return {int(e["episode_id"]) for e in schema.load_json(index, schema.SESSION_FORMAT)["episodes"]}
 
 
-def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: float, session=None) -> dict:
-    """Plays one scripted language game (recording it into `session` if given); returns a summary."""
+def play_language_game(
+    world, episode_id: int, seed: int, prompts, max_seconds: float, session=None, linger_s: float = 0.0
+) -> dict:
+    """Plays one scripted language game (recording it into `session` if given), going on `linger_s` after
+    the setter's verdict; returns a summary."""
     from sim.prompts import sample_prompt
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter, ScriptedSolver
@@ -131,9 +139,9 @@ def play_language_game(world, episode_id: int, seed: int, prompts, max_seconds: 
         return verdict.done, verdict.success, verdict.reason
 
     max_steps = int(max_seconds * world.config.control_hz)
-    outcome = run_episode(
-        world, {"setter": setter, "solver": solver}, max_steps, judge, episode, episode_id, observations
-    )
+    linger = round(linger_s * world.config.control_hz)
+    players = {"setter": setter, "solver": solver}
+    outcome = run_episode(world, players, max_steps, judge, episode, episode_id, observations, linger)
     if episode is not None:
         episode.end(outcome.end_message(episode_id, verdict=outcome.success))  # the scripted setter judged
     return {
@@ -173,7 +181,9 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
         for i in todo:
             if config.episode_type == "human-demonstration":
                 out.append(
-                    play_language_game(world, i, config.seed, config.prompts, config.max_seconds, session)
+                    play_language_game(
+                        world, i, config.seed, config.prompts, config.max_seconds, session, config.linger_s
+                    )
                 )
                 continue
             from training.annotation import play_annotation_episode

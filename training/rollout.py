@@ -189,6 +189,8 @@ class EpisodeRun:
     their players act together (`training.probe_eval` batches trained solvers over episodes this way).
     `observations` are the reset's (or the previous step's); `episode` is an optional
     `recordings.writer.EpisodeWriter` that receives every step. The caller ends the recording.
+    `linger_steps` plays on that many steps after the judge's verdict (not past `max_steps`), the verdict
+    kept: demonstrations then show what a player does once a task is over (say nothing more).
     """
 
     def __init__(
@@ -199,9 +201,15 @@ class EpisodeRun:
         episode=None,
         episode_id: int = 0,
         observations: dict[str, AvatarObservation] | None = None,
+        linger_steps: int = 0,
     ) -> None:
         if observations is None:
             raise ValueError("run_episode: pass the observations returned by world.reset()")
+        if linger_steps < 0:
+            raise ValueError(f"EpisodeRun.linger_steps: {linger_steps}; need >= 0")
+        self.linger_left: int | None = None
+        """Steps still to play after the verdict (None until the judge has said done)."""
+        self.linger_steps = linger_steps
         self.world, self.max_steps, self.judge = world, max_steps, judge
         self.episode, self.episode_id = episode, episode_id
         self.observations = observations
@@ -220,12 +228,19 @@ class EpisodeRun:
             return False
         scene = self.scene = self.world.scene(self.observations)
         last = self.played >= self.max_steps  # judged once more after the last step, then it is over
+        if self.linger_left is not None:  # the verdict is in: play on without judging again
+            self.linger_left -= 1
+            self.over = last or self.linger_left < 0
+            return not self.over
         if self.judge is not None:
             done, self.success, self.state = self.judge(scene)
             if not last and self.success and self.success_step is None:
                 self.success_step = scene.step
             if done:
                 self.reason = "success" if self.success else "failure"
+                if self.linger_steps and not last:
+                    self.linger_left = self.linger_steps - 1
+                    return True
                 self.over = True
                 return False
             if last and self.success is None:
@@ -267,13 +282,16 @@ def run_episode(
     episode=None,
     episode_id: int = 0,
     observations: dict[str, AvatarObservation] | None = None,
+    linger_steps: int = 0,
 ) -> Outcome:
-    """Plays from the world's current state until the judge says done or `max_steps` pass.
+    """Plays from the world's current state until the judge says done (and `linger_steps` more) or
+    `max_steps` pass.
 
     `observations` are the reset's (or the previous step's); `episode` is an optional
     `recordings.writer.EpisodeWriter` that receives every step. The caller ends the recording.
     """
-    return EpisodeRun(world, max_steps, judge, episode, episode_id, observations).play(players)
+    run = EpisodeRun(world, max_steps, judge, episode, episode_id, observations, linger_steps)
+    return run.play(players)
 
 
 def noop_actions() -> dict[str, AvatarAction]:

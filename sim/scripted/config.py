@@ -37,7 +37,14 @@ class SolverConfig:
     glance_steps: tuple[int, int] = (4, 10)
     """(lo, hi) length of one glance, in steps."""
     answer_delay_steps: tuple[int, int] = (10, 40)
-    """(lo, hi) steps spent looking at what a question is about before answering."""
+    """(lo, hi) steps spent looking at what a colour question is about before answering."""
+    survey_look: float = 0.5
+    """|look dx| of the turn on the spot that existence and count questions answer after (0.5 turns a
+    full circle in 4 s at the default 180 deg/s)."""
+    survey_pitch_deg: float = -10.0
+    """View pitch during that turn: a little down, so objects on the floor nearby stay in the frame."""
+    recognise_steps: int = 3
+    """Existence: steps an X must have been in view before the solver answers "yes" mid-turn."""
     max_attempts: int = 4
     """Tries at a placement before giving up (a dropped object that rolled away is fetched again)."""
 
@@ -50,6 +57,14 @@ class SolverConfig:
             raise ValueError(f"SolverConfig.noise_look: {self.noise_look!r}; need a value in [0, 1]")
         if self.max_attempts < 1:
             raise ValueError(f"SolverConfig.max_attempts: {self.max_attempts!r}; need at least 1")
+        if not 0.0 < self.survey_look <= 1.0:
+            raise ValueError(f"SolverConfig.survey_look: {self.survey_look!r}; need a value in (0, 1]")
+        if not -75.0 <= self.survey_pitch_deg <= 75.0:
+            raise ValueError(
+                f"SolverConfig.survey_pitch_deg: {self.survey_pitch_deg!r}; need degrees in [-75, 75]"
+            )
+        if self.recognise_steps < 1:
+            raise ValueError(f"SolverConfig.recognise_steps: {self.recognise_steps!r}; need at least 1")
 
     @classmethod
     def perfect(cls) -> SolverConfig:

@@ -20,7 +20,7 @@ from sim.relations import distance_to, entity, is_under, matches, rests_on, rest
 from sim.scene import SceneFurniture, SceneState
 from sim.scripted import bindings, placing, skills
 from sim.scripted.config import SolverConfig
-from sim.scripted.motor import Motor
+from sim.scripted.motor import Motor, wrap
 from sim.scripted.navigation import Goal
 from sim.scripted.skills import Body
 
@@ -28,6 +28,8 @@ ARRIVE_M = 0.55
 """How close "go" gets to a target's footprint (the task asks for 1 m)."""
 NEAR_OK_M = 0.9
 """A placed object counts as near its reference within this (the task asks for 1 m)."""
+COLOUR_LOOK_M = 1.2
+"""How close a colour question's asker walks to a thing it cannot see from where it stands."""
 
 
 class ScriptedSolver:
@@ -331,21 +333,78 @@ class ScriptedSolver:
     def _answer(self, ins: Instruction):
         body, cfg = self._body, self.config
         keys = self._keys(ins.target) if ins.target is not None and ins.target.category != "landmark" else []
-        lo, hi = cfg.answer_delay_steps
-        steps = int(self.rng.integers(lo, hi + 1))
         if ins.kind == "colour":
+            lo, hi = cfg.answer_delay_steps
+            steps = int(self.rng.integers(lo, hi + 1))
             if keys:
                 e = entity(body.scene, keys[0])
                 yield from skills.look_at(body, _point3(e), steps)
+                yield from self._look_until_seen(keys[0])
+                if not self._in_view(keys[0]):
+                    # Hidden from here (behind furniture, on a shelf's far side): walk up to it and look
+                    # again, so the answer is given with the thing in view.
+                    yield from skills.navigate(body, Goal.point(*_xy(e), COLOUR_LOOK_M))
+                    yield from self._look_until_seen(keys[0])
                 text = bindings.answer_text("colour", e.colour, self.rng)
             else:
                 yield from skills.scan(body, steps, 0.5)
                 text = "i can't see one"
         else:
-            yield from skills.scan(body, steps, float(self.rng.choice([-0.4, 0.4])))
+            # Existence and count: look around first, so that the answer follows from what the view showed
+            # (a learner cloning these episodes can only learn an answer its camera gave it grounds for):
+            # "yes" as soon as an X has been in view a moment, otherwise the answer after a full turn.
+            seen = yield from self._survey(keys, stop_when_seen=ins.kind == "existence")
             value = bool(keys) if ins.kind == "existence" else len(keys)
+            if ins.kind == "existence" and seen:
+                value = True
             text = bindings.answer_text(ins.kind, value, self.rng)
         yield AvatarAction(say=text)
+
+    def _look_until_seen(self, key: str, max_steps: int = 60):
+        """Turns the view toward an entity until it is in view (or `max_steps` pass)."""
+        for _ in range(max_steps):
+            if self._in_view(key):
+                return True
+            yield from skills.look_at(self._body, _point3(entity(self._body.scene, key)), 1)
+        return self._in_view(key)
+
+    def _in_view(self, key: str) -> bool:
+        """Returns whether an entity key is in view now (an object unoccluded, a furniture item)."""
+        kind, index = key.split(":")
+        obs = self._body.obs
+        return int(index) in (obs.visible if kind == "object" else obs.visible_furniture)
+
+    def _survey(self, keys: list[str], stop_when_seen: bool):
+        """Turns one full circle on the spot (stopping early once a key has been in view for
+        `recognise_steps` steps, if asked); returns whether any key was in view."""
+        body, cfg = self._body, self.config
+        direction = float(self.rng.choice([-1.0, 1.0]))
+        pitch = math.radians(cfg.survey_pitch_deg)
+        wanted = set(keys)
+        in_view = 0
+        turned, last_yaw = 0.0, body.obs.pose.yaw_rad
+        # A perturbation can replace some of the turn: the circle is measured, with a cap for safety.
+        limit = int(4 * math.tau / (cfg.survey_look * body.motor.yaw_step_rad))
+        seen = False
+        for _ in range(limit):
+            view = {f"object:{i}" for i in body.obs.visible} | {
+                f"furniture:{i}" for i in body.obs.visible_furniture
+            }
+            if wanted & view:
+                seen, in_view = True, in_view + 1
+                if stop_when_seen and in_view >= cfg.recognise_steps:
+                    return True
+            else:
+                in_view = 0
+            yaw = body.obs.pose.yaw_rad
+            turned -= direction * wrap(yaw - last_yaw)  # look dx > 0 lowers yaw; glances turn back a bit
+            last_yaw = yaw
+            if turned >= math.tau:
+                return seen
+            yield AvatarAction(
+                look=(direction * cfg.survey_look, body.motor.pitch(body.obs.pose.pitch_rad, pitch))
+            )
+        return seen
 
 
 def _parse(text: str) -> Instruction | None:

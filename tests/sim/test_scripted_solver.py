@@ -190,3 +190,50 @@ def test_bad_config_values_name_the_field():
         SolverConfig(noise_probability=1.5)
     with pytest.raises(ValueError, match="reaction_delay_steps"):
         SolverConfig(reaction_delay_steps=(5, 2))
+
+
+def _until_said(world, spec, instruction, config, seed=1, max_steps=400):
+    """Plays a question; returns (what was said, yaw turned in radians before it, was X in view then)."""
+    obs = world.reset(spec)
+    solver = ScriptedSolver(np.random.default_rng(seed), config)
+    solver.instruct(instruction)
+    turned, yaw = 0.0, obs["solver"].pose.yaw_rad
+    for _ in range(max_steps):
+        action = solver.act(obs["solver"], world.scene(obs))
+        if action.say:
+            return action.say, turned, obs["solver"]
+        obs = world.step({"solver": action})
+        turned += abs((obs["solver"].pose.yaw_rad - yaw + math.pi) % (2 * math.pi) - math.pi)
+        yaw = obs["solver"].pose.yaw_rad
+    raise AssertionError(f"{instruction.kind}: no answer in {max_steps} steps")
+
+
+@pytest.mark.parametrize("config", sorted(CONFIGS))
+def test_existence_and_count_answers_follow_a_look_around(world, config):
+    spec = hand_room(objects=(DUCK, BALL, DUCK2))
+    cfg = CONFIGS[config]
+    # "no" and counts come after a full turn on the spot: the view has shown the whole room.
+    for instruction in (
+        Instruction("existence", target=Ref("object", "rocket")),
+        Instruction("count", target=Ref("object", "rubber duck")),
+    ):
+        said, turned, _ = _until_said(world, spec, instruction, cfg)
+        assert turned >= 2 * math.pi - 0.1, (instruction.kind, said, turned)
+    # "yes" as soon as an X has been in view a few steps: before the turn is over, with the X in view.
+    said, turned, obs = _until_said(
+        world, spec, Instruction("existence", target=Ref("object", "football")), cfg
+    )
+    assert said == "yes" or "yes" in said.split()
+    assert turned < 2 * math.pi and 1 in obs.visible
+
+
+def test_colour_answers_are_given_with_the_thing_in_view(world):
+    spec = hand_room(objects=(DUCK, BALL))
+    said, _, obs = _until_said(
+        world,
+        spec,
+        Instruction("colour", target=Ref("object", "football")),
+        SolverConfig.perfect(),
+        max_steps=900,
+    )
+    assert "blue" in said.split() and 1 in obs.visible

@@ -59,3 +59,18 @@ def test_stepping_a_run_out_of_turn_is_an_error(world):
         run.step({"setter": None, "solver": None})
     with pytest.raises(ValueError, match="observations"):
         EpisodeRun(world, 3)
+
+
+def test_lingering_plays_on_after_the_verdict_and_keeps_it(world):
+    players = {"setter": IdlePlayer(), "solver": Walker()}
+    outcome = run_episode(
+        world, players, 50, _judge_at(7, True), observations=world.reset(seed=0), linger_steps=5
+    )
+    assert (outcome.steps, outcome.reason, outcome.success, outcome.success_step) == (12, "success", True, 7)
+    # never past the limit
+    short = run_episode(
+        world, players, 9, _judge_at(7, False), observations=world.reset(seed=0), linger_steps=5
+    )
+    assert (short.steps, short.reason, short.success) == (9, "failure", False)
+    with pytest.raises(ValueError, match="linger_steps"):
+        EpisodeRun(world, 5, observations=world.reset(seed=0), linger_steps=-1)
