@@ -114,6 +114,9 @@ class Unroll:
     """int64 (T,): original step index; -1 on padding."""
     episode_id: np.ndarray
     """int64 (T,): source episode; -1 on padding."""
+    source: np.ndarray
+    """int64 (T,): position of the source trajectory in the input, from 0; -1 on padding. Episode ids
+    repeat across sessions and runs (each `playroom generate` run counts from 0), positions do not."""
     first: np.ndarray
     """bool (T,): True where an episode begins (reset the agent's memory here)."""
     valid: np.ndarray
@@ -221,7 +224,7 @@ def iter_unrolls(
     T = config.length
     buffer: Unroll | None = None
     filled = 0
-    for traj in trajectories:
+    for source, traj in enumerate(trajectories):
         if len(traj) == 0:
             continue
         if buffer is None:
@@ -229,7 +232,7 @@ def iter_unrolls(
         offset = 0
         while offset < len(traj):
             n = min(T - filled, len(traj) - offset)
-            _copy(buffer, filled, traj, offset, n, tokenizer)
+            _copy(buffer, filled, traj, offset, n, tokenizer, source)
             if offset == 0:
                 buffer.first[filled] = True
             filled += n
@@ -257,12 +260,15 @@ def _empty_unroll(T: int, like: Trajectory, tokenizer: Callable | None) -> Unrol
         visible=np.full((T, like.visible.shape[1]), -1, np.int16),
         step=np.full(T, -1, np.int64),
         episode_id=np.full(T, -1, np.int64),
+        source=np.full(T, -1, np.int64),
         first=np.zeros(T, bool),
         valid=np.zeros(T, bool),
     )
 
 
-def _copy(out: Unroll, at: int, traj: Trajectory, offset: int, n: int, tokenizer: Callable | None) -> None:
+def _copy(
+    out: Unroll, at: int, traj: Trajectory, offset: int, n: int, tokenizer: Callable | None, source: int
+) -> None:
     dst, src = slice(at, at + n), slice(offset, offset + n)
     for name in ("frames", "move", "look", "grab", "heard", "visible", "step"):
         getattr(out, name)[dst] = getattr(traj, name)[src]
@@ -270,6 +276,7 @@ def _copy(out: Unroll, at: int, traj: Trajectory, offset: int, n: int, tokenizer
     out.prompt[dst] = traj.prompt
     out.modifier[dst] = traj.modifier
     out.episode_id[dst] = traj.episode_id
+    out.source[dst] = source
     out.valid[dst] = True
 
 

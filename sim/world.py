@@ -223,6 +223,44 @@ class Playroom:
             )
         mujoco.mj_forward(self.model, d)
 
+    def pose_kinematics(self, qpos: np.ndarray) -> None:
+        """Moves the room to recorded generalised positions (an episode's `qpos` column) without
+        simulating: bodies, sites and cameras follow, velocities and contacts do not (for labelling
+        recorded steps from privileged geometry; `set_state` restores a state to continue from)."""
+        if self.model is None:
+            raise RuntimeError("pose_kinematics before reset: build the room first")
+        qpos = np.asarray(qpos, dtype=np.float64)
+        if qpos.shape != self.data.qpos.shape:
+            raise ValueError(
+                f"pose_kinematics: qpos has shape {qpos.shape}, this room needs {self.data.qpos.shape}"
+            )
+        self.data.qpos[:] = qpos
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)  # mj_camlight reads it for tracking cameras
+        mujoco.mj_camlight(self.model, self.data)  # cameras are not part of mj_kinematics
+
+    def view_coordinates(self, role: str) -> tuple[np.ndarray, np.ndarray]:
+        """Returns where each small object's centre and each furniture item's centre lie in `role`'s view.
+
+        Two float64 arrays, objects (n, 3) and furniture (m, 3), of (x, y, depth_m): x and y are the point's
+        position across the frame, -1 to 1 from left to right and bottom to top (inside the frame when
+        both are in [-1, 1] and depth > 0), depth its distance ahead of the camera. No occlusion test (the
+        observation's `visible` has one).
+        """
+        if role not in ROLES:
+            raise ValueError(f"view_coordinates role: {role!r}; allowed: {', '.join(ROLES)}")
+        if self.model is None:
+            raise RuntimeError("view_coordinates before reset: build the room first")
+        n = len(self.spec.objects)
+        cam = self._cam[role]
+        points = self.data.site_xpos[np.concatenate([self._sight_sites[:n], self._sight_sites[2 * n :]])]
+        rel = (points - self.data.cam_xpos[cam]) @ self.data.cam_xmat[cam].reshape(3, 3)  # camera axes
+        depth = -rel[:, 2]  # the camera looks down its -z axis
+        safe = np.where(depth > 1e-6, depth, 1e-6)
+        xy = rel[:, :2] / (safe[:, None] * self._tan_half_fov_xy)
+        out = np.concatenate([xy, depth[:, None]], axis=1)
+        return out[:n], out[n:]
+
     def held_objects(self) -> dict[str, int]:
         """Returns the held object index (or -1) per role."""
         return dict(self._held)

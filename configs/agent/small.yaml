@@ -30,5 +30,6 @@ language_weight: 50.0
 motor_weight: 1.0
 lm_weight: 1.0
 ov_weight: 20.0
+referent_weight: 0.0
 vision_input: true
 language_input: true

@@ -86,6 +86,10 @@ def test_unrolls_are_fixed_length_with_boundaries_and_padding():
         [False, False, False, False],
     ]
     assert unrolls[1].episode_id.tolist() == [0, 0, 1, 1]
+    assert unrolls[1].source.tolist() == [0, 0, 1, 1] and unrolls[2].source.tolist() == [1, -1, -1, -1]
+    # episode ids repeat across runs; the source position does not
+    again = list(iter_unrolls([_traj([1] * 3, episode_id=0), _traj([1] * 3, episode_id=0)], config))
+    assert again[0].episode_id.tolist() == [0, 0, 0, 0] and again[0].source.tolist() == [0, 0, 0, 1]
     assert unrolls[2].valid.tolist() == [True, False, False, False]
     assert unrolls[2].step.tolist() == [2, -1, -1, -1]
     assert all(u.frames.shape == (4, 2, 3, 3) and u.move.dtype == np.int8 for u in unrolls)

@@ -88,6 +88,10 @@ class AgentConfig:
     """omega_LM: weight of the Language Matching loss (paper: 1); 0 switches it off."""
     ov_weight: float = 20.0
     """omega_OV: weight of the Object-in-View loss (paper: 20); 0 switches it off."""
+    referent_weight: float = 0.0
+    """Weight of the privileged referent-location loss (beyond the paper; `training.agent.referents`): a
+    classifier on the core tells which cell of the view holds what the instruction names, or that it is
+    not in view. 0 (the paper's agents) builds no referent head."""
 
     # --------------------------------------------------------------------------------------------- ablations
     vision_input: bool = True
@@ -148,7 +152,7 @@ class AgentConfig:
                 f"AgentConfig: the ResNet reduces {self.image_height}x{self.image_width} to nothing; "
                 "use fewer pooling blocks or stem_stride=1"
             )
-        for name in ("language_weight", "motor_weight", "lm_weight", "ov_weight"):
+        for name in ("language_weight", "motor_weight", "lm_weight", "ov_weight", "referent_weight"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
                 raise ValueError(f"AgentConfig.{name}: {value!r}; need a number >= 0 (0 switches it off)")

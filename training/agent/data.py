@@ -6,7 +6,9 @@ rebuilds what the agent saw at each step with the rules of `training.agent.input
 the previous word, the log-step counters, `spoke` — carried across unroll boundaries and reset where an
 episode begins, so an unroll that continues an episode sees the same inputs as the acting policy would.
 Object-in-View needs the privileged `visible` indices as (colour, type) word ids, read from each episode's
-recorded room (`EpisodeStart.roomspec_json`).
+recorded room (`EpisodeStart.roomspec_json`); the referent targets (`training.agent.referents`, optional)
+are computed per episode from its recorded positions. Both are looked up by the unroll's `source` (the
+episode's position in the input): episode ids repeat across sessions and runs.
 
 `UnrollDataset` keeps every unroll's small arrays in memory; its frames (nearly all of the bytes: 1 MB per
 unroll of 50 96x72 images) stay in memory too, or, with `frames_file`, are written once to a flat uint8 file
@@ -50,9 +52,15 @@ def room_objects(episode: EpisodeReader) -> np.ndarray:
 
 
 def unroll_arrays(
-    unrolls: Iterable[Unroll], rooms: dict[int, np.ndarray], text_tokens: int = 16
+    unrolls: Iterable[Unroll],
+    rooms: Sequence[np.ndarray],
+    text_tokens: int = 16,
+    referents: Sequence[np.ndarray] | None = None,
 ) -> Iterator[dict[str, np.ndarray]]:
-    """Yields each unroll's model inputs, targets and visible (colour, type) pairs as arrays (T, ...)."""
+    """Yields each unroll's model inputs, targets and visible (colour, type) pairs as arrays (T, ...).
+
+    `rooms[k]` is the k-th input episode's `room_objects`; `referents[k]`, if given, its per-step
+    `referent_labels` (then each unroll also has "referent", int64 (T,), -1 where there is none)."""
     heard = TextBuffer(text_tokens)
     prev_word, counts, spoke = PAD_ID, np.zeros(3, np.int64), False
     for u in unrolls:
@@ -72,7 +80,10 @@ def unroll_arrays(
             "word": word,
             "valid": u.valid.copy(),
             "visible": np.full((T, u.visible.shape[1], 2), -1, np.int64),
+            "source": u.source.astype(np.int64),
         }
+        if referents is not None:
+            out["referent"] = np.full(T, -1, np.int64)
         for t in range(T):
             if u.first[t]:
                 heard.clear()
@@ -86,12 +97,28 @@ def unroll_arrays(
             ops = [bool(np.any(u.look[t] != 0)), bool(u.move[t] != 0 or u.grab[t]), bool(word[t] != PAD_ID)]
             counts = np.where(ops, 0, counts + 1)
             prev_word, spoke = int(word[t]), spoke or ops[2]
-            objects = rooms.get(int(u.episode_id[t]))
-            if objects is not None:
-                index = u.visible[t]
-                index = index[(index >= 0) & (index < len(objects))]
-                out["visible"][t, : len(index)] = objects[index]
+            source = int(u.source[t])
+            if source < 0:
+                continue  # padding after the last episode
+            objects = rooms[source]
+            index = u.visible[t]
+            index = index[(index >= 0) & (index < len(objects))]
+            out["visible"][t, : len(index)] = objects[index]
+            if referents is not None:
+                out["referent"][t] = referents[source][u.step[t]]
         yield out
+
+
+def referent_label_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
+    """Returns each episode's per-step referent labels (`training.agent.referents`), in order."""
+    from sim import Playroom, SimConfig
+    from training.agent.referents import referent_labels
+
+    world = Playroom(SimConfig(rendered_roles=()))
+    try:
+        return [referent_labels(e, world) for e in episodes]
+    finally:
+        world.close()
 
 
 class UnrollDataset(torch.utils.data.Dataset):
@@ -103,16 +130,18 @@ class UnrollDataset(torch.utils.data.Dataset):
         config: UnrollConfig,
         text_tokens: int = 16,
         frames_file: str | Path | None = None,
+        referents: bool = False,
     ) -> None:
         episodes = list(episodes)
-        rooms = {e.start.episode_id: room_objects(e) for e in episodes}
+        rooms = [room_objects(e) for e in episodes]
+        labels = referent_label_list(episodes) if referents else None
         unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
         self.frames: np.ndarray | None = None
         """uint8 (N, T, H, W, 3) memory map of every unroll's frames, when `frames_file` is given."""
         self.items: list[dict[str, torch.Tensor]] = []
         sink = open(frames_file, "wb") if frames_file is not None else None  # noqa: SIM115
         try:
-            for arrays in unroll_arrays(unrolls, rooms, text_tokens):
+            for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels):
                 if sink is not None:
                     rgb = np.ascontiguousarray(arrays.pop("rgb"), np.uint8)
                     frame_shape = rgb.shape  # (T, H, W, 3), the same for every unroll
@@ -123,7 +152,7 @@ class UnrollDataset(torch.utils.data.Dataset):
                 sink.close()
         if sink is not None and self.items:
             self.frames = np.memmap(frames_file, np.uint8, "r", shape=(len(self.items), *frame_shape))
-        pairs = np.concatenate([r for r in rooms.values()] or [np.zeros((0, 2), np.int64)])
+        pairs = np.concatenate(rooms or [np.zeros((0, 2), np.int64)])
         colours, types = np.unique(pairs[:, 0]), np.unique(pairs[:, 1])
         self.candidates = torch.from_numpy(
             np.array([[c, k] for c in colours for k in types], np.int64).reshape(-1, 2)
@@ -157,4 +186,4 @@ def collate(
     )
     ov = object_in_view_targets(s["visible"], candidates, generator) if len(candidates) else None
     actions = actions_from_arrays(s["move"], s["look"], s["grab"], s["word"])
-    return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov)
+    return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov, referent=s.get("referent"))

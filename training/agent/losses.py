@@ -50,6 +50,9 @@ class Batch(NamedTuple):
     """bool (B, T): False on padding after the data's end."""
     ov: ObjectInView | None = None
     """Object-in-View targets (None switches the loss off for this batch)."""
+    referent: torch.Tensor | None = None
+    """int64 (B, T): privileged referent labels (`training.agent.referents`; -1 where there is none), or
+    None (the referent loss is off for this batch)."""
 
 
 class Losses(NamedTuple):
@@ -100,6 +103,16 @@ def object_in_view(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Ten
     return _mean(loss, batch.valid & ov.mask)
 
 
+def referent_location(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Tensor:
+    """Returns the referent classifier's cross-entropy (nats per labelled step; ln 31 at chance): which
+    view cell holds what the instruction names, or that it is out of view (beyond the paper)."""
+    logits = agent.referent_head(output.core)  # (B, T, classes)
+    labels = batch.referent
+    mask = batch.valid & (labels >= 0)
+    loss = F.cross_entropy(logits.flatten(0, 1), labels.clamp(min=0).flatten(), reduction="none")
+    return _mean(loss.view_as(labels), mask)
+
+
 def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
     """Runs the agent over the batch from `state` and returns the weighted total and every term."""
     config = agent.config
@@ -115,6 +128,9 @@ def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
     if config.ov_weight > 0 and batch.ov is not None:
         terms["ov"] = object_in_view(agent, output, batch)
         total = total + config.ov_weight * terms["ov"]
+    if config.referent_weight > 0 and batch.referent is not None:
+        terms["referent"] = referent_location(agent, output, batch)
+        total = total + config.referent_weight * terms["referent"]
     terms["total"] = total
     return Losses(total=total, terms=terms, state=output.state)
 

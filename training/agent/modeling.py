@@ -160,6 +160,14 @@ class Agent(nn.Module):
         nn.init.zeros_(self.lm_classifier[-1].bias)
         nn.init.zeros_(self.ov_mlp[-1].weight)
         nn.init.zeros_(self.ov_mlp[-1].bias)
+        if config.referent_weight > 0:  # beyond the paper: training.agent.referents
+            from training.agent.referents import CLASSES
+
+            self.referent_head = nn.Sequential(
+                nn.Linear(config.core_size, config.aux_hidden),
+                nn.ReLU(),
+                nn.Linear(config.aux_hidden, CLASSES),
+            )
 
     def initial_state(self, batch: int) -> AgentState:
         """Returns the memory at an episode's start for `batch` streams."""

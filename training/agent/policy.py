@@ -57,6 +57,9 @@ WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
 LOSS_WEIGHTS = frozenset({"language_weight", "motor_weight", "lm_weight", "ov_weight"})
 """AgentConfig fields that only weigh losses: no parameter depends on them (`init_weights` lets them differ)."""
+TRAINING_HEADS = {"referent_weight": "referent_head."}
+"""AgentConfig fields that add a training-only head (its parameters' prefix): `init_weights` lets them
+differ, and a head the checkpoint lacks starts from its initialisation (acting never reads it)."""
 
 
 def save_agent(agent: Agent, directory: str | Path) -> str:
@@ -87,19 +90,25 @@ def init_weights(agent: Agent, directory: str | Path) -> None:
 
     A run's `init_from` (fine-tuning, e.g. from the bundled policy): the checkpoint's `AgentConfig` must
     equal the agent's except in the loss weights (`LOSS_WEIGHTS`: a B run may start from a B·A checkpoint,
-    the parameters are the same), or a ValueError names the fields that differ.
+    the parameters are the same) and the training-only heads (`TRAINING_HEADS`: one the checkpoint lacks
+    keeps its initialisation, one only the checkpoint has is left out), or a ValueError names the fields
+    that differ.
     """
     source, _ = load_agent(directory)
     mine, theirs = agent.config.to_dict(), source.config.to_dict()
-    differ = sorted(
-        k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k) and k not in LOSS_WEIGHTS
-    )
+    free = LOSS_WEIGHTS | TRAINING_HEADS.keys()
+    differ = sorted(k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k) and k not in free)
     if differ:
         raise ValueError(
             f"init_from {directory}: its AgentConfig differs in {differ}; use the preset, variant and "
-            "agent overrides it was trained with (only the loss weights may differ)"
+            "agent overrides it was trained with (only the loss weights and training-only heads may differ)"
         )
-    agent.load_state_dict(source.state_dict())
+    heads = tuple(TRAINING_HEADS.values())
+    weights = {k: v for k, v in source.state_dict().items() if k in agent.state_dict()}
+    missing, _ = agent.load_state_dict(weights, strict=False)
+    untouched = [k for k in missing if not k.startswith(heads)]
+    if untouched:
+        raise ValueError(f"init_from {directory}: no weights for {untouched}")
 
 
 def file_sha256(path: str | Path) -> str:

@@ -35,10 +35,12 @@ from recordings.unroll import UnrollConfig
 from training.agent.configuration import AgentConfig, make_config
 from training.agent.data import UnrollDataset, collate
 from training.agent.losses import compute_losses
-from training.agent.modeling import Agent
+from training.agent.modeling import Agent, AgentState
 from training.agent.policy import init_weights, load_agent, save_agent
 
 TRAIN_CONFIG = "train_config.json"
+MEMORY = "memory.safetensors"
+"""A checkpoint's stored unroll memories (`TrainConfig.carry_memory`)."""
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,12 @@ class TrainConfig:
     random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
+    carry_memory: bool = False
+    """Start each unroll from the memory its predecessor in the same episode ended with when it was last
+    trained (the "stored state" of R2D2, Kapturowski et al. 2019), instead of zeros (the paper's BC says
+    nothing of this; False is what earlier runs did). The acting policy carries its memory through whole
+    episodes, so an agent trained from zero memory every `unroll` steps meets, past its first unroll, a
+    memory it never saw in training. The stored states are kept in each checkpoint."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", tuple(str(d) for d in self.data))
@@ -180,6 +188,7 @@ def save_checkpoint(
     keep: int,
     keep_every: int = 0,
     train_seconds: float = 0.0,
+    memory: AgentState | None = None,
 ) -> Path:
     """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`, except
     milestones (steps that are multiples of `keep_every`, when it is not 0). `train_seconds`: the seconds
@@ -192,6 +201,8 @@ def save_checkpoint(
     tensors, groups = _optimizer_tensors(optimizer)
     tensors["torch_rng_state"] = torch.get_rng_state()
     save_file(tensors, str(tmp / "optimizer.safetensors"))
+    if memory is not None:  # `carry_memory`'s stored states, one per unroll
+        save_file({"h": memory.h.contiguous(), "c": memory.c.contiguous()}, str(tmp / MEMORY))
     trainer = {
         "step": step,
         "epoch": cursor[0],
@@ -253,9 +264,15 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     if config.frames_on_disk:
         (run / "cache").mkdir(exist_ok=True)
         frames_file = run / "cache" / "frames.u8"
-    dataset = UnrollDataset(_episodes(config.data), unrolls, agent_config.text_tokens, frames_file)
+    referents = agent_config.referent_weight > 0
+    dataset = UnrollDataset(
+        _episodes(config.data), unrolls, agent_config.text_tokens, frames_file, referents=referents
+    )
     held_out = _episodes(config.validation_data)
-    validation = UnrollDataset(held_out, unrolls, agent_config.text_tokens) if held_out else None
+    validation = (
+        UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents) if held_out else None
+    )
+    memory = _stored_memory(agent, len(dataset), checkpoint if trainer is not None else None)
     log = _MetricsLog(run, step, config.timeline)
     written: list[dict] = []
     epoch, position = cursor
@@ -273,7 +290,16 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             position += len(take)
         generator = torch.Generator().manual_seed(config.seed * 1_000_003 + step)
         batch = collate([dataset[i] for i in indices], dataset.candidates, generator)
-        losses = compute_losses(agent, batch, agent.initial_state(config.batch_size))
+        if config.carry_memory:
+            state = AgentState(memory.h[indices], memory.c[indices])
+        else:
+            state = agent.initial_state(config.batch_size)
+        losses = compute_losses(agent, batch, state)
+        if config.carry_memory:  # unroll i + 1 continues unroll i (or starts an episode: `first` resets it)
+            following = torch.tensor(indices) + 1
+            keep = following < len(dataset)
+            memory.h[following[keep]] = losses.state.h.detach()[keep]
+            memory.c[following[keep]] = losses.state.c.detach()[keep]
         optimizer.zero_grad(set_to_none=True)
         losses.total.backward()
         optimizer.step()
@@ -289,7 +315,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         if evaluate or step % config.checkpoint_every == 0 or final:
             checkpoint = save_checkpoint(
                 run, step, agent, optimizer, (epoch, position), config.keep_checkpoints,
-                config.keep_every, time.perf_counter() - start,
+                config.keep_every, time.perf_counter() - start, memory if config.carry_memory else None,
             )  # fmt: skip
             if evaluate:
                 line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
@@ -302,6 +328,19 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     bar.close()
     log.close()
     return written
+
+
+def _stored_memory(agent: Agent, unrolls: int, checkpoint: Path | None) -> AgentState:
+    """Returns the stored memory of every unroll: a checkpoint's, else zeros (float (N, layers, H))."""
+    if checkpoint is not None and (checkpoint / MEMORY).is_file():
+        saved = load_file(str(checkpoint / MEMORY))
+        if saved["h"].shape[0] == unrolls:
+            return AgentState(saved["h"], saved["c"])
+        raise ValueError(
+            f"{checkpoint / MEMORY}: stored memory of {saved['h'].shape[0]} unrolls, the data has {unrolls}; "
+            "resume with the data the run was trained on"
+        )
+    return agent.initial_state(unrolls)
 
 
 def _episodes(directories: tuple[str, ...]) -> list:

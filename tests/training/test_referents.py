@@ -1,0 +1,135 @@
+"""Privileged referent targets: view cells, per-step labels from recorded positions, the loss, stored
+memory across unrolls, and episode ids that repeat across sessions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from recordings.reader import SessionReader
+from recordings.unroll import UnrollConfig
+from sim import Playroom, SimConfig
+from training.agent.data import UnrollDataset, room_objects
+from training.agent.policy import init_weights, load_agent
+from training.agent.referents import CLASSES, GRID, NO_TARGET, NOT_IN_VIEW, referent_labels, view_cell
+from training.agent.trainer import MEMORY, TrainConfig, train
+from training.generate import GenerateConfig, generate, session_of
+
+
+@pytest.fixture(scope="module")
+def sessions(tmp_path_factory):
+    """Two generate runs of other seeds: their episode ids are both 0 and 1."""
+    out = []
+    for seed, prompts in ((3, ("question about colour",)), (5, ("lift",))):
+        root = tmp_path_factory.mktemp(f"demos{seed}")
+        generate(GenerateConfig(out=str(root), episodes=2, seed=seed, prompts=prompts), progress=False)
+        out.append(root / session_of(0))
+    return out
+
+
+def test_view_cells_are_raster_order_from_the_top_left():
+    rows, cols = GRID
+    assert CLASSES == 1 + rows * cols
+    assert view_cell(-1.0, 1.0) == 0
+    assert view_cell(0.999, 1.0) == cols - 1
+    assert view_cell(-1.0, -1.0) == (rows - 1) * cols
+    assert view_cell(1.0, -1.0) == rows * cols - 1  # the frame's edge belongs to the last cell
+    assert view_cell(0.0, 0.0) == (rows // 2) * cols + cols // 2
+
+
+def test_colour_answers_look_at_the_referent(sessions):
+    world = Playroom(SimConfig(rendered_roles=()))
+    for episode in SessionReader(sessions[0]):
+        labels = referent_labels(episode, world)
+        says = episode.table(["setter.say", "solver.say"])
+        asked = next(t for t, s in enumerate(says.column("setter.say").to_pylist()) if s)
+        answered = next(t for t, s in enumerate(says.column("solver.say").to_pylist()) if s)
+        assert (labels[:asked] == NO_TARGET).all(), "nothing to point at before the instruction"
+        assert (labels[asked:] >= NOT_IN_VIEW).all()
+        # The expert turns to the object before saying its colour: at the answer it is in the middle rows.
+        rows, cols = GRID
+        cell = int(labels[answered]) - 1
+        assert cell >= 0 and abs(cell // cols - rows // 2) <= 1 and abs(cell % cols - (cols - 1) / 2) <= 1.5
+    world.close()
+
+
+def test_view_coordinates_put_the_grasp_target_near_the_centre(sessions):
+    world = Playroom(SimConfig(rendered_roles=()))
+    episode = next(iter(SessionReader(sessions[1])))  # lift: the expert aims at the object to grab it
+    from recordings.schema import fixed_column
+    from sim.room_spec import RoomSpec
+
+    world.reset(RoomSpec.from_json(episode.start.roomspec_json))
+    table = episode.table(["qpos", "solver.grab", "solver.held"])
+    qpos, held = fixed_column(table, "qpos", "<f8"), table.column("solver.held").to_numpy()
+    grabbed = next(t for t in range(1, len(held)) if held[t] >= 0 and held[t - 1] < 0)
+    world.pose_kinematics(qpos[grabbed - 1])  # the step whose grab took it: the object is under the reticle
+    objects, _ = world.view_coordinates("solver")
+    x, y, depth = objects[held[grabbed]]
+    assert depth > 0 and abs(x) < 0.35 and abs(y) < 0.35
+    world.close()
+
+
+def test_repeated_episode_ids_keep_their_own_rooms(sessions):
+    episodes = [e for s in sessions for e in SessionReader(s)]
+    assert [e.start.episode_id for e in episodes] == [0, 1, 0, 1]
+    dataset = UnrollDataset(episodes, UnrollConfig(length=8, role="solver"), referents=True)
+    rooms = [room_objects(e) for e in episodes]
+    for item in dataset.items:
+        # Every visible (colour, type) pair is one of its own episode's objects.
+        for t in range(len(item["valid"])):
+            pairs = item["visible"][t][item["visible"][t][:, 0] >= 0].numpy()
+            if not len(pairs):
+                continue
+            source = int(item["source"][t])
+            own = {tuple(p) for p in rooms[source]}
+            assert {tuple(p) for p in pairs} <= own
+        assert item["referent"].shape == item["valid"].shape
+    labelled = torch.cat([item["referent"] for item in dataset.items])
+    assert (labelled > NOT_IN_VIEW).any() and (labelled == NO_TARGET).any()
+
+
+def _config(sessions, out, **overrides):
+    values = dict(
+        data=tuple(str(s) for s in sessions), out=str(out), preset="tiny", steps=4, batch_size=3, unroll=8,
+        lr=1e-3, checkpoint_every=2, log_every=1, seed=7, carry_memory=True, timeline=False,
+        agent={"referent_weight": 2.0},
+    )  # fmt: skip
+    return TrainConfig(**{**values, **overrides})
+
+
+def test_referent_loss_and_carried_memory_resume_bit_identically(sessions, tmp_path):
+    lines = train(_config(sessions, tmp_path / "straight"))
+    assert all(0 < line["referent"] < 2 * np.log(CLASSES) for line in lines)
+    memory = tmp_path / "straight" / "checkpoints" / "step_00000004" / MEMORY
+    from safetensors.torch import load_file
+
+    stored = load_file(str(memory))
+    assert stored["h"].abs().sum() > 0, "trained unrolls left their memory to their successors"
+    train(_config(sessions, tmp_path / "split", steps=2))
+    train(_config(sessions, tmp_path / "split"), resume=True)
+    a, _ = load_agent(tmp_path / "straight" / "checkpoints" / "step_00000004")
+    b, _ = load_agent(tmp_path / "split" / "checkpoints" / "step_00000004")
+    for (name, x), (_, y) in zip(a.state_dict().items(), b.state_dict().items(), strict=True):
+        torch.testing.assert_close(y, x, rtol=0, atol=0, msg=name)
+
+
+def test_a_referent_head_starts_fresh_from_a_checkpoint_without_one(sessions, tmp_path):
+    train(_config(sessions, tmp_path / "plain", agent={}, carry_memory=False, steps=2))
+    source = tmp_path / "plain" / "checkpoints" / "step_00000002"
+    with_head = _config(sessions, tmp_path / "head", init_from=str(source), steps=2)
+    from training.agent.modeling import Agent
+
+    agent = Agent(with_head.agent_config())
+    fresh = {k: v.clone() for k, v in agent.state_dict().items() if k.startswith("referent_head.")}
+    init_weights(agent, source)
+    plain, _ = load_agent(source)
+    for name, value in plain.state_dict().items():
+        torch.testing.assert_close(agent.state_dict()[name], value, rtol=0, atol=0, msg=name)
+    for name, value in fresh.items():
+        torch.testing.assert_close(agent.state_dict()[name], value, rtol=0, atol=0, msg=name)
+    with pytest.raises(ValueError, match="differs in"):
+        init_weights(
+            Agent(_config(sessions, tmp_path / "x", agent={"lstm_hidden": 8}).agent_config()), source
+        )
