@@ -16,7 +16,17 @@ relation. Catalogue names and their synonyms live in `sim.lexicon`, the template
 
 from __future__ import annotations
 
-__all__ = ["ANSWER_KINDS", "TEMPLATES", "answer_text", "matched_template", "parse", "parse_answer", "render"]
+__all__ = [
+    "ANSWER_KINDS",
+    "PROBE_ARTICLES",
+    "TEMPLATES",
+    "answer_text",
+    "fixed_wording",
+    "matched_template",
+    "parse",
+    "parse_answer",
+    "render",
+]
 
 import re
 from dataclasses import replace
@@ -176,6 +186,59 @@ def _render_ref(
             relation = ("that are " if plural else _choice(rng, ("that is ", "which is "))) + relation
         phrase += f" {relation} " + _render_ref(ref.anchor, rng, modifier, det="the", relative=True)
     return phrase
+
+
+PROBE_ARTICLES: dict[str, tuple[str, str]] = {
+    "go": ("the", ""),
+    "lift": ("a", ""),
+    "position": ("a", "a"),
+    "colour": ("the", ""),
+    "existence": ("a", ""),
+    "count": ("", ""),
+}
+"""Probe kind -> the articles of X and Y in its fixed wording ("" for none: "how many ducks")."""
+
+
+def fixed_wording(instruction: Instruction) -> str:
+    """Returns the paper's fixed wording of a probe instruction ("lift an orange duck").
+
+    The paper's probes say one sentence per task (appendix "Scripted Probe Tasks"): "Go near the X",
+    "Lift an X", "Put an X near a Y", "What colour is the X", "Is there an X in the room", "How many X are
+    there in the room". These are the first templates of `TEMPLATES`, filled with each type's usual name
+    (the first of `sim.lexicon.name_options`), its colour when the Ref has one (the held-out "orange
+    duck"), in lower case with a question mark as `render` writes them. No generator: the words are a
+    function of the instruction. ValueError names a kind or Ref the probes never make.
+    """
+    if not isinstance(instruction, Instruction):
+        raise ValueError(f"instruction: {type(instruction).__name__}; expected an Instruction")
+    if instruction.kind not in PROBE_ARTICLES:
+        raise ValueError(
+            f"Instruction.kind: {instruction.kind!r} has no fixed probe wording; allowed: {tuple(PROBE_ARTICLES)}"
+        )
+    _check_slots(instruction)
+    kind = instruction.kind
+    x_article, y_article = PROBE_ARTICLES[kind]
+    slots = {"X": _fixed_ref(instruction.target, "target", x_article, plural=kind == "count")}
+    if instruction.reference is not None:
+        slots["Y"] = _fixed_ref(instruction.reference, "reference", y_article, plural=False)
+    text = TEMPLATES[kind][0].format(**slots)
+    return text + ("?" if instruction.is_question else "")
+
+
+def _fixed_ref(ref: Ref, field: str, article: str, plural: bool) -> str:
+    """Returns "[article] [colour] name" for a probe's Ref (a type, maybe a colour, nothing else)."""
+    if ref.type is None or ref.not_colour is not None or ref.anchor is not None:
+        raise ValueError(
+            f"Instruction.{field}: {ref!r}; a fixed probe wording names a type and at most a colour "
+            "(no type=None, not_colour or anchor)"
+        )
+    name = name_options(ref, plural=plural)[0]
+    if article == "a" and name == name_options(ref, plural=True)[0]:
+        article = ""  # a plural-only name takes no "a": "lift headphones"
+    words = [w for w in (ref.colour, name) if w]
+    if article == "a" and words[0][0] in "aeiou":
+        article = "an"  # by the first letter: every catalogue colour and name sounds as it is spelled
+    return " ".join([article, *words] if article else words)
 
 
 # ----------------------------------------------------------------------------------------------- parsing

@@ -52,6 +52,13 @@ def register_cli(sub, bench) -> None:
         metavar="COLOUR:TYPE",
         help="colour-object generalisation variant, e.g. 'orange:rubber duck' (lift, colour, position, go)",
     )
+    probes.add_argument(
+        "--wording",
+        choices=("fixed", "varied"),  # `training.probe_eval.WORDINGS`, not imported: the parser stays light
+        default="fixed",
+        help="the setter's words: the paper's one sentence per probe ('lift a duck', default) or a "
+        "paraphrase per episode (the same rooms and tasks either way)",
+    )
     probes.add_argument("--json", action="store_true", help="print one JSON object only")
     probes.set_defaults(handler=_eval_probes)
     compare = ev_sub.add_parser(
@@ -104,6 +111,12 @@ def register_cli(sub, bench) -> None:
     bp = bench.add_parser("probes", help="probe evaluation of a trained solver: one at a time vs batched")
     bp.add_argument("--quick", action="store_true", help="8 episodes instead of 24")
     bp.add_argument("--solver", default="default", help="default or a checkpoint directory")
+    bp.add_argument(
+        "--wording",
+        choices=("fixed", "varied"),
+        default="fixed",
+        help="the probes' wording (as in eval probes)",
+    )
     bp.add_argument("--json", action="store_true", help="print one JSON object only")
     bp.set_defaults(handler=_bench_probes)
 
@@ -143,6 +156,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 def _eval_probes(args: argparse.Namespace) -> int:
     from training.probe_eval import BATCH, PROBE_KINDS, markdown_table, probe_json, run_probes, summarise
+    from training.probe_funnel import funnel_table
 
     kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
     held_out = None
@@ -165,16 +179,22 @@ def _eval_probes(args: argparse.Namespace) -> int:
             progress=True,  # on stderr: with --json, stdout still holds one JSON object only
             held_out=held_out,
             batch=BATCH if args.batch is None else args.batch,
+            wording=args.wording,
         )
     except ValueError as exc:
         print(f"playroom eval probes: {exc}", file=sys.stderr)
         return 2
     if args.json:
         batch = BATCH if args.batch is None else args.batch
-        json.dump(probe_json(results, args.solver, args.seed, held_out, batch), sys.stdout)
+        json.dump(
+            probe_json(results, args.solver, args.seed, held_out, batch, wording=args.wording), sys.stdout
+        )
         print()
     else:
-        print(markdown_table(summarise(results, args.solver)))
+        summary = summarise(results, args.solver, args.wording)
+        print(markdown_table(summary))
+        print("Where the episodes stopped (`training.probe_funnel`):\n")
+        print(funnel_table(summary["tasks"]))
     return 0
 
 
@@ -244,7 +264,8 @@ def _bench_probes(args: argparse.Namespace) -> int:
     from training.probe_eval import bench_probes
 
     try:
-        return _print_result(bench_probes(quick=args.quick, solver=args.solver), args.json)
+        result = bench_probes(quick=args.quick, solver=args.solver, wording=args.wording)
+        return _print_result(result, args.json)
     except ValueError as exc:
         print(f"playroom bench probes: {exc}", file=sys.stderr)
         return 2

@@ -1,8 +1,11 @@
 """`playroom eval probes`: the paper's six scripted probe tasks, run headless in parallel over cores.
 
-Each episode: a probe room and task from `sim.tasks.make_probe`, a setter that says the rendered
-instruction after the task's random delay, the solver under test, and the task's check as judge. Success
-rates get Wilson 95% intervals and sit beside the paper's rows (section "Scripted Probe Tasks").
+Each episode: a probe room and task from `sim.tasks.make_probe`, a setter that says the instruction after
+the task's random delay, the solver under test, and the task's check as judge. The instruction is the
+paper's fixed wording ("lift a duck", `sim.phrasing.fixed_wording`) or, with `wording="varied"`, a
+paraphrase drawn from the templates (`sim.phrasing.render`). Success rates get Wilson 95% intervals and
+sit beside the paper's rows (section "Scripted Probe Tasks"); `training.probe_funnel` says where each
+failed episode stopped.
 """
 
 from __future__ import annotations
@@ -17,12 +20,21 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from training.probe_funnel import ProbeFunnel
     from training.rollout import EpisodeRun, Player
 
 PROBE_KINDS = ("colour", "existence", "count", "go", "lift", "position")
 """The paper's six probe tasks, in the paper's column order."""
 SOLVERS = ("scripted", "random", "default")
 """Solver names `--solver` accepts besides a checkpoint path."""
+WORDINGS = ("fixed", "varied")
+"""`--wording`: the paper's one sentence per probe (its table is measured so), or a paraphrase per episode."""
+
+
+def check_wording(wording: str) -> None:
+    """Raises ValueError naming the allowed wordings unless `wording` is one."""
+    if wording not in WORDINGS:
+        raise ValueError(f"--wording {wording!r}; allowed: {', '.join(WORDINGS)}")
 
 
 @dataclass(frozen=True)
@@ -39,6 +51,11 @@ class ProbeJob:
     """Solver name or checkpoint path."""
     held_out: tuple[str, str] | None = None
     """(colour, type) of the paper's colour-object generalisation variant, e.g. ("orange", "rubber duck")."""
+    wording: str = "fixed"
+    """One of WORDINGS: the same room and task either way, only the setter's words differ."""
+
+    def __post_init__(self) -> None:
+        check_wording(self.wording)
 
 
 @dataclass(frozen=True)
@@ -46,12 +63,25 @@ class ProbeResult:
     """How one probe episode went."""
 
     kind: str
+    """One of PROBE_KINDS."""
     index: int
+    """Episode number within its kind."""
     success: bool
+    """The task's verdict."""
     steps: int
+    """Observation steps played."""
     reason: str
+    """How the episode ended (`recordings.protocol.END_REASONS`)."""
     instruction: str
+    """The words the setter said."""
     answer: str
+    """The solver's first utterance after the instruction, which is what a question is judged by ("" if
+    none)."""
+    stage: str | None = None
+    """Where the episode stopped, one of `training.probe_funnel.STAGES[kind]` (None: not tracked)."""
+    saw_referent: bool | None = None
+    """Whether the solver ever saw the X after the instruction (None where that cannot be told:
+    landmarks, or no X in the room)."""
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
@@ -109,43 +139,61 @@ def _world(pixels: bool, slot: int = 0):
 
 @dataclass
 class _Episode:
-    """A probe episode under way: its job, run, players and instruction."""
+    """A probe episode under way: its job, run, players, instruction and funnel."""
 
     job: ProbeJob
     run: EpisodeRun
     setter: Player
     solver: Player
     text: str
+    funnel: ProbeFunnel
 
     def result(self) -> ProbeResult:
         outcome = self.run.outcome()
-        answer = next((t for _, who, t in outcome.transcript if who == "solver"), "")
-        job = self.job
+        job, success = self.job, bool(outcome.success)
         return ProbeResult(
-            job.kind, job.index, bool(outcome.success), outcome.steps, outcome.reason, self.text, answer
+            job.kind,
+            job.index,
+            success,
+            outcome.steps,
+            outcome.reason,
+            self.text,
+            self.funnel.answer,
+            self.funnel.stage(success),
+            self.funnel.saw_referent,
         )
 
 
 def _start(job: ProbeJob, slot: int = 0) -> _Episode:
     """Sets up a job's episode in this process's `slot`-th world (deterministic in the job)."""
-    from sim.phrasing import render
+    from sim.phrasing import fixed_wording, render
     from sim.tasks import make_probe
+    from training.probe_funnel import ProbeFunnel
     from training.rollout import EpisodeRun, SayAt
 
     rng = np.random.default_rng([job.seed, PROBE_KINDS.index(job.kind), job.index])
     spec, task = make_probe(job.kind, rng, held_out=job.held_out)
+    # The paraphrase is drawn in both wordings and dropped in the fixed one, so the generator reaches the
+    # solver in the same state: episode (seed, kind, index) is the same room, task and solver seed in both
+    # wordings (they pair in `compare_probes` but for the words), and "varied" is the wording of old runs.
     text = render(task.instruction, rng)
+    if job.wording == "fixed":
+        text = fixed_wording(task.instruction)
     world = _world(needs_pixels(job.solver), slot)
     observations = world.reset(spec)
     solver = make_solver(job.solver, rng)
     max_steps = task.deadline_step + 2  # the task itself declares the episode lost at its deadline
+    funnel = ProbeFunnel(task)
 
     def judge(scene):
+        # The funnel rides on the judge, which `observe` calls on every observed step (the last included)
+        # with the scene of `run.observations` (`run` is bound below, before the first call).
+        funnel.update(scene, run.observations["solver"])
         verdict = task.check(scene)
         return verdict.done, verdict.success, verdict.reason
 
     run = EpisodeRun(world, max_steps, judge, observations=observations)
-    return _Episode(job, run, SayAt(text, task.delay_steps), solver, text)
+    return _Episode(job, run, SayAt(text, task.delay_steps), solver, text, funnel)
 
 
 def play_probe(job: ProbeJob) -> ProbeResult:
@@ -215,12 +263,15 @@ def run_probes(
     progress=True,
     held_out: tuple[str, str] | None = None,
     batch: int = BATCH,
+    wording: str = "fixed",
 ) -> list[ProbeResult]:
     """Plays `episodes` episodes of each probe kind over `workers` processes and returns the results.
 
     Each worker plays every `workers`-th job, `batch` at a time (`play_probes`): the same arguments give
-    the same results; another `workers` or `batch` regroups the batches (see `play_probes`).
+    the same results; another `workers` or `batch` regroups the batches (see `play_probes`). `wording` is
+    one of WORDINGS (the setter's words; the rooms and tasks are the same in both).
     """
+    check_wording(wording)
     kinds = tuple(kinds)
     for kind in kinds:
         if kind not in PROBE_KINDS:
@@ -236,7 +287,7 @@ def run_probes(
     if batch < 1:
         raise ValueError(f"--batch {batch}; need at least 1")
     make_solver(solver, np.random.default_rng(0))  # fail fast, before any process starts
-    jobs = [ProbeJob(kind, i, seed, solver, held_out) for i in range(episodes) for kind in kinds]
+    jobs = [ProbeJob(kind, i, seed, solver, held_out, wording) for i in range(episodes) for kind in kinds]
     # Longest first: motor tasks a solver fails run to their ~2 min deadline, questions end at the answer;
     # starting the long ones first keeps the batches full until the end.
     jobs.sort(key=lambda job: (PLAY_ORDER.index(job.kind), job.index))
@@ -280,7 +331,9 @@ def _play_share(jobs: list[ProbeJob], batch: int) -> list[ProbeResult]:
     return play_probes(jobs, batch, on_result=lambda _: _FINISHED.put(1))
 
 
-def bench_probes(quick: bool = False, solver: str = "default", batch: int = BATCH, seed: int = 1) -> dict:
+def bench_probes(
+    quick: bool = False, solver: str = "default", batch: int = BATCH, seed: int = 1, wording: str = "fixed"
+) -> dict:
     """Returns `playroom bench probes` numbers: one process playing the same probe episodes of a trained
     solver one at a time and `batch` side by side (the baseline measured in the same run), and how many
     of the episodes' results the two agree on."""
@@ -288,10 +341,11 @@ def bench_probes(quick: bool = False, solver: str = "default", batch: int = BATC
 
     import torch
 
+    check_wording(wording)
     torch.set_num_threads(1)  # as in a probe worker (`_limit_threads`)
     per_kind = 2 if quick else 6
     kinds = ("colour", "existence", "count", "go")  # the short ones: lift and position run ~3,800 steps
-    jobs = [ProbeJob(kind, i, seed, solver) for i in range(per_kind) for kind in kinds]
+    jobs = [ProbeJob(kind, i, seed, solver, wording=wording) for i in range(per_kind) for kind in kinds]
     make_solver(solver, np.random.default_rng(0))
     play_probe(jobs[0])  # loads the weights and makes the first world outside the timings
     timings = {}
@@ -302,6 +356,7 @@ def bench_probes(quick: bool = False, solver: str = "default", batch: int = BATC
     steps = sum(r.steps for r in alone)
     return {
         "solver": solver,
+        "wording": wording,
         "episodes": len(jobs),
         "batch": batch,
         "probe_steps": steps,
@@ -325,30 +380,52 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, desc="probe episodes", unit="ep", disable=not enabled, dynamic_ncols=True)
 
 
-def summarise(results: list[ProbeResult], solver: str) -> dict:
-    """Returns the per-task success rates with 95% intervals, as `--json` prints them."""
+def summarise(results: list[ProbeResult], solver: str, wording: str | None = None) -> dict:
+    """Returns the per-task success rates with 95% intervals, as `--json` prints them, and each task's
+    "funnel" (episodes per stage, `training.probe_funnel.STAGES`) where its results carry stages, with
+    "saw_referent" ({"saw": n, "episodes": m}: of the m episodes where it can be told) where some do."""
+    from training.probe_funnel import funnel_counts
+
     out: dict = {"solver": solver, "tasks": {}}
+    if wording is not None:
+        out["wording"] = wording
     for kind in PROBE_KINDS:
         rows = [r for r in results if r.kind == kind]
         if not rows:
             continue
         wins = sum(r.success for r in rows)
         low, high = wilson_interval(wins, len(rows))
-        out["tasks"][kind] = {
+        task = out["tasks"][kind] = {
             "success": round(wins / len(rows), 4),
             "ci95_low": round(low, 4),
             "ci95_high": round(high, 4),
             "episodes": len(rows),
             "mean_steps": float(np.mean([r.steps for r in rows])),
         }
+        staged = [r.stage for r in rows if r.stage is not None]
+        if staged:
+            task["funnel"] = funnel_counts(kind, staged)
+        told = [r.saw_referent for r in rows if r.saw_referent is not None]
+        if told:
+            task["saw_referent"] = {"saw": sum(told), "episodes": len(told)}
     return out
 
 
-def probe_json(results: list[ProbeResult], solver: str, seed: int, held_out, batch: int) -> dict:
-    """Returns what `playroom eval probes --json` prints: per task its rate and 95% interval, the run's
-    arguments, and under "outcomes" every episode's result by task (what `compare_probes` pairs)."""
+def probe_json(
+    results: list[ProbeResult], solver: str, seed: int, held_out, batch: int, *, wording: str
+) -> dict:
+    """Returns what `playroom eval probes --json` prints: per task its rate, 95% interval and funnel, the
+    run's arguments (wording included), and under "outcomes" every episode's result by task (what
+    `compare_probes` pairs), with its funnel "stage" and "saw_referent"."""
+    check_wording(wording)
     out = summarise(results, solver)["tasks"]
-    out |= {"solver": solver, "seed": seed, "held_out": list(held_out) if held_out else None, "batch": batch}
+    out |= {
+        "solver": solver,
+        "seed": seed,
+        "held_out": list(held_out) if held_out else None,
+        "batch": batch,
+        "wording": wording,
+    }
     out["outcomes"] = {
         kind: [
             {
@@ -357,6 +434,8 @@ def probe_json(results: list[ProbeResult], solver: str, seed: int, held_out, bat
                 "steps": r.steps,
                 "reason": r.reason,
                 "answer": r.answer,
+                "stage": r.stage,
+                "saw_referent": r.saw_referent,
             }
             for r in results
             if r.kind == kind
@@ -387,8 +466,9 @@ def compare_probes(
     solver won, the difference of success rates (b - a), the exact McNemar p-value, and a paired bootstrap
     95% interval of the difference (episodes resampled within each task and seed; seeded). Paired, the test
     sees differences that two separate 95% intervals hide. `a` and `b` may each be a list of results of
-    several probe seeds, i-th with i-th (same seed and held-out variant): their episodes are pooled, so more
-    seeds narrow the interval. ValueError names what does not pair.
+    several probe seeds, i-th with i-th (same seed, held-out variant and wording): their episodes are
+    pooled, so more seeds narrow the interval. A result without "wording" was made before fixed wordings
+    existed, with today's "varied" ones. ValueError names what does not pair.
     """
     runs_a, runs_b = (list(r) if isinstance(r, list | tuple) else [r] for r in (a, b))
     if not runs_a or len(runs_a) != len(runs_b):
@@ -408,16 +488,18 @@ def compare_probes(
                     f"{label}{name} result: no per-episode 'outcomes' (written by `playroom eval probes "
                     "--json` since 2026-12-18); rerun the probes to compare"
                 )
-        for key in ("seed", "held_out"):
-            if run_a.get(key) != run_b.get(key):
+        for key in ("seed", "held_out", "wording"):
+            if _arg(run_a, key) != _arg(run_b, key):
                 raise ValueError(
-                    f"{label}{key!r} differs ({run_a.get(key)!r} vs {run_b.get(key)!r}): the episodes do not pair"
+                    f"{label}{key!r} differs ({_arg(run_a, key)!r} vs {_arg(run_b, key)!r}): "
+                    "the episodes do not pair"
                 )
+        # Not the wording: another wording of a seed is the same rooms and tasks, not new episodes.
         episodes = (run_a.get("seed"), json.dumps(run_a.get("held_out")))
         if episodes in seen:
             raise ValueError(
                 f"{label}probe seed {run_a.get('seed')!r} (held_out {run_a.get('held_out')!r}) given twice: "
-                "its episodes would count twice"
+                "its episodes would count twice (whatever the wording: the rooms and tasks are the same)"
             )
         seen.append(episodes)
         kinds = [k for k in PROBE_KINDS if k in run_a["outcomes"] and k in run_b["outcomes"]]
@@ -466,6 +548,11 @@ def compare_probes(
         "pooled": row([g for k in kinds for g in groups[k]]),
         "note": "b - a on the same episodes; only_a / only_b: episodes one solver won and the other lost",
     }
+
+
+def _arg(run: dict, key: str):
+    """Returns a probe result's run argument; results from before `--wording` existed were "varied"."""
+    return run.get(key, "varied") if key == "wording" else run.get(key)
 
 
 def _wins(run: dict, name: str, kind: str) -> dict[int, bool]:
@@ -517,7 +604,8 @@ def markdown_table(summary: dict) -> str:
         else "-"
         for k in PROBE_KINDS
     ]
-    lines = [f"| **{summary['solver']} (ours)** | " + " | ".join(cells) + " |"]
+    wording = f", {summary['wording']} wording" if summary.get("wording") else ""
+    lines = [f"| **{summary['solver']} (ours{wording})** | " + " | ".join(cells) + " |"]
     for row, scores in paper_probe_scores().items():
         lines.append(f"| {row} (paper) | " + " | ".join(f"{scores[k]:.2f}" for k in PROBE_KINDS) + " |")
     return header + "\n".join(lines) + "\n"

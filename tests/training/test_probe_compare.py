@@ -10,13 +10,13 @@ from playroom_cli.main import main
 from training.probe_eval import ProbeResult, compare_probes, comparison_table, mcnemar_p, probe_json
 
 
-def _run(solver: str, wins: dict[str, list[int]], seed: int = 1) -> dict:
+def _run(solver: str, wins: dict[str, list[int]], seed: int = 1, wording: str = "fixed") -> dict:
     results = [
         ProbeResult(kind, i, bool(w), 100 + i, "checked", "instruction", "")
         for kind, row in wins.items()
         for i, w in enumerate(row)
     ]
-    return probe_json(results, solver, seed, None, 8)
+    return probe_json(results, solver, seed, None, 8, wording=wording)
 
 
 def test_mcnemar_exact_values():
@@ -37,8 +37,36 @@ def test_probe_json_keeps_every_episode_and_the_rates():
         "steps": 101,
         "reason": "checked",
         "answer": "",
+        "stage": None,
+        "saw_referent": None,
     }
+    assert run["wording"] == "fixed" and "funnel" not in run["go"]  # no stages tracked: no funnel
     assert json.loads(json.dumps(run)) == run
+
+
+def test_probe_json_counts_each_tasks_stages():
+    results = [
+        ProbeResult("lift", 0, False, 3800, "failure", "lift a duck", "", "never_saw", False),
+        ProbeResult("lift", 1, False, 3800, "failure", "lift a duck", "", "not_aimed", True),
+        ProbeResult("lift", 2, True, 300, "success", "lift a duck", "", "success", True),
+        ProbeResult("count", 0, False, 300, "failure", "how many...", "red", "wrong_kind", None),
+    ]
+    run = probe_json(results, "x", 1, None, 8, wording="varied")
+    assert run["lift"]["funnel"] == {
+        "never_saw": 1,
+        "not_approached": 0,
+        "not_aimed": 1,
+        "not_grabbed": 0,
+        "grabbed_wrong": 0,
+        "not_lifted": 0,
+        "success": 1,
+    }
+    assert run["lift"]["saw_referent"] == {"saw": 2, "episodes": 3} and "saw_referent" not in run["count"]
+    assert run["count"]["funnel"] == {"no_answer": 0, "wrong_kind": 1, "wrong_answer": 0, "success": 0}
+    assert [e["stage"] for e in run["outcomes"]["lift"]] == ["never_saw", "not_aimed", "success"]
+    assert run["wording"] == "varied"
+    with pytest.raises(ValueError, match="--wording 'paper'"):
+        probe_json(results, "x", 1, None, 8, wording="paper")
 
 
 def test_pairs_episode_by_episode():
@@ -83,6 +111,8 @@ def test_only_episodes_in_both_runs_are_paired():
         (lambda r: r.pop("outcomes"), "outcomes"),
         (lambda r: r.update(seed=2), "'seed' differs"),
         (lambda r: r.update(held_out=["orange", "rubber duck"]), "'held_out' differs"),
+        (lambda r: r.update(wording="varied"), "'wording' differs \\('fixed' vs 'varied'\\)"),
+        (lambda r: r.pop("wording"), "'wording' differs \\('fixed' vs 'varied'\\)"),  # older: varied
         (lambda r: r.update(outcomes={"colour": r["outcomes"]["go"]}), "share no probe task"),
         (lambda r: r["outcomes"]["go"][0].pop("index"), r"outcomes\['go'\] must be a list"),
         (lambda r: r["outcomes"]["go"][1].update(success="yes"), r"outcomes\['go'\] must be a list"),
@@ -95,6 +125,13 @@ def test_runs_that_do_not_pair_are_refused_by_name(mangle, match):
     mangle(b)
     with pytest.raises(ValueError, match=match):
         compare_probes(a, b)
+
+
+def test_results_from_before_wordings_pair_as_varied():
+    a = _run("a", {"go": [1, 0]}, wording="varied")
+    b = _run("b", {"go": [1, 1]})
+    b.pop("wording")  # written before `--wording` existed, when every probe was paraphrased
+    assert compare_probes(a, b)["tasks"]["go"]["only_b"] == 1
 
 
 def test_results_of_several_seeds_pool_episode_by_episode():
@@ -122,12 +159,15 @@ def test_results_of_several_seeds_pool_episode_by_episode():
         (([1, 2], [1]), r"2 baseline result\(s\) against 1"),
         (([], []), "need one or more pairs"),
         (([1, 1], [1, 1]), "pair 2: probe seed 1 .* given twice"),
+        (([1, 1], [1, 1], "varied"), "pair 2: probe seed 1 .* given twice.*whatever the wording"),
         (([1, 2], [1, 3]), "pair 2: 'seed' differs"),
     ],
 )
 def test_pooled_results_that_do_not_pair_are_refused_by_name(sides, match):
-    side_a = [_run("a", {"go": [1, 0]}, seed=s) for s in sides[0]]
-    side_b = [_run("b", {"go": [1, 1]}, seed=s) for s in sides[1]]
+    # A third entry is the second pair's wording (the same seed in another wording is no new episode).
+    later = sides[2] if len(sides) > 2 else "fixed"
+    side_a = [_run("a", {"go": [1, 0]}, s, "fixed" if i == 0 else later) for i, s in enumerate(sides[0])]
+    side_b = [_run("b", {"go": [1, 1]}, s, "fixed" if i == 0 else later) for i, s in enumerate(sides[1])]
     with pytest.raises(ValueError, match=match):
         compare_probes(side_a, side_b)
 

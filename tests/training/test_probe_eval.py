@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
+
+import numpy as np
 import pytest
 
+from playroom_cli.main import main
 from training.probe_eval import (
     PROBE_KINDS,
     ProbeJob,
-    markdown_table,
     play_probe,
     play_probes,
     run_probes,
     summarise,
     wilson_interval,
 )
+from training.probe_funnel import STAGES
 
 
 def test_wilson_interval_is_sane_at_the_edges():
@@ -25,14 +30,62 @@ def test_wilson_interval_is_sane_at_the_edges():
     assert low < 0.5 < high
 
 
-def test_scripted_solver_passes_one_episode_of_each_probe():
-    results = run_probes("scripted", episodes=1, seed=0, workers=1, progress=False)
-    assert [r.kind for r in results] == list(PROBE_KINDS)
-    assert all(r.success for r in results), [(r.kind, r.reason, r.instruction, r.answer) for r in results]
-    summary = summarise(results, "scripted")
-    assert set(summary["tasks"]) == set(PROBE_KINDS)
-    table = markdown_table(summary)
-    assert "scripted (ours)" in table and "Human (paper)" in table
+def test_scripted_solver_passes_every_probe_in_the_fixed_wording(capsys):
+    argv = ["eval", "probes", "--solver", "scripted", "--episodes", "3", "--workers", "1", "--json"]
+    assert main(argv) == 0
+    run = json.loads(capsys.readouterr().out)
+    assert run["wording"] == "fixed"
+    for kind in PROBE_KINDS:
+        assert run[kind]["success"] == 1.0, run["outcomes"][kind]
+        assert [e["stage"] for e in run["outcomes"][kind]] == ["success"] * 3
+        assert run[kind]["funnel"]["success"] == 3 and sum(run[kind]["funnel"].values()) == 3
+    # A colour question's X is an object or furniture: whether it was seen can always be told.
+    assert all(isinstance(e["saw_referent"], bool) for e in run["outcomes"]["colour"])
+
+
+def test_the_table_names_the_wording_and_the_funnel_follows_it(capsys):
+    assert main(["eval", "probes", "--solver", "scripted", "--tasks", "colour", "--episodes", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "| **scripted (ours, fixed wording)** | 1.00" in out and "Human (paper)" in out
+    assert "| task | episodes | no answer | wrong kind of word | wrong answer | success | saw X |" in out
+    assert "| colour | 1 | 0 | 0 | 0 | 1 | 1/1 |" in out
+
+
+def test_random_solver_stages_are_plausible():
+    results = run_probes("random", episodes=2, seed=1, workers=1, progress=False)
+    summary = summarise(results, "random")
+    for r in results:
+        assert r.stage in STAGES[r.kind] and (r.stage == "success") == r.success, r
+        if r.stage == "never_saw":
+            assert r.saw_referent is False
+    assert not any(r.success for r in results if r.kind in ("lift", "position"))
+    for row in summary["tasks"].values():
+        assert sum(row["funnel"].values()) == row["episodes"] == 2
+    # A question's stage agrees with the answer that was judged.
+    for r in results:
+        if r.kind in ("colour", "existence", "count"):
+            assert (r.stage == "no_answer") == (r.answer == ""), r
+
+
+@pytest.mark.parametrize("kind, index", [("existence", 0), ("colour", 1), ("count", 2), ("go", 0)])
+def test_the_wordings_share_room_task_and_solver_and_varied_is_the_old_paraphrase(kind, index):
+    from sim.phrasing import fixed_wording, render
+    from sim.tasks import make_probe
+
+    fixed, varied = (play_probe(ProbeJob(kind, index, 5, "random", wording=w)) for w in ("fixed", "varied"))
+    # The random solver does not read: with the generator in step, everything but the words is the same.
+    assert dataclasses.replace(varied, instruction=fixed.instruction) == fixed
+    rng = np.random.default_rng([5, PROBE_KINDS.index(kind), index])
+    _, task = make_probe(kind, rng)
+    assert fixed.instruction == fixed_wording(task.instruction)
+    assert varied.instruction == render(task.instruction, rng)  # what every run before `--wording` said
+
+
+def test_an_unknown_wording_is_refused_by_name():
+    with pytest.raises(ValueError, match="--wording 'paper'; allowed: fixed, varied"):
+        ProbeJob("go", 0, 0, "scripted", wording="paper")
+    with pytest.raises(ValueError, match="--wording 'paper'"):
+        run_probes("scripted", episodes=1, seed=0, workers=1, progress=False, wording="paper")
 
 
 def test_probe_episodes_are_deterministic():
