@@ -28,6 +28,8 @@ ARRIVE_M = 0.55
 """How close "go" gets to a target's footprint (the task asks for 1 m)."""
 NEAR_OK_M = 0.9
 """A placed object counts as near its reference within this (the task asks for 1 m)."""
+AIMED_RAD = 0.15
+"""A colour question is answered with the thing this close to the middle of the view (radians)."""
 COLOUR_LOOK_M = 1.2
 """How close a colour question's asker walks to a thing it cannot see from where it stands."""
 
@@ -361,11 +363,14 @@ class ScriptedSolver:
         yield AvatarAction(say=text)
 
     def _look_until_seen(self, key: str, max_steps: int = 60):
-        """Turns the view toward an entity until it is in view (or `max_steps` pass)."""
+        """Turns the view toward an entity until it is in view near the middle (or `max_steps` pass)."""
+        body = self._body
+        point = _point3(entity(body.scene, key))
         for _ in range(max_steps):
-            if self._in_view(key):
+            look, error = body.motor.aim(body.obs.pose, point)
+            if self._in_view(key) and error < AIMED_RAD:
                 return True
-            yield from skills.look_at(self._body, _point3(entity(self._body.scene, key)), 1)
+            yield AvatarAction(look=look)
         return self._in_view(key)
 
     def _in_view(self, key: str) -> bool:
