@@ -38,28 +38,44 @@ bench: $(STAMP)
 catalogue: $(STAMP)
 	$(BIN)/playroom sim catalogue --out out/catalogue.png
 
-# Reproduces the bundled policy from scratch: 800 scripted demonstrations, `small` B·A BC, the probe table,
-# then copies the checkpoint into training/policies/default. Hours on 2 CPU cores (README "The agent").
+# Reproduces the bundled solver end to end (README "The agent"), resuming wherever an interrupted call
+# stopped (generation skips finished episodes, training resumes from its last checkpoint, a finished
+# stage or probe file is not redone). Stage 1: 800 demonstrations (seeds 11, 12), `small` B·A BC for
+# 7,500 steps (`bundled_small_ba.yaml`, ~4 h on 2 cores). Stage 2: 3,000 fresh demonstrations (seed 31;
+# 40 held out, seed 32) and 75 minutes of B·A with the referent loss and carried memory from stage 1
+# (`bundled_small_ba_r.yaml`). Then the probe table (fixed wording, seeds 1-3; the orange-duck variant),
+# and the checkpoint is copied into training/policies/default with its provenance.
 DEMO_PROMPTS := go lift "position object" "question about colour" "question about existence" count
-BUNDLED_RUN := runs/bundled_small_ba_v2
-# $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games, unless DIR exists.
-demos = test -d $(1) || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes $(2) --out $(1) \
-	--workers 2 --seed $(3) --prompts $(DEMO_PROMPTS)
-BUNDLED_STEP ?= 7500
+STAGE1_RUN := runs/bundled_small_ba_v2
+BUNDLED_RUN := runs/bundled_small_ba_r
+# $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games (resumable).
+demos = MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes $(2) --out $(1) --workers 2 \
+	--seed $(3) --prompts $(DEMO_PROMPTS)
+# $(call stage,CONFIG,RUN): trains a config to its end, resuming RUN if a call was interrupted.
+stage = test -f $(2)/FINISHED || { if test -f $(2)/checkpoints/last; then src="--resume $(2)"; \
+	else src=$(1); fi; OMP_NUM_THREADS=2 $(BIN)/playroom train $$src && touch $(2)/FINISHED; }
+# $(call probes,RUN,SEED,SUFFIX,ARGS): the probe table of RUN's last checkpoint into RUN/probes_SUFFIX.json.
+probes = test -s $(1)/probes_$(3).json || MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom eval probes --solver \
+	$(1)/checkpoints/$$(cat $(1)/checkpoints/last) --episodes 20 --seed $(2) $(4) --json > $(1)/probes_$(3).json
 bundled-policy: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 300 --out runs/demos --workers 2 --seed 11 --prompts $(DEMO_PROMPTS)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/playroom generate --episodes 500 --out runs/demos2 --workers 2 --seed 12 --prompts $(DEMO_PROMPTS)
-	OMP_NUM_THREADS=2 $(BIN)/playroom train configs/train/bundled_small_ba.yaml --steps $(BUNDLED_STEP)
-	$(BIN)/playroom eval probes --solver $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
-		--episodes 20 --seed 1 --json > $(BUNDLED_RUN)/probes.json
-	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) \
-		--probes $(BUNDLED_RUN)/probes.json
+	$(call demos,runs/demos,300,11)
+	$(call demos,runs/demos2,500,12)
+	$(call stage,configs/train/bundled_small_ba.yaml,$(STAGE1_RUN))
+	$(call demos,runs/demos_r,3000,31)
+	$(call demos,runs/demos_rval,40,32)
+	$(call stage,configs/train/bundled_small_ba_r.yaml,$(BUNDLED_RUN))
+	for s in 1 2 3; do $(call probes,$(BUNDLED_RUN),$$s,s$$s,) || exit 1; done
+	for s in 1 2 3; do $(call probes,$(BUNDLED_RUN),$$s,varied_s$$s,--wording varied) || exit 1; done
+	$(call probes,$(BUNDLED_RUN),1,orange_duck_s1,--held-out 'orange:rubber duck')
+	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/$$(cat $(BUNDLED_RUN)/checkpoints/last) \
+		--probes $(BUNDLED_RUN)/probes_s1.json
 
 # The BC ablations beside the bundled policy (README "The agent"): B, B(no vis.) and B(no lang.), each trained
 # exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps), then the same probe table
 # for them and, played the same (batched) way, for the bundled policy itself; then each arm paired with the
 # bundled policy episode by episode (`playroom eval compare`).
 # ~2 h of training each on 2 cores; a run left by an interrupted call is resumed from its run directory.
+BUNDLED_STEP ?= 7500
 ABLATION_ARMS := bundled_small_b bundled_small_b_novis bundled_small_b_nolang
 ablation-table: $(STAMP)
 	$(call demos,runs/demos,300,11)

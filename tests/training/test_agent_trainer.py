@@ -264,3 +264,24 @@ def test_the_bc_ablations_are_trained_like_the_bundled_policy(name, variant):
     assert (ablation.pop("variant"), ablation.pop("out")) == (variant, f"runs/bundled_small_{name}")
     bundled.pop("variant"), bundled.pop("out")
     assert ablation == bundled
+
+
+def test_a_generate_directory_stands_for_its_sessions(session, tmp_path):
+    from training.agent.trainer import session_dirs
+
+    root = session.parent
+    assert session_dirs((str(root),)) == [session]
+    assert session_dirs((str(session),)) == [session]
+    assert session_dirs((str(tmp_path / "missing"),)) == [tmp_path / "missing"]  # SessionReader names it
+
+
+def test_the_device_is_checked_and_auto_picks_what_is_there(session, tmp_path):
+    from training.agent.trainer import resolve_device
+
+    with pytest.raises(ValueError, match="TrainConfig.device"):
+        _config(session, tmp_path, device="tpu")
+    expected = "cuda" if torch.cuda.is_available() else "cpu"
+    assert resolve_device("auto").type == expected
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="no CUDA"):
+            resolve_device("cuda")

@@ -187,3 +187,18 @@ def collate(
     ov = object_in_view_targets(s["visible"], candidates, generator) if len(candidates) else None
     actions = actions_from_arrays(s["move"], s["look"], s["grab"], s["word"])
     return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov, referent=s.get("referent"))
+
+
+def to_device(batch: Batch, device: torch.device) -> Batch:
+    """Returns a batch with every tensor on `device` (itself on the CPU)."""
+    if device.type == "cpu":
+        return batch
+
+    def move(value):
+        if isinstance(value, torch.Tensor):
+            return value.to(device, non_blocking=True)
+        if isinstance(value, tuple) and hasattr(value, "_fields"):
+            return type(value)(*(move(v) for v in value))
+        return value
+
+    return move(batch)

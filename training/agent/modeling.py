@@ -171,7 +171,7 @@ class Agent(nn.Module):
 
     def initial_state(self, batch: int) -> AgentState:
         """Returns the memory at an episode's start for `batch` streams."""
-        zeros = torch.zeros(batch, self.config.lstm_layers, self.config.lstm_hidden)
+        zeros = torch.zeros(batch, self.config.lstm_layers, self.config.lstm_hidden, device=self.cls.device)
         return AgentState(zeros, zeros.clone())
 
     # ------------------------------------------------------------------------------------------- stages
@@ -200,7 +200,8 @@ class Agent(nn.Module):
             ],
             1,
         )  # (N, L)
-        key_bias = torch.zeros(keep.shape, dtype=x.dtype).masked_fill(~keep, float("-inf"))[:, None, None, :]
+        key_bias = torch.zeros(keep.shape, dtype=x.dtype, device=x.device)
+        key_bias = key_bias.masked_fill(~keep, float("-inf"))[:, None, None, :]
         for layer in self.layers:
             x = layer(x, key_bias)
         x = self.norm(x)

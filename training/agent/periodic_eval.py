@@ -21,14 +21,14 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from training.agent.data import UnrollDataset, collate
+from training.agent.data import UnrollDataset, collate, to_device
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent
 
 VALIDATION_SEED = 20_211_210
 """Seeds the Object-in-View pairs of validation batches (any fixed value; never the training seed)."""
 
-MASKED_TERMS = ("lm", "ov")
+MASKED_TERMS = ("lm", "ov", "referent")
 """Terms averaged over a per-batch mask that can be empty (then `compute_losses` reports exactly 0)."""
 
 
@@ -42,7 +42,7 @@ def validation_losses(agent: Agent, dataset: UnrollDataset, batch_size: int) -> 
     with torch.random.fork_rng(devices=[]), torch.no_grad():
         for start in range(0, len(dataset), batch_size):
             items = [dataset[i] for i in range(start, min(start + batch_size, len(dataset)))]
-            batch = collate(items, dataset.candidates, generator)
+            batch = to_device(collate(items, dataset.candidates, generator), agent.cls.device)
             losses = compute_losses(agent, batch, agent.initial_state(len(items)))
             steps = float(batch.valid.sum())
             for key, value in losses.terms.items():

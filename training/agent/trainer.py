@@ -20,6 +20,7 @@ give the same weights as 4 (tested). Checkpoints are written to a temporary dire
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import shutil
@@ -33,7 +34,7 @@ from safetensors.torch import load_file, save_file
 from recordings.reader import SessionReader
 from recordings.unroll import UnrollConfig
 from training.agent.configuration import AgentConfig, make_config
-from training.agent.data import UnrollDataset, collate
+from training.agent.data import UnrollDataset, collate, to_device
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent, AgentState
 from training.agent.policy import init_weights, load_agent, save_agent
@@ -48,7 +49,8 @@ class TrainConfig:
     """One BC training run."""
 
     data: tuple[str, ...]
-    """Recorded session directories (`playroom generate` output) to train on."""
+    """Recorded session directories to train on; a `playroom generate` output directory stands for all
+    its sessions."""
     out: str
     """Run directory (created; `resume` continues it)."""
     preset: str = "small"
@@ -107,6 +109,10 @@ class TrainConfig:
     random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
+    device: str = "auto"
+    """Where the learner runs: "auto" (CUDA when present, else the CPU), "cpu", "cuda" or "cuda:N". Data,
+    checkpoints and the stored memory stay on the CPU. Resumes are bit-identical on the CPU; CUDA kernels
+    need not be."""
     carry_memory: bool = False
     """Start each unroll from the memory its predecessor in the same episode ended with when it was last
     trained (the "stored state" of R2D2, Kapturowski et al. 2019), instead of zeros (the paper's BC says
@@ -138,6 +144,8 @@ class TrainConfig:
             raise ValueError(
                 f"TrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
             )
+        if not (self.device in ("auto", "cpu", "cuda") or self.device.startswith("cuda:")):
+            raise ValueError(f"TrainConfig.device: {self.device!r}; allowed: auto, cpu, cuda, cuda:N")
         if self.eval_workers < 1:
             raise ValueError(f"TrainConfig.eval_workers: {self.eval_workers!r}; need >= 1")
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
@@ -167,7 +175,7 @@ def _permutation(seed: int, epoch: int, n: int) -> list[int]:
 
 def _optimizer_tensors(optimizer: torch.optim.Optimizer) -> tuple[dict[str, torch.Tensor], list]:
     state = optimizer.state_dict()
-    tensors = {f"{i}/{k}": v.contiguous() for i, s in state["state"].items() for k, v in s.items()}
+    tensors = {f"{i}/{k}": v.cpu().contiguous() for i, s in state["state"].items() for k, v in s.items()}
     return tensors, state["param_groups"]
 
 
@@ -197,7 +205,8 @@ def save_checkpoint(
     final = root / f"step_{step:08d}"
     tmp = root / f".{final.name}.tmp"
     shutil.rmtree(tmp, ignore_errors=True)
-    save_agent(agent, tmp)
+    on_cpu = next(agent.parameters()).device.type == "cpu"
+    save_agent(agent if on_cpu else copy.deepcopy(agent).cpu(), tmp)
     tensors, groups = _optimizer_tensors(optimizer)
     tensors["torch_rng_state"] = torch.get_rng_state()
     save_file(tensors, str(tmp / "optimizer.safetensors"))
@@ -252,6 +261,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             init_weights(agent, config.init_from)
         step, cursor, trainer = 0, (0, 0), None
 
+    device = resolve_device(config.device)
+    agent.to(device)
     optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=(config.beta1, config.beta2))
     if trainer is not None:
         tensors = load_file(str(checkpoint / "optimizer.safetensors"))
@@ -289,17 +300,17 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             indices += take
             position += len(take)
         generator = torch.Generator().manual_seed(config.seed * 1_000_003 + step)
-        batch = collate([dataset[i] for i in indices], dataset.candidates, generator)
+        batch = to_device(collate([dataset[i] for i in indices], dataset.candidates, generator), device)
         if config.carry_memory:
-            state = AgentState(memory.h[indices], memory.c[indices])
+            state = AgentState(memory.h[indices].to(device), memory.c[indices].to(device))
         else:
             state = agent.initial_state(config.batch_size)
         losses = compute_losses(agent, batch, state)
         if config.carry_memory:  # unroll i + 1 continues unroll i (or starts an episode: `first` resets it)
             following = torch.tensor(indices) + 1
             keep = following < len(dataset)
-            memory.h[following[keep]] = losses.state.h.detach()[keep]
-            memory.c[following[keep]] = losses.state.c.detach()[keep]
+            memory.h[following[keep]] = losses.state.h.detach().cpu()[keep]
+            memory.c[following[keep]] = losses.state.c.detach().cpu()[keep]
         optimizer.zero_grad(set_to_none=True)
         losses.total.backward()
         optimizer.step()
@@ -330,6 +341,15 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     return written
 
 
+def resolve_device(name: str) -> torch.device:
+    """Returns the device of a `TrainConfig.device` value ("auto": CUDA when present, else the CPU)."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"TrainConfig.device: {name!r}, but this torch sees no CUDA device; use auto or cpu")
+    return torch.device(name)
+
+
 def _stored_memory(agent: Agent, unrolls: int, checkpoint: Path | None) -> AgentState:
     """Returns the stored memory of every unroll: a checkpoint's, else zeros (float (N, layers, H))."""
     if checkpoint is not None and (checkpoint / MEMORY).is_file():
@@ -343,8 +363,23 @@ def _stored_memory(agent: Agent, unrolls: int, checkpoint: Path | None) -> Agent
     return agent.initial_state(unrolls)
 
 
+def session_dirs(directories: tuple[str, ...]) -> list[Path]:
+    """Returns the session directories of `data` entries: a session itself, or a `playroom generate`
+    output directory, which stands for all its `session-*` directories in order."""
+    from recordings import schema
+
+    out = []
+    for d in map(Path, directories):
+        sessions = sorted(p for p in d.glob("session-*") if (p / schema.SESSION_INDEX).is_file())
+        if (d / schema.SESSION_INDEX).is_file() or not sessions:
+            out.append(d)  # a session (or a missing directory: SessionReader names it)
+        else:
+            out.extend(sessions)
+    return out
+
+
 def _episodes(directories: tuple[str, ...]) -> list:
-    return [e for d in directories for e in SessionReader(d)]
+    return [e for d in session_dirs(directories) for e in SessionReader(d)]
 
 
 def _evaluate(config: TrainConfig, agent: Agent, checkpoint: Path, validation, held_out: list) -> dict:
