@@ -111,7 +111,7 @@ class Playroom:
         if self._renderer is not None:
             self._renderer.close()
         self.spec, self.model, self.data = spec, model, mujoco.MjData(model)
-        self._renderer = RoomRenderer(model)
+        self._renderer = None  # made on the first render (~90 ms): rooms that are never drawn skip it
         self._index_model()
         for role in ROLES:
             a = spec.avatars[role]
@@ -347,12 +347,19 @@ class Playroom:
         width, height = size or self.config.viewer_size or self.config.view_size
         if view == "overhead":
             groups = (GROUP_SHELL, GROUP_MESH, *GROUP_AVATAR.values())
-            return self._renderer.render(self.data, self._overhead_cam, width, height, groups)
+            return self._render_context().render(self.data, self._overhead_cam, width, height, groups)
         if view not in ROLES:
             raise ValueError(f"view: {view!r}; allowed: setter, solver, overhead")
-        return self._renderer.render(self.data, self._cam[view], width, height, self._view_groups[view])
+        return self._render_context().render(
+            self.data, self._cam[view], width, height, self._view_groups[view]
+        )
 
     # ------------------------------------------------------------------------------------------ internals
+    def _render_context(self) -> RoomRenderer:
+        if self._renderer is None:
+            self._renderer = RoomRenderer(self.model)
+        return self._renderer
+
     def _index_model(self) -> None:
         m, spec = self.model, self.spec
         name = mujoco.mj_name2id
@@ -645,7 +652,7 @@ class Playroom:
             (target, _), visible, visible_furniture = perception[role]
             rgb = None
             if role in self.config.rendered_roles:
-                rgb = self._renderer.render(
+                rgb = self._render_context().render(
                     self.data, self._cam[role], width, height, self._view_groups[role]
                 )
                 if target >= 0:

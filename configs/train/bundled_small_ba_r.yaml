@@ -17,7 +17,7 @@ preset: small
 variant: B.A
 agent: {referent_weight: 3.0}
 carry_memory: true
-frames_on_disk: true
+unroll_cache: true
 role: solver
 steps: 20000
 time_budget_s: 4500

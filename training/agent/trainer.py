@@ -109,6 +109,10 @@ class TrainConfig:
     random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
+    unroll_cache: bool = False
+    """Build each session's unrolls once into `SESSION/.unrolls/` (over all cores) and memory-map them
+    (`training.agent.session_cache`): later runs and resumes skip decoding. Unrolls are then cut per
+    session, so the batches differ from those of a run without the cache."""
     device: str = "auto"
     """Where the learner runs: "auto" (CUDA when present, else the CPU), "cpu", "cuda" or "cuda:N". Data,
     checkpoints and the stored memory stay on the CPU. Resumes are bit-identical on the CPU; CUDA kernels
@@ -276,13 +280,28 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         (run / "cache").mkdir(exist_ok=True)
         frames_file = run / "cache" / "frames.u8"
     referents = agent_config.referent_weight > 0
-    dataset = UnrollDataset(
-        _episodes(config.data), unrolls, agent_config.text_tokens, frames_file, referents=referents
-    )
     held_out = _episodes(config.validation_data)
-    validation = (
-        UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents) if held_out else None
-    )
+    if config.unroll_cache:
+        from training.agent import session_cache
+
+        def cached(directories):
+            sessions = session_dirs(directories)
+            caches = session_cache.prepare(
+                sessions, unrolls, agent_config.text_tokens, referents, os.cpu_count() or 1
+            )
+            return session_cache.CachedUnrolls(caches)
+
+        dataset = cached(config.data)
+        validation = cached(config.validation_data) if held_out else None
+    else:
+        dataset = UnrollDataset(
+            _episodes(config.data), unrolls, agent_config.text_tokens, frames_file, referents=referents
+        )
+        validation = (
+            UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents)
+            if held_out
+            else None
+        )
     memory = _stored_memory(agent, len(dataset), checkpoint if trainer is not None else None)
     log = _MetricsLog(run, step, config.timeline)
     written: list[dict] = []
