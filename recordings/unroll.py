@@ -1,7 +1,8 @@
 """Fixed-length training unrolls of one role's trajectories, with the paper's preprocessing.
 
-Preprocessing (paper, appendix "Agent Training"): optional stride 2 (the agent acts every other step);
-an utterance's words are smeared one per step from its emission ("Supervised Learning": each step's language
+Preprocessing (paper, appendix "Agent Training"): an optional stride (a GAIL agent acts every other
+step, appendix "GAIL Data Processing": "we strided the data and used every other observation and original
+action"; `UnrollConfig.stride_mode`); an utterance's words are smeared one per step from its emission ("Supervised Learning": each step's language
 target is a single word); runs of no-op steps are condensed to two ("Data Processing"). Trajectories are then
 concatenated and cut into unrolls of `length` steps; `first` marks where an episode begins inside an unroll
 and `valid` is False on the padding after the last episode. No torch here: the trainer wraps the arrays.
@@ -18,6 +19,9 @@ from recordings.protocol import ROLES
 from recordings.reader import EpisodeReader
 from recordings.schema import fixed_column
 
+STRIDE_MODES = ("skip", "merge")
+"""`UnrollConfig.stride_mode` values: the paper's skip first."""
+
 
 @dataclass(frozen=True)
 class UnrollConfig:
@@ -28,7 +32,13 @@ class UnrollConfig:
     role: str = "solver"
     """Whose trajectory: "setter" or "solver" (the setter's input includes the prompt)."""
     stride: int = 1
-    """1 keeps every step; 2 merges step pairs (the agent acts every other step)."""
+    """1 keeps every step; n > 1 keeps one step in n, for an agent that holds each action n observation
+    steps (the paper's GAIL agent: 2, appendix "GAIL Data Processing"); `stride_mode` says how."""
+    stride_mode: str = "skip"
+    """How a stride > 1 thins the steps (`apply_stride`): "skip" keeps every n-th observation and its
+    action and drops the others' (the paper's "every other observation and original action"); "merge"
+    merges each pair into one step (any move, mean look, any grab), ours, unmeasured against skip, for
+    stride 2 only. Both keep the dropped steps' words and heard text (see `apply_stride`)."""
     condense_noops: bool = True
     """Condense runs of no-op steps (no move, look, grab, word target or heard text)."""
     max_noop_run: int = 2
@@ -43,8 +53,17 @@ class UnrollConfig:
             raise ValueError(f"UnrollConfig.length: expected >= 1, got {self.length}")
         if self.role not in ROLES:
             raise ValueError(f"UnrollConfig.role: expected one of {ROLES}, got {self.role!r}")
-        if self.stride not in (1, 2):
-            raise ValueError(f"UnrollConfig.stride: expected 1 or 2, got {self.stride}")
+        if isinstance(self.stride, bool) or not isinstance(self.stride, int) or self.stride < 1:
+            raise ValueError(f"UnrollConfig.stride: expected an integer >= 1, got {self.stride!r}")
+        if self.stride_mode not in STRIDE_MODES:
+            raise ValueError(
+                f"UnrollConfig.stride_mode: expected one of {STRIDE_MODES}, got {self.stride_mode!r}"
+            )
+        if self.stride_mode == "merge" and self.stride > 2:
+            raise ValueError(
+                f"UnrollConfig.stride: {self.stride} with stride_mode 'merge', which merges pairs; use 1 or 2, "
+                "or stride_mode 'skip'"
+            )
         if self.max_noop_run < 0:
             raise ValueError(f"UnrollConfig.max_noop_run: expected >= 0, got {self.max_noop_run}")
 
@@ -156,8 +175,35 @@ def _join(a: str, b: str) -> str:
     return f"{a} {b}" if a and b else a or b
 
 
-def apply_stride(traj: Trajectory) -> Trajectory:
-    """Merges step pairs: observations of the first, any grab, mean look, both steps' words."""
+def _joined_text(text: np.ndarray, starts: np.ndarray, stride: int) -> np.ndarray:
+    """Returns object (len(starts),): the text of steps start .. start + stride - 1 joined, for each start."""
+    return np.array([" ".join(t for t in text[i : i + stride] if t) for i in starts], object)
+
+
+def apply_stride(traj: Trajectory, stride: int = 2, mode: str = "skip") -> Trajectory:
+    """Returns one step in `stride`, for an agent that holds each action `stride` observation steps.
+
+    "skip" (the paper's, appendix "GAIL Data Processing": "every other observation and original action"):
+    steps 0, stride, 2 stride, ... with their own observation, move, look and grab; a trailing partial
+    group keeps its first step. "merge" (ours; stride 2): each pair becomes one step with the first's
+    observation, its move (else the second's), the mean look and either grab; an odd last step is dropped.
+
+    Either way the words said and heard on the dropped steps are joined onto the kept step (ours: the
+    paper says nothing of text under the stride, and dropping them would lose an utterance or an
+    instruction outright; the actors likewise collect what is heard on repeated steps, and an utterance is
+    spoken once).
+    """
+    if mode not in STRIDE_MODES:
+        raise ValueError(f"apply_stride: mode {mode!r}; allowed: {STRIDE_MODES}")
+    if mode == "skip":
+        kept = np.arange(0, len(traj), stride)
+        return replace(
+            traj.take(kept),
+            word=_joined_text(traj.word, kept, stride),
+            heard=_joined_text(traj.heard, kept, stride),
+        )
+    if stride != 2:
+        raise ValueError(f"apply_stride: stride {stride} with mode 'merge', which merges pairs; need 2")
     n = len(traj) // 2 * 2
     first, second = np.arange(0, n, 2), np.arange(1, n, 2)
     out = traj.take(first)
@@ -206,8 +252,8 @@ def condense_noops(traj: Trajectory, keep: int = 2) -> Trajectory:
 
 def preprocess(traj: Trajectory, config: UnrollConfig) -> Trajectory:
     """Applies the configured stride, word smearing and no-op condensation, in that order."""
-    if config.stride == 2:
-        traj = apply_stride(traj)
+    if config.stride > 1:
+        traj = apply_stride(traj, config.stride, config.stride_mode)
     if config.smear_words:
         traj = smear_words(traj)
     if config.condense_noops:

@@ -106,9 +106,11 @@ def make_solver(name: str, rng: np.random.Generator):
 
         return RandomPlayer(rng)
     if name == "default" or os.path.isdir(name):
-        from training.policies import load_policy
+        from training.policies import load_policy, policy_dir
+        from training.rl.action_repeat import at_trained_rate
 
-        return load_policy(name, seed=int(rng.integers(2**31 - 1)))
+        # A checkpoint trained to hold each action n steps (a GAIL agent's 15 Hz) is played so.
+        return at_trained_rate(load_policy(name, seed=int(rng.integers(2**31 - 1))), policy_dir(name))
     raise ValueError(f"--solver {name!r}; allowed: {', '.join(SOLVERS)} or a checkpoint directory")
 
 
@@ -221,7 +223,7 @@ def play_probes(jobs: Sequence[ProbeJob], batch: int = BATCH, on_result=None) ->
             if on_result is not None:
                 on_result(results[-1])
         return results
-    from training.agent.policy import act_batch
+    from training.rl.action_repeat import act_players  # act_batch, for agents that hold their actions too
 
     waiting = list(reversed(jobs))
     free = list(reversed(range(batch)))
@@ -243,7 +245,7 @@ def play_probes(jobs: Sequence[ProbeJob], batch: int = BATCH, on_result=None) ->
         live = going
         if not live:
             continue
-        solver_actions = act_batch(
+        solver_actions = act_players(
             [episode.solver for _, episode in live],
             [episode.run.observations["solver"] for _, episode in live],
         )

@@ -4,6 +4,10 @@
 # then: playroom train configs/train/bga_small.yaml   (resume: playroom train --resume RUN; a cluster: --ray-address)
 # Deviations for 2 CPU cores (paper values in appendix "Reinforcement Learning"): B = 4 (paper 192),
 # 30 s interactive episodes (paper 120 s), 2 online actors (paper 2,000 x 4 environments).
+# The paper's settings (issue 29): the agent acts at 15 Hz, each action held 2 steps, on demonstrations
+# strided by skipping every other step (appendix "GAIL Data Processing"); V-trace ratios per policy head
+# (appendix "Reinforcement Learning"); the reward model's buffer e_{t-16} ... e_t reaches back across
+# unroll starts (the `small` preset's defaults, appendix "Buffered Memory").
 kind: gail
 out: runs/bga_small
 variant: B.A
@@ -23,6 +27,9 @@ reward_lr: 1.0e-4
 gamma: 0.9
 entropy_cost: 1.0e-5
 episode_steps: 900
+action_repeat: 2
+stride_mode: skip
+vtrace_ratios: per_head
 online_actors: 2
 dataset_actors: 1
 probe_every: 500

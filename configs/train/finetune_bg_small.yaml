@@ -10,12 +10,15 @@
 # scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); BG: B = 4 BC + 4 RL unrolls, no auxiliary
 # losses on the agent (LM, OV) or the discriminator (LM, RandAugment), 2 online actors, no setter replay,
 # 30 s episodes; the reward model starts untrained.
+# Pinned to the settings this arm was measured with, before issue 29 made the paper's the defaults:
+# a 30 Hz agent (action_repeat 1), one V-trace ratio for the whole action (vtrace_ratios joint), and the
+# reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false).
 kind: gail
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
 out: runs/finetune_bg_small
 init_from: training/policies/default
 variant: B
-discriminator_overrides: {lm_weight: 0.0, augment: false}
+discriminator_overrides: {lm_weight: 0.0, augment: false, history: 8, carry_history: false}
 bc: true
 rl: true
 setter_replay: 0.0
@@ -31,6 +34,8 @@ reward_lr: 1.0e-4
 gamma: 0.9
 entropy_cost: 1.0e-5
 episode_steps: 900
+action_repeat: 1
+vtrace_ratios: joint
 online_actors: 2
 dataset_actors: 1
 probe_every: 0

@@ -8,6 +8,9 @@
 # Deviations (CPU): fine-tuning instead of training from scratch (the paper trains every agent from
 # scratch for ~1e9 frames); lr 1e-4 for every arm (paper's); BGR·A: B = 4 BC + 4 RL unrolls, 2 online actors (one replays a
 # demonstration's setter), 30 s episodes; the reward model starts untrained.
+# Pinned to the settings this arm was measured with, before issue 29 made the paper's the defaults:
+# a 30 Hz agent (action_repeat 1), one V-trace ratio for the whole action (vtrace_ratios joint), and the
+# reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false).
 kind: gail
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
 out: runs/finetune_bgra_small
@@ -19,6 +22,7 @@ setter_replay: 0.5
 dagger: false
 preset: small
 discriminator: small
+discriminator_overrides: {history: 8, carry_history: false}
 steps: 100000
 time_budget_s: 900
 batch_size: 4
@@ -28,6 +32,8 @@ reward_lr: 1.0e-4
 gamma: 0.9
 entropy_cost: 1.0e-5
 episode_steps: 900
+action_repeat: 1
+vtrace_ratios: joint
 online_actors: 2
 dataset_actors: 1
 probe_every: 0

@@ -10,6 +10,9 @@
 # the arm is not measurably ahead of B·A (+0.03 over 240 paired probe episodes, p 0.44; README).
 #   playroom train configs/train/finetune_bgra_small_50min_allreplay.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
+# Pinned to the settings this arm was measured with, before issue 29 made the paper's the defaults:
+# a 30 Hz agent (action_repeat 1), one V-trace ratio for the whole action (vtrace_ratios joint), and the
+# reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false).
 kind: gail
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
 out: runs/finetune_bgra_small_50min_allreplay
@@ -22,6 +25,7 @@ setter_replay: 1.0
 dagger: false
 preset: small
 discriminator: small
+discriminator_overrides: {history: 8, carry_history: false}
 steps: 100000
 time_budget_s: 3000
 batch_size: 4
@@ -31,6 +35,8 @@ reward_lr: 1.0e-4
 gamma: 0.9
 entropy_cost: 1.0e-5
 episode_steps: 900
+action_repeat: 1
+vtrace_ratios: joint
 online_actors: 2
 dataset_actors: 1
 probe_every: 0

@@ -67,12 +67,49 @@ def test_smearing_happens_before_condensation_so_no_word_is_lost():
     assert traj.step.tolist() == [0, 1, 3, 4, 5, 6, 7]
 
 
-def test_stride_two_merges_pairs():
+def test_stride_two_merge_merges_pairs():
     traj = _traj([0, 4, 2, 0, 0, 0, 1], words=["", "hi", "", "", "", "", ""], grab=[0, 0, 0, 1, 0, 0, 0])
-    got = apply_stride(traj)
+    got = apply_stride(traj, 2, "merge")
     assert got.step.tolist() == [0, 2, 4]
     assert got.move.tolist() == [4, 2, 0] and got.grab.tolist() == [False, True, False]
     assert got.word.tolist() == ["hi", "", ""]
+
+
+def test_stride_skip_keeps_every_other_observation_and_its_own_action():
+    # The paper's: "every other observation and original action". Motor actions of the dropped steps are
+    # gone (a grab on step 3 too); words said or heard there are joined onto the kept step.
+    traj = _traj(
+        [0, 4, 2, 0, 0, 0, 1],
+        words=["", "hi", "", "", "", "", ""],
+        heard=["", "", "", "lift the", "duck", "", ""],
+        grab=[0, 0, 0, 1, 0, 0, 0],
+    )
+    traj = Trajectory(**{**traj.__dict__, "look": np.arange(14, dtype=np.float32).reshape(7, 2)})
+    got = apply_stride(traj, 2, "skip")
+    assert got.step.tolist() == [0, 2, 4, 6]  # the odd last step's group keeps its first step
+    assert got.frames[:, 0, 0, 0].tolist() == [0, 2, 4, 6]
+    assert got.move.tolist() == [0, 2, 0, 1] and got.grab.tolist() == [False] * 4
+    assert got.look.tolist() == [[0, 1], [4, 5], [8, 9], [12, 13]]
+    assert got.word.tolist() == ["hi", "", "", ""]
+    assert got.heard.tolist() == ["", "lift the", "duck", ""]
+    three = apply_stride(traj, 3, "skip")
+    assert three.step.tolist() == [0, 3, 6] and three.heard.tolist() == ["", "lift the duck", ""]
+    assert apply_stride(traj, 1, "skip").step.tolist() == list(range(7))
+
+
+def test_the_unroll_config_strides_by_skipping_unless_told_to_merge():
+    traj = _traj([0, 2, 0, 4, 0, 6])
+    assert UnrollConfig().stride_mode == "skip"
+    keep = {"condense_noops": False}
+    assert preprocess(traj, UnrollConfig(stride=2, **keep)).move.tolist() == [0, 0, 0]
+    assert preprocess(traj, UnrollConfig(stride=2, stride_mode="merge", **keep)).move.tolist() == [2, 4, 6]
+    assert preprocess(traj, UnrollConfig(stride=3, **keep)).step.tolist() == [0, 3]
+    with pytest.raises(ValueError, match="stride_mode"):
+        UnrollConfig(stride=2, stride_mode="mean")
+    with pytest.raises(ValueError, match="stride: 3 with stride_mode 'merge'"):
+        UnrollConfig(stride=3, stride_mode="merge")
+    with pytest.raises(ValueError, match="stride"):
+        UnrollConfig(stride=0)
 
 
 def test_unrolls_are_fixed_length_with_boundaries_and_padding():
@@ -129,4 +166,4 @@ def test_config_validates_fields():
     with pytest.raises(ValueError, match="UnrollConfig.role"):
         UnrollConfig(role="referee")
     with pytest.raises(ValueError, match="UnrollConfig.stride"):
-        UnrollConfig(stride=3)
+        UnrollConfig(stride=3, stride_mode="merge")

@@ -13,6 +13,7 @@ from training.agent.modeling import Agent
 from training.rl.augment import AugmentConfig, augment
 from training.rl.discriminator import (
     DISCRIMINATOR_PRESETS,
+    DiscContext,
     DiscInputs,
     Discriminator,
     DiscriminatorConfig,
@@ -43,7 +44,13 @@ def _inputs(b, t, generator, rgb=None, other=None):
 
 def test_paper_sizes_and_no_parameters_shared_with_the_policy():
     config = DISCRIMINATOR_PRESETS["paper"]
-    assert 3 * config.d_model == 768 and config.window == 15 and config.gail_weight == 0.01
+    assert 3 * config.d_model == 768 and config.gail_weight == 0.01
+    # e_{t-16}, e_{t-14}, ..., e_t: 9 slots over 17 agent steps, 32 frames on an agent strided by 2.
+    assert (config.history, config.history_stride, config.window) == (9, 2, 17)
+    assert config.carry_history and config.context_steps == 16
+    for name in ("small", "tiny"):  # the CPU presets keep the paper's buffer
+        preset = DISCRIMINATOR_PRESETS[name]
+        assert (preset.history, preset.history_stride, preset.carry_history) == (9, 2, True)
     assert (config.temporal_layers, config.temporal_heads, config.temporal_d) == (2, 4, 256)
     model, agent = Discriminator(TINY_D), Agent(TINY)
     agent_tensors = {p.data_ptr() for p in agent.parameters()}
@@ -59,6 +66,8 @@ def test_bad_configs_name_the_field():
         DiscriminatorConfig.from_dict({"hidden": 3})
     with pytest.raises(ValueError, match="crop_pixels"):
         AugmentConfig(crop_pixels=-1)
+    with pytest.raises(ValueError, match="carry_history"):
+        DiscriminatorConfig(carry_history="yes")
 
 
 def test_augmentation_is_seeded_and_keeps_shape():
@@ -192,3 +201,66 @@ def test_the_encoder_can_start_from_a_policy_checkpoint(tmp_path):
     assert agent_tensors.isdisjoint(p.data_ptr() for p in model.parameters())  # a copy, not a share
     with pytest.raises(FileNotFoundError, match="reward_init_from: .*model.safetensors"):
         init_from_policy(model, tmp_path / "nowhere")
+
+
+def _split(inputs: DiscInputs, at: int, steps: int) -> tuple[DiscContext, DiscInputs]:
+    """Returns the context (the `steps` steps before `at`, padded in front) and the unroll from `at`."""
+    before = DiscInputs(*(x[:, max(0, at - steps) : at] for x in inputs))
+    pad = steps - before.first.shape[1]
+
+    def padded(x):
+        return torch.cat([torch.zeros((x.shape[0], pad, *x.shape[2:]), dtype=x.dtype), x], 1)
+
+    valid = padded(torch.ones_like(before.first))
+    context = DiscContext(*(padded(x) for x in before), valid=valid)
+    return context, DiscInputs(*(x[:, at:] for x in inputs))
+
+
+@pytest.mark.parametrize("at", [3, 9, 16])
+def test_an_episode_split_across_two_unrolls_scores_as_one(at):
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(4)
+    model = Discriminator(TINY_D).eval()
+    whole = _inputs(2, 24, g)
+    first = whole.first.clone()
+    first[1, 11] = True  # row 1: a second episode begins at step 11, inside or after the context
+    whole = whole._replace(first=first)
+    with torch.no_grad():
+        expected = model(whole).logit[:, at:]
+        context, rest = _split(whole, at, TINY_D.context_steps)
+        carried = model(rest, context=context).logit
+        cut = model(rest).logit  # no context: the buffer starts again at the unroll's start
+    torch.testing.assert_close(carried, expected, rtol=1e-5, atol=1e-5)
+    assert not torch.allclose(cut[0, :2], expected[0, :2], atol=1e-4)  # the history matters
+    reward_model = RewardModel(model)
+    torch.testing.assert_close(
+        reward_model.rewards(rest, context), reward_from_logit(expected), rtol=1e-5, atol=1e-5
+    )
+
+
+def test_the_context_is_encoded_without_gradient_and_changes_the_loss():
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(5)
+    model = Discriminator(TINY_D).train()
+    demo, agent = _inputs(2, 20, g), _inputs(2, 20, g)
+    valid = torch.ones(2, 12, dtype=torch.bool)
+    (demo_ctx, demo_rest), (agent_ctx, agent_rest) = (
+        _split(x, 8, TINY_D.context_steps) for x in (demo, agent)
+    )
+    calls, integrate = [], model.integrate
+
+    def recording(vision, other, prev_word):  # (steps encoded, gradient on)
+        calls.append((vision.shape[1], torch.is_grad_enabled()))
+        return integrate(vision, other, prev_word)
+
+    model.integrate = recording
+    rgb = demo_ctx.rgb.clone()
+    losses = discriminator_losses(
+        model, demo_rest, valid, agent_rest, valid, torch.Generator().manual_seed(0), demo_ctx, agent_ctx
+    )
+    assert torch.equal(demo_ctx.rgb, rgb)  # augmented as a copy, like the unroll's images
+    assert sorted(set(calls)) == [(12, True), (TINY_D.context_steps, False)]  # carried state: no gradient
+    plain = discriminator_losses(model, demo_rest, valid, agent_rest, valid, torch.Generator().manual_seed(0))
+    assert not torch.allclose(losses.terms["gail"], plain.terms["gail"])
+    losses.total.backward()
+    assert all(p.grad is None or torch.isfinite(p.grad).all() for p in model.parameters())

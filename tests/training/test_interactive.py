@@ -1,5 +1,6 @@
 """Interactive training without Ray: online unrolls in IMPALA's layout with the LSTM state at their start,
-setter replay from a recording, and both learner steps (BC + V-trace, GAIL-only, DAgger; LM + GAIL)."""
+setter replay from a recording, and both learner steps (BC + V-trace, GAIL-only, DAgger; LM + GAIL); the
+paper's settings: a ratio per policy head, a 15 Hz actor, the discriminator's context across unrolls."""
 
 from __future__ import annotations
 
@@ -20,12 +21,20 @@ from training.generate import GenerateConfig, generate, session_of
 from training.rl.config import GailTrainConfig
 from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
 from training.rl.interactive import (
+    CONTEXT_KEYS,
+    DISC_KEYS,
+    POLICY_HEADS,
     ActorConfig,
+    DemoBatch,
     LearnerConfig,
     OnlineActor,
     _pad_actions,
     agent_learner_step,
+    demo_context,
+    disc_inputs,
+    head_log_probs,
     reward_learner_step,
+    stack_contexts,
     stack_unrolls,
     start_value_at_chance,
     value_at_chance,
@@ -47,7 +56,8 @@ def episodes(tmp_path_factory):
 def unrolls(episodes):
     torch.manual_seed(0)
     agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
-    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=8, dagger=True, seed=3), agent, model)
+    # 16 observation steps: episodes of 8 agent steps at the default (the paper's) action repeat 2.
+    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=16, dagger=True, seed=3), agent, model)
     out = [actor.unroll() for _ in range(3)]
     actor.close()
     return agent, model, out
@@ -58,6 +68,7 @@ def test_unrolls_have_a_bootstrap_step_and_the_lstm_state_at_their_start(unrolls
     assert a["rgb"].shape[0] == T + 1 and a["move"].shape == (T,) and a["reward"].shape == (T,)
     assert a["first"][0] and not a["first"][1:].any()
     assert b["first"].tolist() == [False, False, True, False, False, False, False]  # episodes of 8 steps
+    assert ActorConfig().action_repeat == 2
     for key in ("rgb", "other", "prev_word", "step_features", "first"):
         np.testing.assert_array_equal(a[key][T], b[key][0])  # the bootstrap step begins the next unroll
     batch = stack_unrolls([a])
@@ -94,7 +105,7 @@ def test_setter_replay_rebuilds_the_room_and_replays_the_setter(episodes):
 def _actor_unrolls(envs, count, episodes=None):
     torch.manual_seed(0)
     agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
-    config = ActorConfig(unroll=T, episode_steps=8, seed=3, envs=envs, setter_replay=episodes is not None)
+    config = ActorConfig(unroll=T, episode_steps=16, seed=3, envs=envs, setter_replay=episodes is not None)
     actor = OnlineActor(config, agent, model, episodes)
     out = [actor.unroll() for _ in range(count)]
     actor.close()
@@ -131,6 +142,16 @@ def _bc_batch(episodes, batch):
     return collate(items, dataset.candidates, torch.Generator().manual_seed(0))
 
 
+def _demo_batch(episodes, batch, context_steps):
+    """A reward-model demonstration batch of strided solver unrolls with the steps before each."""
+    config = UnrollConfig(length=T, role="solver", condense_noops=False, stride=2)
+    dataset = UnrollDataset(episodes, config)
+    picks = [i % len(dataset) for i in range(1, batch + 1)]
+    items = [dataset[i] for i in picks]
+    contexts = stack_contexts([demo_context(dataset, i, context_steps) for i in picks])
+    return DemoBatch(collate(items, dataset.candidates, torch.Generator().manual_seed(0)), contexts)
+
+
 def _changed(module, before):
     return any(not torch.equal(before[k], v) for k, v in module.state_dict().items())
 
@@ -158,15 +179,18 @@ def test_the_reward_learner_takes_a_demonstration_and_an_agent_batch(episodes, u
     model = Discriminator(DISCRIMINATOR_PRESETS["tiny"]).train()
     optimizer = torch.optim.Adam(model.parameters(), lr=1e-3, betas=(0.9, 0.999))
     before = {k: v.clone() for k, v in model.state_dict().items()}
-    terms = reward_learner_step(
-        model,
-        optimizer,
-        _bc_batch(episodes, 2),
-        stack_unrolls(unrolls[2][:2]),
-        torch.Generator().manual_seed(0),
-    )
+    online = stack_unrolls(unrolls[2][:2])
+    demo = _demo_batch(episodes, 2, model.config.context_steps)
+    terms = reward_learner_step(model, optimizer, demo, online, torch.Generator().manual_seed(0))
     assert _changed(model, before)
     assert terms["rm/total"] == pytest.approx(terms["rm/lm"] + 0.01 * terms["rm/gail"], rel=1e-5)
+    # Both sides' buffers reach back alike, or the discriminator could tell them apart by it.
+    with pytest.raises(ValueError, match="context for one side only"):
+        reward_learner_step(model, optimizer, demo.batch, online, torch.Generator().manual_seed(0))
+    cut = reward_learner_step(
+        model, optimizer, demo.batch, online._replace(context=None), torch.Generator().manual_seed(0)
+    )
+    assert np.isfinite(cut["rm/total"])
 
 
 def test_gail_configs_validate_and_name_the_field(tmp_path):
@@ -243,7 +267,10 @@ def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_s
     assert differ == {
         "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_rminit"),
         "reward_init_from": (None, "training/policies/default"),
-        "discriminator_overrides": ({}, {"mmt_mlp": 256}),  # the agent's MMT width, so its MMT copies
+        "discriminator_overrides": (  # the agent's MMT width, so its MMT copies
+            {"history": 8, "carry_history": False},
+            {"mmt_mlp": 256, "history": 8, "carry_history": False},
+        ),
     }
     from training.rl.discriminator import Discriminator, init_from_policy
 
@@ -267,7 +294,10 @@ def test_the_unregularised_all_replay_arm_differs_in_its_reward_model_regularise
     )
     assert differ == {
         "out": ("runs/finetune_bgra_small_50min_allreplay", "runs/finetune_bgra_small_50min_allreplay_unreg"),
-        "discriminator_overrides": ({}, {"lm_weight": 0.0, "augment": False}),  # BG's reward model
+        "discriminator_overrides": (  # BG's reward model
+            {"history": 8, "carry_history": False},
+            {"lm_weight": 0.0, "augment": False, "history": 8, "carry_history": False},
+        ),
     }
     config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_allreplay_unreg.yaml")
     disc = config.discriminator_config()
@@ -308,3 +338,235 @@ def test_value_at_chance_needs_rl_and_a_discount_below_one():
         GailTrainConfig(data=("x",), out="y", value_at_chance=True, gamma=1.0)
     with pytest.raises(ValueError, match="gamma"):
         value_at_chance(1.0)
+
+
+# ------------------------------------------------------------------------- issue 29: the paper's settings
+def test_the_policy_heads_partition_the_action_and_the_actor_records_each_heads_log_prob(unrolls):
+    from training.agent.heads import ACTION_COMPONENTS
+
+    grouped = [c for group in POLICY_HEADS.values() for c in group]
+    assert sorted(grouped) == sorted(ACTION_COMPONENTS) and len(grouped) == len(set(grouped))
+    assert list(POLICY_HEADS) == ["movement", "language"]
+    agent, _, (a, b, _) = unrolls
+    batch = stack_unrolls([a, b])
+    assert batch.behaviour_log_prob_heads.shape == (2, T, 2)
+    torch.testing.assert_close(
+        batch.behaviour_log_prob_heads.sum(-1), batch.behaviour_log_prob, atol=1e-5, rtol=0
+    )
+    heads = agent.policy(agent(batch.inputs, batch.state), batch.inputs, _pad_actions(batch.actions))
+    torch.testing.assert_close(
+        head_log_probs(heads)[:, :T], batch.behaviour_log_prob_heads, rtol=0, atol=1e-5
+    )
+
+
+def test_per_head_and_joint_ratios_are_both_learner_options(unrolls):
+    online = stack_unrolls(unrolls[2][:2])._replace(expert=None)
+    terms = {}
+    for ratios in ("per_head", "joint"):
+        torch.manual_seed(0)
+        agent = Agent(TINY).train()
+        optimizer = torch.optim.Adam(agent.parameters(), lr=1e-3)
+        terms[ratios] = agent_learner_step(
+            agent, optimizer, LearnerConfig(bc=False, vtrace_ratios=ratios), None, online
+        )
+    assert {"rl/log_rho_movement", "rl/clipped_movement", "rl/clipped_language"} <= set(terms["per_head"])
+    assert "rl/clipped_joint" in terms["joint"] and "rl/clipped_movement" not in terms["joint"]
+    assert terms["per_head"]["rl/entropy"] == pytest.approx(terms["joint"]["rl/entropy"])  # same data
+    assert LearnerConfig().vtrace_ratios == "per_head"
+    with pytest.raises(ValueError, match="LearnerConfig.vtrace_ratios"):
+        LearnerConfig(vtrace_ratios="per_component")
+    with pytest.raises(ValueError, match="behaviour_log_prob_heads"):
+        agent_learner_step(
+            agent, optimizer, LearnerConfig(bc=False), None, online._replace(behaviour_log_prob_heads=None)
+        )
+
+
+class _SayOnStep:
+    """A replayed setter that says `text` on observation step `step` and stands still otherwise."""
+
+    name = "setter-replay"
+
+    def __init__(self, step: int, text: str) -> None:
+        self.step, self.text, self.t = step, text, 0
+
+    def act(self, observation, scene):
+        from sim.actions import AvatarAction
+
+        t, self.t = self.t, self.t + 1
+        return AvatarAction(say=self.text if t == self.step else "")
+
+
+def test_the_actor_holds_each_action_for_action_repeat_observation_steps():
+    from sim import language
+
+    torch.manual_seed(0)
+    agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
+    for p in agent.heads.parameters():  # a policy that moves, looks, grabs and speaks now and then
+        torch.nn.init.normal_(p, std=0.3)
+    actor = OnlineActor(ActorConfig(unroll=T, episode_steps=10_000, seed=5), agent, model)
+    room = actor.rooms[0]
+    room.setter = _SayOnStep(3, "lift the duck")  # observation step 3: the second of agent step 1's pair
+    played, step = [], room.world.step
+
+    def recording(actions):
+        played.append(actions["solver"])
+        return step(actions)
+
+    room.world.step = recording
+    unroll = actor.unroll()
+    actor.close()
+    assert len(played) == 2 * (T + 1) and room.world.step_count == 2 * (T + 1)
+    for first, second in zip(played[::2], played[1::2], strict=True):
+        assert (second.move, second.look) == (first.move, first.look)
+        assert not second.grab and second.say == ""  # toggles and words act once
+    assert any(a.move or a.look != (0.0, 0.0) for a in played[::2])
+    # Words said on a held step reach the solver at its next agent step (agent step 2), not never.
+    ids = [language.word_id(w) for w in ("lift", "duck")]
+    assert not np.isin(ids, unroll["other"][1]).any() and np.isin(ids, unroll["other"][2]).all()
+
+
+def test_online_unrolls_carry_the_steps_before_them_and_reward_as_one_sequence(unrolls):
+    from training.rl.discriminator import RewardModel
+
+    _, model, out = unrolls
+    C = model.config.context_steps
+    assert C == 16
+    whole = {k: np.concatenate([u[k][:T] for u in out]) for k in DISC_KEYS}  # 3 unrolls, one stream
+    for n, unroll in enumerate(out):
+        assert {k: unroll[k].shape[0] for k in CONTEXT_KEYS} == dict.fromkeys(CONTEXT_KEYS, C)
+        have = min(C, n * T)
+        assert unroll["context_valid"].tolist() == [False] * (C - have) + [True] * have
+        for k in DISC_KEYS:
+            np.testing.assert_array_equal(unroll[f"context_{k}"][C - have :], whole[k][n * T - have : n * T])
+    # The rewards the actor gave each unroll are those of the three unrolls scored as one sequence.
+    stream = disc_inputs({k: torch.from_numpy(v)[None] for k, v in whole.items()})
+    rewards = RewardModel(model).rewards(stream)[0].numpy()
+    np.testing.assert_allclose(np.concatenate([u["reward"] for u in out]), rewards, rtol=1e-4, atol=1e-5)
+
+
+def test_a_demonstration_context_is_the_tail_of_the_unrolls_before_it():
+    def item(start, first_at=None, n=5):
+        first = np.zeros(n, bool)
+        if first_at is not None:
+            first[first_at] = True
+        return {
+            "rgb": np.full((n, 2, 3, 3), 0, np.uint8)
+            + np.arange(start, start + n, dtype=np.uint8)[:, None, None, None],
+            "other": np.zeros((n, 4), np.int64),
+            "prev_word": np.arange(start, start + n),
+            "first": first,
+            "valid": np.ones(n, bool),
+        }
+
+    items = [item(0, 0), item(5), item(10, 2)]
+    context = demo_context(items, 2, 7)
+    assert context["prev_word"].tolist() == [3, 4, 5, 6, 7, 8, 9] and context["valid"].all()
+    assert context["first"].tolist() == [False] * 7 and context["rgb"][:, 0, 0, 0].tolist() == [
+        3,
+        4,
+        5,
+        6,
+        7,
+        8,
+        9,
+    ]
+    start = demo_context(items, 1, 7)
+    assert start["valid"].tolist() == [False, False] + [True] * 5 and start["first"].tolist()[2] is True
+    assert not demo_context(items, 0, 7)["valid"].any()
+    assert stack_contexts([context, start]).rgb.shape == (2, 7, 2, 3, 3)
+
+
+def test_the_paper_configs_use_the_papers_four_settings_and_the_measured_arms_keep_theirs():
+    for name in ("bg", "bga", "bgra", "ga", "dagger"):
+        config = GailTrainConfig.from_yaml(f"configs/train/{name}_small.yaml")
+        disc = config.discriminator_config()
+        assert (config.action_repeat, config.stride_mode, config.vtrace_ratios) == (2, "skip", "per_head")
+        assert (disc.history, disc.history_stride, disc.carry_history, disc.window) == (9, 2, True, 17)
+    defaults = GailTrainConfig(data=("x",), out="y")
+    assert (defaults.action_repeat, defaults.stride_mode, defaults.vtrace_ratios) == (2, "skip", "per_head")
+    from pathlib import Path
+
+    arms = [p for p in sorted(Path("configs/train").glob("finetune_*.yaml")) if "kind: gail" in p.read_text()]
+    assert len(arms) == 10
+    for path in arms:  # measured before issue 29: they reproduce what was measured
+        config = GailTrainConfig.from_yaml(path)
+        disc = config.discriminator_config()
+        assert (config.action_repeat, config.vtrace_ratios, disc.history, disc.carry_history) == (
+            1,
+            "joint",
+            8,
+            False,
+        )
+
+
+def test_the_new_gail_fields_validate_and_name_the_field():
+    from recordings import unroll
+    from training.rl import config
+
+    assert config.STRIDE_MODES == unroll.STRIDE_MODES
+    with pytest.raises(ValueError, match="GailTrainConfig.action_repeat"):
+        GailTrainConfig(data=("x",), out="y", action_repeat=0)
+    with pytest.raises(ValueError, match="GailTrainConfig.stride_mode"):
+        GailTrainConfig(data=("x",), out="y", stride_mode="every_other")
+    with pytest.raises(ValueError, match="merge"):
+        GailTrainConfig(data=("x",), out="y", stride_mode="merge", action_repeat=3)
+    with pytest.raises(ValueError, match="GailTrainConfig.vtrace_ratios"):
+        GailTrainConfig(data=("x",), out="y", vtrace_ratios="per_component")
+
+
+def test_a_run_saved_before_these_settings_resumes_with_the_settings_it_trained_with():
+    from training.rl.distributed import _with_legacy_settings
+
+    old = {"data": ["x"], "out": "y", "discriminator_overrides": {"lm_weight": 0.0}}
+    config = GailTrainConfig.from_dict(_with_legacy_settings(old))
+    disc = config.discriminator_config()
+    assert (config.action_repeat, config.vtrace_ratios, disc.history, disc.carry_history, disc.lm_weight) == (
+        1,
+        "joint",
+        8,
+        False,
+        0.0,
+    )
+    new = GailTrainConfig(data=("x",), out="y").to_dict()
+    assert _with_legacy_settings(new) == new
+
+
+def _tiny_gail(root, episodes_dir, **fields):
+    return GailTrainConfig(
+        data=(str(episodes_dir),),
+        out=str(root),
+        preset="tiny",
+        discriminator="tiny",
+        unroll=T,
+        batch_size=2,
+        **fields,
+    )
+
+
+def test_the_dataset_actor_strides_demonstrations_as_the_agent_acts(episodes, tmp_path):
+    from training.rl.distributed import DatasetActor
+
+    session = episodes[0].path.parent
+    lengths = [e.num_steps for e in episodes]
+    valid = {}
+    for repeat in (1, 2):
+        actor = DatasetActor(_tiny_gail(tmp_path / str(repeat), session, action_repeat=repeat), 0)
+        valid[repeat] = sum(int(item["valid"].sum()) for item in actor.solver_full)
+        demo = actor._batch([actor.solver_full], actor.context_steps)
+        assert isinstance(demo, DemoBatch) and demo.context.rgb.shape[:2] == (2, 16)
+    assert valid == {1: sum(lengths), 2: sum((n + 1) // 2 for n in lengths)}
+
+
+def test_agent_checkpoints_record_the_action_repeat_so_probes_play_them_at_it(episodes, tmp_path):
+    from training.probe_eval import make_solver
+    from training.rl.action_repeat import RepeatingPlayer, read_action_repeat
+    from training.rl.distributed import AgentLearner
+
+    for repeat in (1, 2):
+        learner = AgentLearner(
+            _tiny_gail(tmp_path / str(repeat), "unused", action_repeat=repeat), resume=False
+        )
+        directory = learner._save(0.0)
+        assert read_action_repeat(directory) == repeat
+        solver = make_solver(str(directory), np.random.default_rng(0))
+        assert isinstance(solver, RepeatingPlayer) == (repeat == 2)

@@ -127,3 +127,94 @@ def test_value_targets_follow_the_target_policy_not_the_behaviour(swapped):
         assert value < 0.45, float(value)
     else:
         assert 0.75 < value < 0.9, float(value)  # min(mu, pi)-weighted: 0.5 / (0.5 + 0.1) = 0.833
+
+
+# ------------------------------------------------------------------------------------ one ratio per head
+def test_per_head_vtrace_matches_a_hand_computed_three_step_case():
+    # gamma 0.9, no episode end; r = (1, 0, 2), V = (0.5, 1, 0), V(x_3) = 1. The TD errors are
+    # (1 + .9 - .5, 0 + 0 - 1, 2 + .9 - 0) = (1.4, -1, 2.9). Head 0's rhos (2, .5, 1) clip to (1, .5, 1),
+    # head 1's (.5, 1, 3) to (.5, 1, 1): each head runs its own recursion over the shared reward and value.
+    rhos = torch.tensor([[2.0, 0.5], [0.5, 1.0], [1.0, 3.0]]).unsqueeze(1)  # [T, B=1, H=2]
+    out = vtrace(
+        rhos.log(), _column(1.0, 0.0, 2.0), _column(0.5, 1.0, 0.0), torch.tensor([1.0]), _column(*[GAMMA] * 3)
+    )
+    # Head 0: v_2 = 0 + 2.9; v_1 = 1 + (-.5 + .9 * .5 * 2.9) = 1.805; v_0 = .5 + (1.4 + .9 * 1 * .805) = 2.6245.
+    # Head 1: v_2 = 2.9; v_1 = 1 + (-1 + .9 * 1 * 2.9) = 2.61; v_0 = .5 + (.5 * 1.4 + .9 * .5 * 1.61) = 1.9245.
+    torch.testing.assert_close(out.vs[:, 0], torch.tensor([[2.6245, 1.9245], [1.805, 2.61], [2.9, 2.9]]))
+    # Advantages min(1, rho_s) (r_s + gamma v_{s+1} - V(x_s)): head 0 (1 + .9 * 1.805 - .5, .5 * (.9 * 2.9 - 1),
+    # 2 + .9), head 1 (.5 * (1 + .9 * 2.61 - .5), .9 * 2.9 - 1, 2 + .9).
+    torch.testing.assert_close(
+        out.pg_advantages[:, 0], torch.tensor([[2.1245, 1.4245], [0.805, 1.61], [2.9, 2.9]])
+    )
+    torch.testing.assert_close(out.clipped_rhos[:, 0], torch.tensor([[1.0, 0.5], [0.5, 1.0], [1.0, 1.0]]))
+
+
+def _impala_reference(rhos, rewards, values, bootstrap, gamma, rho_bar=1.0, c_bar=1.0):
+    """v_s = V(x_s) + sum_{t=s}^{T-1} gamma^{t-s} (prod_{i=s}^{t-1} c_i) delta_t V (IMPALA, eq. 1), by loops."""
+    T, B = rewards.shape
+    next_values = torch.cat([values[1:], bootstrap[None]])
+    delta = rhos.clamp(max=rho_bar) * (rewards + gamma * next_values - values)
+    cs = rhos.clamp(max=c_bar)
+    vs = torch.zeros(T, B, dtype=rewards.dtype)
+    for b in range(B):
+        for s in range(T):
+            total, trace = 0.0, 1.0
+            for t in range(s, T):
+                total += gamma ** (t - s) * trace * delta[t, b]
+                trace *= cs[t, b]
+            vs[s, b] = values[s, b] + total
+    return vs
+
+
+def test_each_heads_targets_are_impalas_reference_recursion_with_its_own_ratios():
+    g = torch.Generator().manual_seed(0)
+    T, B = 7, 3
+    log_rhos = torch.randn(T, B, 2, generator=g, dtype=torch.float64)  # both sides of rho_bar = 1
+    rewards = torch.randn(T, B, generator=g, dtype=torch.float64)
+    values = torch.randn(T, B, generator=g, dtype=torch.float64)
+    bootstrap = torch.randn(B, generator=g, dtype=torch.float64)
+    discounts = torch.full((T, B), GAMMA, dtype=torch.float64)
+    both = vtrace(log_rhos, rewards, values, bootstrap, discounts)
+    for head in range(2):
+        reference = _impala_reference(log_rhos[..., head].exp(), rewards, values, bootstrap, GAMMA)
+        torch.testing.assert_close(both.vs[..., head], reference, rtol=0, atol=1e-12)
+        alone = vtrace(log_rhos[..., head], rewards, values, bootstrap, discounts)  # the head on its own
+        torch.testing.assert_close(both.vs[..., head], alone.vs, rtol=0, atol=0)
+        torch.testing.assert_close(both.pg_advantages[..., head], alone.pg_advantages, rtol=0, atol=0)
+    joint = vtrace(log_rhos.sum(-1), rewards, values, bootstrap, discounts)  # one ratio: the product
+    assert not torch.allclose(joint.vs, both.vs[..., 0]) and not torch.allclose(joint.vs, both.vs[..., 1])
+    with pytest.raises(ValueError, match="log_rhos"):
+        vtrace(log_rhos[:, :2], rewards, values, bootstrap, discounts)
+
+
+def test_per_head_losses_credit_each_head_with_its_own_advantage():
+    g = torch.Generator().manual_seed(1)
+    T, B = 5, 2
+    target = torch.randn(T, B, 2, generator=g).requires_grad_(True)
+    behaviour = target.detach() + 0.3 * torch.randn(T, B, 2, generator=g)
+    values = torch.randn(T, B, generator=g).requires_grad_(True)
+    shared = {
+        "entropy": torch.zeros(T, B),
+        "bootstrap_value": torch.randn(B, generator=g),
+        "rewards": torch.randn(T, B, generator=g),
+        "discounts": torch.full((T, B), GAMMA),
+        "valid": torch.ones(T, B, dtype=torch.bool),
+    }
+    losses = actor_critic_losses(target, behaviour, values=values, **shared)
+    losses.policy_gradient.backward()
+    out = vtrace(
+        target.detach() - behaviour,
+        shared["rewards"],
+        values.detach(),
+        shared["bootstrap_value"],
+        shared["discounts"],
+    )
+    torch.testing.assert_close(target.grad, -out.pg_advantages / (T * B))  # d/d log pi^h = -A^h / count
+    both_heads = 0.5 * (out.vs - values.detach().unsqueeze(-1)).square().mean()
+    torch.testing.assert_close(losses.baseline, both_heads)  # the value fits both heads' targets
+    torch.testing.assert_close(losses.clipped, ((target.detach() - behaviour).exp() > 1).float().mean((0, 1)))
+    # One head given with a head axis is exactly the [T, B] loss.
+    one = actor_critic_losses(target[..., :1].detach(), behaviour[..., :1], values=values.detach(), **shared)
+    flat = actor_critic_losses(target[..., 0].detach(), behaviour[..., 0], values=values.detach(), **shared)
+    for a, b in zip(one[:4], flat[:4], strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=1e-7)

@@ -6,7 +6,8 @@
   rendered room, one forward pass each per step, the reward model once per unroll) in solver steps per second,
   on one torch thread as the Ray actors run (batch-1 steps on two threads contending with other processes
   ran 50x slower here); `actor_env_steps_per_s_batched` the same for an actor playing `envs` rooms side by
-  side (`ActorConfig.envs`, its agent steps batched), measured in the same run;
+  side (`ActorConfig.envs`, its agent steps batched), measured in the same run; both at the default
+  `ActorConfig.action_repeat` (2: each solver step is two observation steps of the world);
 - `learner_samples_per_s`: the agent learner step on a BC batch plus an RL batch (2 x B unrolls of T),
   forward and backward, in frames per second; and `reward_learner_samples_per_s` likewise for the reward
   model's demonstration plus agent batch.
@@ -31,6 +32,7 @@ from training.agent.modeling import Agent
 from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
 from training.rl.interactive import (
     ActorConfig,
+    DemoBatch,
     LearnerConfig,
     OnlineActor,
     agent_learner_step,
@@ -74,7 +76,8 @@ def _run(quick: bool, preset: str, learner_threads: int, envs: int) -> dict:
     model.train()
     rm_optimizer = torch.optim.Adam(model.parameters(), lr=1e-4, betas=(0.9, 0.999))
     generator = torch.Generator().manual_seed(0)
-    rm = _median_time(lambda: reward_learner_step(model, rm_optimizer, bc, online, generator), repeats)
+    demo = DemoBatch(bc, online.context)  # the demonstrations' context costs what the agent's does
+    rm = _median_time(lambda: reward_learner_step(model, rm_optimizer, demo, online, generator), repeats)
     return {
         "interactive_preset": preset,
         "actor_env_steps_per_s": T / statistics.median(times),

@@ -6,6 +6,11 @@ Nomenclature"): BG (BC + GAIL, no auxiliary losses anywhere), BG·A (with LM and
 RandAugment on the discriminator), BGR·A (and setter replay in half the online episodes), G·A (GAIL alone,
 the discriminator regularised); `dagger` adds scripted-expert labels on the agent's own states.
 
+By default a run is the paper's in four settings that are easy to get wrong (issue 29): V-trace ratios per
+policy head (`vtrace_ratios`), the discriminator's buffer e_{t-16} ... e_t carried across unroll starts
+(`training.rl.discriminator.DiscriminatorConfig.history`, `carry_history`), demonstrations strided by
+skipping (`stride_mode`) and a 15 Hz agent (`action_repeat`). Each has a named alternative.
+
 No torch here: the `playroom` parser may import this module.
 """
 
@@ -16,6 +21,12 @@ from pathlib import Path
 
 KIND = "gail"
 """The `kind:` of a GAIL config YAML."""
+STRIDE_MODES = ("skip", "merge")
+"""`stride_mode` values, the paper's first: `recordings.unroll.STRIDE_MODES`, repeated so that this module
+imports nothing of the data pipeline (a test keeps the two equal)."""
+VTRACE_RATIOS = ("per_head", "joint")
+"""`vtrace_ratios` values (`training.rl.interactive.LearnerConfig`): a ratio per policy head (the paper's),
+or one for the whole action."""
 
 
 @dataclass(frozen=True)
@@ -64,7 +75,7 @@ class GailTrainConfig:
     batch_size: int = 8
     """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
     unroll: int = 50
-    """T, steps per unroll (paper: 50)."""
+    """T, agent steps per unroll (paper: 50)."""
     lr: float = 1e-4
     """Agent Adam learning rate (paper: 1e-4, BC and RL)."""
     betas: tuple[float, float] = (0.0, 0.999)
@@ -78,7 +89,25 @@ class GailTrainConfig:
     entropy_cost: float = 1e-5
     """Entropy scale (paper: 1e-5)."""
     episode_steps: int = 900
-    """Steps per interactive episode (30 s; the paper's 120 s is too long for a CPU actor)."""
+    """Observation steps per interactive episode (30 s at 30 Hz, whatever `action_repeat`; the paper's 120 s
+    is too long for a CPU actor)."""
+    action_repeat: int = 2
+    """Observation steps each agent action is held for: 2 is the paper's 15 Hz GAIL agent (appendix "GAIL
+    Data Processing": "the actions were sampled by the agent at 15 frames per second, with each action
+    repeated for two time steps in a row"), 1 acts every step (30 Hz, ours before issue 29). The
+    demonstrations (BC batch and the reward model's positives) are strided to match (`stride_mode`), and
+    the agent's checkpoints record it (`training.rl.action_repeat`) so probes play it at its rate."""
+    stride_mode: str = "skip"
+    """How demonstrations are strided by `action_repeat` (`recordings.unroll.apply_stride`): "skip" keeps
+    every n-th observation and its own action (paper, same appendix: "we strided the data and used every
+    other observation and original action"); "merge" merges each pair (any move, mean look, any grab), ours,
+    unmeasured, for action_repeat 2 only. Either keeps the dropped steps' words and heard text."""
+    vtrace_ratios: str = "per_head"
+    """V-trace importance ratios: "per_head", one for the movement policy and one for the language policy
+    (`training.rl.interactive.POLICY_HEADS`), each head's returns and advantages from its own (paper,
+    appendix "Reinforcement Learning": "The returns R_t for each policy head were computed independently
+    using the respective off-policy corrections"); "joint", one ratio for the whole action (ours before
+    issue 29: the product of every component's ratio, clipped far more often than either head's)."""
     time_budget_s: float = 0.0
     """Each learner stops after the first step that ends this many seconds of its training (0: run all
     `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted).
@@ -129,6 +158,7 @@ class GailTrainConfig:
             "dataset_actors",
             "probe_episodes",
             "queue_size",
+            "action_repeat",
             "checkpoint_every",
             "keep_checkpoints",
             "log_every",
@@ -136,6 +166,17 @@ class GailTrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"GailTrainConfig.{name}: {value!r}; need a positive integer")
+        if self.stride_mode not in STRIDE_MODES:
+            raise ValueError(f"GailTrainConfig.stride_mode: {self.stride_mode!r}; allowed: {STRIDE_MODES}")
+        if self.stride_mode == "merge" and self.action_repeat > 2:
+            raise ValueError(
+                f"GailTrainConfig.stride_mode: 'merge' merges step pairs, but action_repeat is "
+                f"{self.action_repeat}; use action_repeat 1 or 2, or stride_mode 'skip'"
+            )
+        if self.vtrace_ratios not in VTRACE_RATIOS:
+            raise ValueError(
+                f"GailTrainConfig.vtrace_ratios: {self.vtrace_ratios!r}; allowed: {VTRACE_RATIOS}"
+            )
         if not 0.0 <= self.setter_replay <= 1.0:
             raise ValueError(
                 f"GailTrainConfig.setter_replay: {self.setter_replay!r}; need a fraction in [0, 1]"

@@ -7,15 +7,24 @@ sees: the first-person RGB, the setter's words (the solver's text buffer) and th
     rgb -> RandAugment (training only) -> ResNet -> visual tokens; other text (16) + previous word (1) -> E
     -> MMT with 2 CLS tokens -> e_t = [CLS1, CLS2, mean-pool] (768 = 3 x 256 in the paper)
     e_t -> two-layer MLP (hidden 256): Language Matching, on demonstrations only
-    [e_{t-14}, e_{t-12}, ..., e_t] (8 outputs strided by 2) -> linear 256 -> 2-layer 4-head temporal
-    transformer, relative positions -> mean-pool -> MLP (hidden 256) -> logit of D_t
+    [e_{t-16}, e_{t-14}, ..., e_{t-2}, e_t] (the 8 previous outputs strided by 2, and e_t) -> linear 256
+    -> 2-layer 4-head temporal transformer, relative positions -> mean-pool -> MLP (hidden 256) -> logit D_t
     loss L_LM + alpha L_GAIL, alpha = 0.01; reward r_t = -ln(1 - D_t) = softplus(logit_t)
 
-The buffer never reaches across an episode start. Over a batch of unrolls it holds only steps of the
-same unroll (so the first 14 steps of an unroll see a shorter history), and the actors compute rewards the
-same way, once per unroll (`RewardModel.rewards`), so the reward the agent learns from is the function the
-reward learner trains; `RewardModel.reward` steps it one observation at a time for a live viewer, with the
-full buffer carried between steps.
+Appendix "Buffered Memory": on an agent that already acts on every other frame
+(`GailTrainConfig.action_repeat`), 16 agent steps back is "32 real time frames or about 1 second of
+history". At 30 Hz (`action_repeat: 1`) the same buffer spans half a second.
+
+The buffer never reaches across an episode start, and reaches back across unroll starts within an episode
+(`DiscriminatorConfig.carry_history`): an unroll carries the `window - 1` steps before it (`DiscContext`,
+the discriminator's inputs there, re-encoded without gradient), as the agent's unrolls carry its LSTM
+state; the paper's actors keep the reward model's state "between steps (and reset to initial state at the
+start of each episode)" (appendix "Actors"). Storing the inputs rather than the buffered e's keeps the
+buffer the current discriminator's, on demonstrations and agent unrolls alike, so neither side's older
+slots come from stale weights. The actors compute rewards the same way, once per unroll
+(`RewardModel.rewards`), so the reward the agent learns from is the function the reward learner trains;
+`RewardModel.reward` steps it one observation at a time for a live viewer, with the full buffer carried
+between steps.
 """
 
 from __future__ import annotations
@@ -71,10 +80,17 @@ class DiscriminatorConfig:
     """MMT MLP width (the agent's MMT has MLPs of its width, so 256 here)."""
     lm_hidden: int = 256
     """Hidden units of the two-layer Language Matching MLP (paper: 256)."""
-    history: int = 8
-    """MMT outputs in the temporal buffer (paper: 8)."""
+    history: int = 9
+    """Slots of the temporal buffer, e_t included: the paper's "8 previous MMT outputs strided by 2 steps:
+    e_{t-16}, e_{t-14}, ..., e_{t-2}, e_t" (appendix "Buffered Memory") are 9 with e_t, spanning 16 agent
+    steps, its "32 real time frames" at 2 frames a step. (Before issue 29 this was 8 with e_t, 14 steps.)"""
     history_stride: int = 2
-    """Steps between buffered outputs (paper: strided by 2)."""
+    """Agent steps between buffered outputs (paper: strided by 2)."""
+    carry_history: bool = True
+    """Whether an unroll's first steps buffer the e's of the steps before it in the same episode (the paper's
+    reward-model state, kept between steps and reset at each episode's start, appendix "Actors"): unrolls
+    then carry a `DiscContext` of `window - 1` steps. False cuts the buffer at every unroll start, so the
+    first `window - 1` steps of each unroll see a shorter history (ours before issue 29)."""
     temporal_d: int = 256
     """Width of the temporal transformer (paper: 256)."""
     temporal_layers: int = 2
@@ -102,6 +118,9 @@ class DiscriminatorConfig:
                 f"DiscriminatorConfig.temporal_d: {self.temporal_d} is not divisible by temporal_heads="
                 f"{self.temporal_heads}"
             )
+        for name in ("carry_history", "augment"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"DiscriminatorConfig.{name}: {getattr(self, name)!r}; need true or false")
         for name in ("gail_weight", "lm_weight"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"DiscriminatorConfig.{name}: {getattr(self, name)!r}; need a number >= 0")
@@ -109,7 +128,7 @@ class DiscriminatorConfig:
 
     @property
     def window(self) -> int:
-        """Steps the buffer spans: (history - 1) * stride + 1 (15 in the paper)."""
+        """Agent steps the buffer spans, e_t's included: (history - 1) * stride + 1 (17 in the paper: t-16..t)."""
         return (self.history - 1) * self.history_stride + 1
 
     def encoder_config(self) -> AgentConfig:
@@ -139,6 +158,11 @@ class DiscriminatorConfig:
             mmt_mlp=self.temporal_d,
             max_relative_distance=self.history,
         )
+
+    @property
+    def context_steps(self) -> int:
+        """Steps before an unroll that its buffers reach back to: `window - 1`, or 0 without `carry_history`."""
+        return self.window - 1 if self.carry_history else 0
 
     def to_dict(self) -> dict:
         """Returns the config as plain JSON values."""
@@ -200,6 +224,25 @@ class DiscInputs(NamedTuple):
     """int64 (B, T): the solver's word of the previous step (PAD if none)."""
     first: torch.Tensor
     """bool (B, T): an episode begins here (the buffer is cut)."""
+
+
+class DiscContext(NamedTuple):
+    """The C = `window - 1` steps before a batch of unrolls, (B, C, ...), oldest first: what the first steps'
+    buffers reach back to within their episode (`DiscriminatorConfig.carry_history`)."""
+
+    rgb: torch.Tensor
+    """uint8 (B, C, H, W, 3)."""
+    other: torch.Tensor
+    """int64 (B, C, 16)."""
+    prev_word: torch.Tensor
+    """int64 (B, C)."""
+    first: torch.Tensor
+    """bool (B, C): an episode begins here (nothing before it reaches the unroll)."""
+    valid: torch.Tensor
+    """bool (B, C): a real step (False before the first recorded step, or before the actor began)."""
+
+
+CONTEXT_FIELDS = DiscContext._fields
 
 
 def step_inputs(rgb, other, prev_word: int, first: bool) -> DiscInputs:
@@ -289,20 +332,41 @@ class Discriminator(nn.Module):
         pooled = (x * w).sum(1) / w.sum(1)
         return self.head(pooled).squeeze(-1).reshape(lead)
 
-    def forward(self, inputs: DiscInputs, vision: torch.Tensor | None = None) -> DiscOutput:
-        """Scores every step of (B, T) unrolls; `vision` reuses already encoded visual tokens."""
+    def forward(
+        self, inputs: DiscInputs, vision: torch.Tensor | None = None, context: DiscContext | None = None
+    ) -> DiscOutput:
+        """Scores every step of (B, T) unrolls; `vision` reuses already encoded visual tokens; `context`, the
+        steps before the unrolls, fills their first steps' buffers (encoded without gradient: carried state,
+        as the agent's stored LSTM state)."""
         if vision is None:
             vision = self.encode_vision(inputs.rgb)
         e = self.integrate(vision, inputs.other, inputs.prev_word)  # (B, T, 3d)
-        windows, present = buffer_windows(e, inputs.first, self.config.history, self.config.history_stride)
+        config = self.config
+        if context is None or context.rgb.shape[1] == 0:
+            windows, present = buffer_windows(e, inputs.first, config.history, config.history_stride)
+        else:
+            with torch.no_grad():
+                before = self.integrate(self.encode_vision(context.rgb), context.other, context.prev_word)
+            c = before.shape[1]
+            windows, present = buffer_windows(
+                torch.cat([before, e], 1),  # (B, C + T, 3d)
+                torch.cat([context.first, inputs.first], 1),
+                config.history,
+                config.history_stride,
+                valid=torch.cat([context.valid, torch.ones_like(inputs.first)], 1),
+            )
+            windows, present = windows[:, c:], present[:, c:]
         return DiscOutput(logit=self.score(windows, present), embedding=e)
 
 
-def buffer_windows(e: torch.Tensor, first: torch.Tensor, history: int, stride: int):
+def buffer_windows(
+    e: torch.Tensor, first: torch.Tensor, history: int, stride: int, valid: torch.Tensor | None = None
+):
     """Returns each step's buffer (B, T, history, E), oldest first, and bool (B, T, history) present.
 
-    Slot k of step t holds e_{t - stride (history - 1 - k)} when that step lies in the unroll and in t's
-    episode (no `first` after it up to t); other slots are zeros and absent.
+    Slot k of step t holds e_{t - stride (history - 1 - k)} when that step lies in the sequence, is valid
+    (bool (B, T) `valid`, all when None) and is in t's episode (no `first` after it up to t); other slots
+    are zeros and absent.
     """
     b, t_len, _ = e.shape
     steps = torch.arange(t_len)
@@ -310,6 +374,8 @@ def buffer_windows(e: torch.Tensor, first: torch.Tensor, history: int, stride: i
     offsets = stride * torch.arange(history - 1, -1, -1)  # (history,): oldest first
     index = steps[:, None] - offsets[None, :]  # (T, history)
     present = (index[None] >= episode_start[..., None]) & (index[None] >= 0)  # (B, T, history)
+    if valid is not None:
+        present = present & valid[:, index.clamp(min=0)]
     gathered = e[:, index.clamp(min=0)]  # (B, T, history, E)
     return gathered * present.unsqueeze(-1).to(e.dtype), present
 
@@ -337,8 +403,13 @@ def discriminator_losses(
     agent: DiscInputs,
     agent_valid: torch.Tensor,
     generator: torch.Generator,
+    demo_context: DiscContext | None = None,
+    agent_context: DiscContext | None = None,
 ) -> DiscLosses:
     """Returns L_LM + alpha L_GAIL and its terms for a demonstration batch and an agent batch.
+
+    The contexts (the steps before each unroll, `DiscriminatorConfig.carry_history`) fill the first steps'
+    buffers; they are augmented as the unrolls are, and carry no gradient.
 
     L_GAIL (section "Inverse Reinforcement Learning", the state-only form): cross-entropy with demonstration
     solver steps as positives and the agent's as negatives, each side averaged over its valid steps.
@@ -350,9 +421,13 @@ def discriminator_losses(
         aug = AugmentConfig()
         demo = demo._replace(rgb=augment(demo.rgb, aug, generator))
         agent = agent._replace(rgb=augment(agent.rgb, aug, generator))
+        if demo_context is not None and demo_context.rgb.shape[1]:
+            demo_context = demo_context._replace(rgb=augment(demo_context.rgb, aug, generator))
+        if agent_context is not None and agent_context.rgb.shape[1]:
+            agent_context = agent_context._replace(rgb=augment(agent_context.rgb, aug, generator))
     demo_vision = model.encode_vision(demo.rgb)
-    demo_out = model(demo, vision=demo_vision)
-    agent_out = model(agent)
+    demo_out = model(demo, vision=demo_vision, context=demo_context)
+    agent_out = model(agent, context=agent_context)
     real = F.binary_cross_entropy_with_logits(
         demo_out.logit, torch.ones_like(demo_out.logit), reduction="none"
     )
@@ -398,9 +473,10 @@ class RewardModel:
         return cls(load_discriminator(directory))
 
     @torch.no_grad()
-    def rewards(self, inputs: DiscInputs) -> torch.Tensor:
-        """Returns float (B, T): r_t for every step of a batch of unrolls (the buffer cut at unroll starts)."""
-        return reward_from_logit(self.model(inputs).logit)
+    def rewards(self, inputs: DiscInputs, context: DiscContext | None = None) -> torch.Tensor:
+        """Returns float (B, T): r_t for every step of a batch of unrolls; the buffer reaches back into
+        `context` (the steps before them), or is cut at the unrolls' starts when it is None."""
+        return reward_from_logit(self.model(inputs, context=context).logit)
 
     def initial_state(self) -> RewardState:
         """Returns the state at an episode's start: an empty buffer."""

@@ -5,6 +5,8 @@ Paper, appendix "Distributed Training Infrastructure", at the scale of one machi
 
     DatasetActor      demonstration unrolls -> BC batches (setter and solver, half each) -> bc queue
                                             -> solver batches, no-ops kept (positives)  -> demo queue
+                      (both strided by `action_repeat`, as the agent acts, with the steps before each
+                      positive unroll for the discriminator's buffer)
     OnlineActor x N   interactive or setter-replay episodes, rewards from the current reward model
                                             -> solver unrolls -> agent queue and reward queue
     AgentLearner      B BC unrolls + B online unrolls per step (2 x B), BC + V-trace (+ DAgger)
@@ -19,7 +21,8 @@ on it. Every actor runs with OMP_NUM_THREADS=1 and one torch thread.
 
 Checkpoints: each learner writes its own, atomically, as the BC trainer does
 (`training.agent.trainer.save_checkpoint`): `RUN/agent/checkpoints/step_N/` (a `Policy` checkpoint:
-`--solver DIR` plays it; plus optimizer and trainer.json) and `RUN/reward_model/checkpoints/step_N/` (a
+`--solver DIR` plays it, at its `action_repeat`, which `acting.json` records beside the weights
+(`training.rl.action_repeat`); plus optimizer and trainer.json) and `RUN/reward_model/checkpoints/step_N/` (a
 `RewardModel` directory). `--resume` reloads both learners' weights, optimizers, step counters and seconds
 trained (`time_budget_s` counts across resumes); the actors' episodes restart (asynchronous collection is
 not bit-identical, unlike BC).
@@ -124,25 +127,38 @@ class DatasetActor:
         self.config, self.seed = config, seed
         text = config.agent.get("text_tokens", 16)
         episodes = [e for d in config.data for e in SessionReader(d)]
-        self.solver = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="solver"), text)
-        self.setter = UnrollDataset(episodes, UnrollConfig(length=config.unroll, role="setter"), text)
+        # Strided as the agent acts (appendix "GAIL Data Processing": "we strided the data and used every
+        # other observation and original action"), BC and the reward model's positives alike.
+        stride = {"stride": config.action_repeat, "stride_mode": config.stride_mode}
+        self.solver = UnrollDataset(
+            episodes, UnrollConfig(length=config.unroll, role="solver", **stride), text
+        )
+        self.setter = UnrollDataset(
+            episodes, UnrollConfig(length=config.unroll, role="setter", **stride), text
+        )
         # The reward model's positives keep every step, as the agent's online unrolls do: with no-op runs
         # condensed (BC's preprocessing) the discriminator could tell them apart by their pace alone.
-        full = UnrollConfig(length=config.unroll, role="solver", condense_noops=False)
+        full = UnrollConfig(length=config.unroll, role="solver", condense_noops=False, **stride)
         self.solver_full = UnrollDataset(episodes, full, text)
+        self.context_steps = config.discriminator_config().context_steps
         self.rng = np.random.default_rng([config.seed, seed])
         self.batches = 0
 
-    def _batch(self, datasets):
+    def _batch(self, datasets, context_steps: int = 0):
+        """Returns a BC batch; with `context_steps`, a `DemoBatch` with the steps before each unroll."""
         import torch
 
         from training.agent.data import collate
+        from training.rl.interactive import DemoBatch, demo_context, stack_contexts
 
         b = self.config.batch_size
-        items = [datasets[i % len(datasets)] for i in range(b)]
-        picked = [d[int(self.rng.integers(len(d)))] for d in items]
+        sets = [datasets[i % len(datasets)] for i in range(b)]
+        picks = [(d, int(self.rng.integers(len(d)))) for d in sets]
         generator = torch.Generator().manual_seed(int(self.rng.integers(2**31)))
-        return collate(picked, self.solver.candidates, generator)
+        batch = collate([d[i] for d, i in picks], self.solver.candidates, generator)
+        if not context_steps:
+            return batch
+        return DemoBatch(batch, stack_contexts([demo_context(d, i, context_steps) for d, i in picks]))
 
     def run(self, server, queues: dict) -> int:
         """Feeds the bc and demo queues until the run stops; returns the batches made."""
@@ -152,7 +168,8 @@ class DatasetActor:
             # without BC (G·A) nobody takes the bc queue: feeding it would block the demo queue
             if self.config.bc:
                 _deliver(self._batch([self.solver, self.setter]), {"bc": queues["bc"]}, server)
-            _deliver(self._batch([self.solver_full]), {"demo": queues["demo"]}, server)
+            demo = self._batch([self.solver_full], self.context_steps)
+            _deliver(demo, {"demo": queues["demo"]}, server)
             self.batches += 1
         return self.batches
 
@@ -178,6 +195,7 @@ class OnlineRayActor:
             dagger=config.dagger,
             seed=config.seed * 1000 + index,
             envs=config.actor_envs,
+            action_repeat=config.action_repeat,
         )
         torch.manual_seed(config.seed)
         agent = Agent(make_config(config.preset, config.variant, **config.agent))
@@ -245,12 +263,13 @@ class _Learner:
 
         server.push.remote(self.name, self.step, [ray.put(_numpy_state(self.module))])
 
-    def _save(self, seconds: float) -> None:
-        """Checkpoints the learner; `seconds`: its seconds of training so far, over all resumes."""
+    def _save(self, seconds: float) -> Path:
+        """Checkpoints the learner and returns the directory; `seconds`: its seconds of training so far,
+        over all resumes."""
         from training.agent.trainer import save_checkpoint
 
         config = self.config
-        save_checkpoint(
+        return save_checkpoint(
             self.root, self.step, self.module, self.optimizer, (0, 0), config.keep_checkpoints, 0, seconds
         )
 
@@ -308,6 +327,14 @@ class AgentLearner(_Learner):
         optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=config.betas)
         self._setup(config, agent, optimizer, resume)
 
+    def _save(self, seconds: float) -> Path:
+        """Checkpoints the agent with its action repeat beside the weights, so probes play it as it acted."""
+        from training.rl.action_repeat import write_action_repeat
+
+        directory = super()._save(seconds)
+        write_action_repeat(directory, self.config.action_repeat)
+        return directory
+
     def start_step(self) -> int:
         return self.step
 
@@ -317,7 +344,11 @@ class AgentLearner(_Learner):
 
         config = self.config
         learner = LearnerConfig(
-            bc=config.bc, rl=config.rl, gamma=config.gamma, entropy_cost=config.entropy_cost
+            bc=config.bc,
+            rl=config.rl,
+            gamma=config.gamma,
+            entropy_cost=config.entropy_cost,
+            vtrace_ratios=config.vtrace_ratios,
         )
 
         def learn_step() -> dict:
@@ -375,6 +406,7 @@ class ProbeActor:
         from training.agent.configuration import make_config
         from training.agent.modeling import Agent
         from training.agent.policy import save_agent
+        from training.rl.action_repeat import write_action_repeat
 
         config, evaluated = self.config, 0
         done = -config.probe_every  # so that the first version (step 0) is evaluated
@@ -387,6 +419,7 @@ class ProbeActor:
                 continue
             agent.load_state_dict(_torch_state(ray.get(ref[0])))
             save_agent(agent, directory)
+            write_action_repeat(directory, config.action_repeat)  # probes play it at its rate
             scores = probe_scores(str(directory), config.probe_episodes, config.seed)
             with open(self.path, "a", encoding="utf-8") as f:
                 f.write(json.dumps({"agent_step": version, **scores}) + "\n")
@@ -469,11 +502,12 @@ def train_gail(config: GailTrainConfig, resume: bool = False, ray_address: str |
     run = Path(config.out)
     record = config.to_dict()
     if resume and (run / TRAIN_CONFIG).is_file():
-        saved = json.loads((run / TRAIN_CONFIG).read_text(encoding="utf-8"))
-        keys = ("preset", "variant", "agent", "discriminator", "discriminator_overrides")
+        saved = _with_legacy_settings(json.loads((run / TRAIN_CONFIG).read_text(encoding="utf-8")))
+        keys = ("preset", "variant", "agent", "discriminator", "discriminator_overrides", "action_repeat")
         if any(saved.get(k) != record.get(k) for k in keys):
             raise ValueError(
-                f"{run}: trained with other agent or reward-model sizes; resume with the same config"
+                f"{run}: trained with other agent or reward-model sizes or another action_repeat; resume "
+                "with the same config"
             )
         from training.agent.trainer import check_budget
 
@@ -550,6 +584,22 @@ def _trained_seconds(root: Path) -> float:
     return trainer_seconds(json.loads(trainer.read_text(encoding="utf-8")))
 
 
+LEGACY_SETTINGS = {"action_repeat": 1, "vtrace_ratios": "joint"}
+"""What a run whose saved config predates these fields (issue 29) trained with."""
+LEGACY_DISCRIMINATOR = {"history": 8, "carry_history": False}
+"""The reward-model settings of those runs (the presets' defaults then)."""
+
+
+def _with_legacy_settings(saved: dict) -> dict:
+    """Returns a saved run config with the settings it trained with made explicit where it predates
+    `action_repeat`, so that resuming it does not switch it to today's defaults (nor change its reward
+    model's shape)."""
+    if "action_repeat" in saved:
+        return saved
+    overrides = {**LEGACY_DISCRIMINATOR, **saved.get("discriminator_overrides", {})}
+    return {**LEGACY_SETTINGS, **saved, "discriminator_overrides": overrides}
+
+
 def resume_gail(
     run: str | Path,
     steps: int | None = None,
@@ -558,7 +608,7 @@ def resume_gail(
 ) -> dict:
     """Continues a run from its directory alone (its saved config), optionally to a new step count or a
     new `time_budget_s` (each learner's seconds of training in all, counting those before the resume)."""
-    saved = json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8"))
+    saved = _with_legacy_settings(json.loads((Path(run) / TRAIN_CONFIG).read_text(encoding="utf-8")))
     values = {**saved, "out": str(run), **({"steps": steps} if steps else {})}
     if time_budget_s is not None:
         values["time_budget_s"] = time_budget_s

@@ -4,15 +4,23 @@ Paper, section "Interactive Training" and appendices "GAIL and Interactive Train
 Infrastructure". One model is instantiated twice in a room: as the setter (with a prompt drawn with the
 paper's weights) and as the solver. With setter replay the room and the setter's actions come step by step
 from a recorded demonstration instead. Only the solver's trajectory is kept: the reward model scores it
-(reward r_t = -ln(1 - D_t) of observation t) and the agent learns from it by V-trace.
+(reward r_t = -ln(1 - D_t) of observation t) and the agent learns from it by V-trace, each policy head
+with its own importance ratios (`POLICY_HEADS`, `LearnerConfig.vtrace_ratios`).
+
+The agent acts at 15 Hz as the paper's GAIL agent does (`ActorConfig.action_repeat`, appendix "GAIL Data
+Processing"): one agent step holds its action for `action_repeat` observation steps of the world, by the
+rules of `training.rl.action_repeat`; a replayed setter still plays its recording at 30 Hz, one recorded
+step per observation step. The unrolls are in agent steps.
 
 `OnlineActor.unroll()` returns T + 1 solver steps as numpy arrays (`UNROLL_KEYS`): IMPALA's layout, where the
 last step is the bootstrap observation and also the first step of the next unroll; the LSTM state before
-the first step is stored with it, so the learner re-runs the agent from where the actor was. Inputs are
-recorded as the acting `Policy` built them (`step_batch` returns each step's network inputs and heads), so
-acting and learning read the same rules. An actor may play several rooms side by side (`ActorConfig.envs`),
-all their agent steps in one batched forward. With `dagger`, a scripted expert solver (`sim.scripted`, noise off) watches
-the agent's own states and its actions become BC labels there (DAgger; impossible with human data).
+the first step is stored with it, so the learner re-runs the agent from where the actor was, and so are the
+discriminator's inputs of the steps before it (`context_*`, `DiscriminatorConfig.carry_history`), so its
+buffer reaches back across the unroll start. Inputs are recorded as the acting `Policy` built them
+(`step_batch` returns each step's network inputs and heads), so acting and learning read the same rules.
+An actor may play several rooms side by side (`ActorConfig.envs`), all their agent steps in one batched
+forward. With `dagger`, a scripted expert solver (`sim.scripted`, noise off) watches the agent's own states
+and its actions become BC labels there (DAgger; impossible with human data).
 
 `agent_learner_step` takes a BC batch of demonstration unrolls and an RL batch of online unrolls (2 x B);
 `reward_learner_step` takes a demonstration batch and an agent batch.
@@ -31,19 +39,62 @@ from recordings.reader import EpisodeReader
 from sim import language
 from sim.actions import AvatarAction
 from sim.room_spec import RoomSpec
-from training.agent.heads import action_entropy, action_log_prob
+from training.agent.heads import HeadOutput, action_entropy, action_log_prob
 from training.agent.inputs import PAD_ID, AgentActions, AgentInputs, actions_from_arrays
 from training.agent.losses import LANGUAGE_TERMS, MOTOR_TERMS, Batch, behavioural_cloning, compute_losses
 from training.agent.modeling import Agent, AgentState
 from training.agent.policy import Policy, step_batch
-from training.rl.discriminator import DiscInputs, Discriminator, RewardModel, discriminator_losses
+from training.rl.action_repeat import held, with_heard
+from training.rl.config import VTRACE_RATIOS
+from training.rl.discriminator import (
+    CONTEXT_FIELDS,
+    DiscContext,
+    DiscInputs,
+    Discriminator,
+    RewardModel,
+    discriminator_losses,
+)
 from training.rl.vtrace import ENTROPY_COST, GAMMA, actor_critic_losses, discounts_from_first
 
 INPUT_KEYS = ("rgb", "prompt", "other", "prev_word", "step_features", "spoke", "first")
 ACTION_KEYS = ("look_op", "look", "key_op", "move", "grab", "lang_op", "word")
-UNROLL_KEYS = (*INPUT_KEYS, *ACTION_KEYS, "behaviour_log_prob", "reward", "h", "c")
-"""An online unroll: inputs (T + 1, ...), actions, behaviour log-prob and reward (T, ...), state (layers, H);
-with DAgger also `expert_move`, `expert_look`, `expert_grab`, `expert_word` (T, ...)."""
+CONTEXT_KEYS = tuple(f"context_{k}" for k in CONTEXT_FIELDS)
+"""An unroll's discriminator context: the C steps before it (`DiscContext`), C = `context_steps`."""
+UNROLL_KEYS = (
+    *INPUT_KEYS,
+    *ACTION_KEYS,
+    "behaviour_log_prob",
+    "behaviour_log_prob_heads",
+    "reward",
+    "h",
+    "c",
+    *CONTEXT_KEYS,
+)
+"""An online unroll: inputs (T + 1, ...), actions, behaviour log-prob (T,) and per policy head (T, 2),
+reward (T, ...), state (layers, H), discriminator context (C, ...); with DAgger also `expert_move`,
+`expert_look`, `expert_grab`, `expert_word` (T, ...)."""
+
+POLICY_HEADS: dict[str, tuple[str, ...]] = {
+    "movement": ("look_noop", "look", "key_noop", "move", "grab"),
+    "language": ("lang_noop", "word"),
+}
+"""The policy heads V-trace corrects one by one, as groups of the action's components (`ACTION_COMPONENTS`).
+
+The paper names two: "Both the movement and language policy ... shared the same rewards and value function
+V_theta. The returns R_t for each policy head were computed independently using the respective off-policy
+corrections" (appendix "Reinforcement Learning"), and its appendix "Outputs" has two policies each vetoed
+by its own no-op: the "aggregate motor policy, which produced actions for movement, looking, and grabbing",
+and the language policy. So the movement head is the motor no-ops, the look's levels, move and grab, and
+the language head is its no-op and the word; a ratio per component (each look level, move, grab) would be
+finer than the two policies the paper names. A head's ratio is that of its components given what came
+before them in the autoregressive order (the language no-op reads the motor choices), so the two ratios
+multiply to the whole action's (`vtrace_ratios: joint`)."""
+
+
+def head_log_probs(heads: HeadOutput) -> torch.Tensor:
+    """Returns float (B, T, len(POLICY_HEADS)): each policy head's part of log pi(a_t | s_t), in
+    `POLICY_HEADS` order; they sum to `action_log_prob`."""
+    return torch.stack([sum(heads.log_prob[c] for c in group) for group in POLICY_HEADS.values()], -1)
 
 
 @dataclass(frozen=True)
@@ -65,9 +116,13 @@ class ActorConfig:
     """Rooms the actor plays side by side: every agent step of all of them (solvers and agent setters) is
     one batched forward (`training.agent.policy.step_batch`), and each T steps give `envs` unrolls.
     Batch-1 inference is most of an actor's step on a CPU; one room is the paper's actor."""
+    action_repeat: int = 2
+    """Observation steps each agent step's action is held for (solver and agent setter): 2 is the paper's
+    15 Hz (appendix "GAIL Data Processing"); 1 acts every step. `unroll` counts agent steps,
+    `episode_steps` observation steps."""
 
     def __post_init__(self) -> None:
-        for name in ("unroll", "episode_steps", "envs"):
+        for name in ("unroll", "episode_steps", "envs", "action_repeat"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"ActorConfig.{name}: {value!r}; need a positive integer")
@@ -137,6 +192,8 @@ class _Room:
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = _ExpertLabels(np.random.default_rng(seq.spawn(1)[0])) if config.dagger else None
         self.steps: list[dict] = []
+        self.context: dict[str, np.ndarray] | None = None
+        """The discriminator's inputs of the steps before `steps[0]` (`context_tail`), once one is cut."""
         self.episode_return = 0.0
         self.new_episode()
 
@@ -159,6 +216,11 @@ class _Room:
         if self.expert is not None:
             self.expert.reset()
         self.episode_step = 0
+        self.heard = {"solver": "", "setter": ""}  # said to each role on held steps since it last acted
+
+    def seen(self, role: str):
+        """Returns `role`'s observation as its policy sees it: with what it heard on the held steps."""
+        return with_heard(self.observations[role], self.heard[role])
 
 
 class OnlineActor:
@@ -191,23 +253,26 @@ class OnlineActor:
         self.reward_model.model.load_state_dict(reward_model)
 
     def _step(self) -> None:
-        """Plays one step in every room, the agent's rows in one forward; records each solver's step."""
+        """Plays one agent step in every room, the agent's rows in one forward, then holds the actions for
+        `action_repeat` observation steps; records each solver's agent step."""
         rooms = self.rooms
         scenes = [room.world.scene(room.observations) for room in rooms]
         setters = [room for room in rooms if room.setter is room.setter_policy]
         policies = [room.solver for room in rooms] + [room.setter_policy for room in setters]
-        observations = [room.observations["solver"] for room in rooms]
-        observations += [room.observations["setter"] for room in setters]
+        observations = [room.seen("solver") for room in rooms]
+        observations += [room.seen("setter") for room in setters]
         actions, batch = step_batch(policies, observations)
         log_prob = action_log_prob(batch.heads)[:, 0]
+        per_head = head_log_probs(batch.heads)[:, 0]  # (rows, heads)
         setter_actions = dict(zip(map(id, setters), actions[len(rooms) :], strict=True))
         for row, (room, scene) in enumerate(zip(rooms, scenes, strict=True)):
             record = {k: getattr(batch.inputs, k)[row, 0].numpy() for k in INPUT_KEYS}
             record.update({k: getattr(batch.heads.actions, k)[row, 0].numpy() for k in ACTION_KEYS})
             record["behaviour_log_prob"] = np.float32(log_prob[row])
+            record["behaviour_log_prob_heads"] = per_head[row].numpy().astype(np.float32)
             record["h"], record["c"] = batch.state.h[row].numpy(), batch.state.c[row].numpy()
             if room.expert is not None:
-                move, look, grab, word = room.expert.label(room.observations["solver"], scene)
+                move, look, grab, word = room.expert.label(observations[row], scene)
                 record.update(
                     expert_move=np.int64(move),
                     expert_look=np.asarray(look, np.float32),
@@ -215,15 +280,23 @@ class OnlineActor:
                     expert_word=np.int64(word),
                 )
             room.steps.append(record)
-            if id(room) in setter_actions:
-                setter_action = setter_actions[id(room)]
-            else:
-                setter_action = room.setter.act(room.observations["setter"], scene)
-            room.observations = room.world.step({"setter": setter_action, "solver": actions[row]})
-            room.episode_step += 1
-            if room.episode_step >= room.limit:
-                self.episodes += 1
-                room.new_episode()
+            room.heard = {"solver": "", "setter": ""}
+            solver_action, agent_setter = actions[row], setter_actions.get(id(room))
+            for k in range(self.config.action_repeat):
+                if agent_setter is not None:
+                    setter_action = agent_setter if k == 0 else held(agent_setter)
+                else:  # a replayed setter plays its recording one observation step at a time
+                    setter_action = room.setter.act(room.observations["setter"], scene if k == 0 else None)
+                solver = solver_action if k == 0 else held(solver_action)
+                room.observations = room.world.step({"setter": setter_action, "solver": solver})
+                room.episode_step += 1
+                if room.episode_step >= room.limit:
+                    self.episodes += 1
+                    room.new_episode()
+                    break
+                if k < self.config.action_repeat - 1:  # a held step: keep what each role heard
+                    for role in room.heard:
+                        room.heard[role] = with_heard(room.observations[role], room.heard[role]).heard
 
     def unroll(self) -> dict[str, np.ndarray]:
         """Returns the next unroll of T + 1 solver steps, rewards filled in; every room plays T steps
@@ -239,10 +312,20 @@ class OnlineActor:
         T = self.config.unroll
         steps, room.steps = room.steps, room.steps[T:]  # the bootstrap step starts the next unroll
         out = {k: np.stack([s[k] for s in steps]) for k in steps[0]}
-        for k in (*ACTION_KEYS, "behaviour_log_prob") + tuple(k for k in out if k.startswith("expert_")):
+        per_step = (*ACTION_KEYS, "behaviour_log_prob", "behaviour_log_prob_heads")
+        for k in per_step + tuple(k for k in out if k.startswith("expert_")):
             out[k] = out[k][:T]
         out["h"], out["c"] = steps[0]["h"], steps[0]["c"]
-        rewards = self.reward_model.rewards(disc_inputs(_to_torch(out, batch=True), T))[0].numpy()
+        context = None
+        C = self.reward_model.config.context_steps
+        if C:
+            before = [room.context] if room.context is not None else []
+            ours = context_tail(before, C, like=out)
+            room.context = context_tail([ours, {k: out[k][:T] for k in DISC_KEYS}], C, like=out)
+            out.update({f"context_{k}": v for k, v in ours.items()})
+            context = DiscContext(*(torch.from_numpy(ours[k])[None] for k in CONTEXT_FIELDS))
+        inputs = disc_inputs(_to_torch({k: out[k] for k in DISC_KEYS}, batch=True), T)
+        rewards = self.reward_model.rewards(inputs, context)[0].numpy()
         out["reward"] = rewards.astype(np.float32)
         for first, reward in zip(out["first"][:T], rewards, strict=True):
             if first and room.episode_return:
@@ -254,6 +337,34 @@ class OnlineActor:
     def close(self) -> None:
         for room in self.rooms:
             room.world.close()
+
+
+DISC_KEYS = ("rgb", "other", "prev_word", "first")
+"""The unroll inputs the discriminator reads (`DiscInputs`)."""
+
+
+def context_tail(pieces: list[dict], steps: int, like: dict) -> dict[str, np.ndarray]:
+    """Returns the last `steps` steps of consecutive pieces of discriminator inputs as a context (the
+    `CONTEXT_FIELDS` as numpy arrays (steps, ...)), oldest first, padded in front with invalid steps.
+
+    Each piece maps `DISC_KEYS` (and optionally "valid") to arrays or tensors (n, ...), in time order;
+    `like` gives the shapes and dtypes of padding (any unroll's arrays)."""
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in CONTEXT_FIELDS}
+    for piece in pieces:
+        n = len(piece["first"])
+        for k in DISC_KEYS:
+            parts[k].append(np.asarray(piece[k]))
+        parts["valid"].append(np.asarray(piece["valid"], bool) if "valid" in piece else np.ones(n, bool))
+    have = sum(len(v) for v in parts["first"])
+    missing = max(0, steps - have)
+    out = {}
+    for k in CONTEXT_FIELDS:
+        source = np.asarray(like[k] if k != "valid" else like["first"])
+        dtype = bool if k in ("first", "valid") else source.dtype
+        pad = np.zeros((missing, *source.shape[1:]), dtype)
+        joined = np.concatenate([pad, *(np.asarray(v, dtype) for v in parts[k])], 0)
+        out[k] = np.ascontiguousarray(joined[len(joined) - steps :])
+    return out
 
 
 def _to_torch(unroll: dict[str, np.ndarray], batch: bool = False) -> dict[str, torch.Tensor]:
@@ -278,6 +389,18 @@ class OnlineBatch(NamedTuple):
     """The LSTM state before the first step, (B, layers, H)."""
     expert: AgentActions | None
     """DAgger labels (B, T, ...) or None."""
+    behaviour_log_prob_heads: torch.Tensor | None = None
+    """float (B, T, len(POLICY_HEADS)): the behaviour log-prob per policy head (None: not recorded)."""
+    context: DiscContext | None = None
+    """The discriminator's inputs of the steps before each unroll (None: the buffer is cut there)."""
+
+
+class DemoBatch(NamedTuple):
+    """A batch of demonstration unrolls for the reward learner, and the steps before each."""
+
+    batch: Batch
+    context: DiscContext | None
+    """(B, C, ...): what the unrolls' first buffers reach back to (None: the buffer is cut there)."""
 
 
 def stack_unrolls(unrolls: list[dict[str, np.ndarray]]) -> OnlineBatch:
@@ -286,6 +409,9 @@ def stack_unrolls(unrolls: list[dict[str, np.ndarray]]) -> OnlineBatch:
     expert = None
     if "expert_move" in s:
         expert = actions_from_arrays(s["expert_move"], s["expert_look"], s["expert_grab"], s["expert_word"])
+    context = None
+    if CONTEXT_KEYS[0] in s:
+        context = DiscContext(*(s[k] for k in CONTEXT_KEYS))
     return OnlineBatch(
         inputs=AgentInputs(**{k: s[k] for k in INPUT_KEYS}),
         actions=AgentActions(**{k: s[k] for k in ACTION_KEYS}),
@@ -293,7 +419,27 @@ def stack_unrolls(unrolls: list[dict[str, np.ndarray]]) -> OnlineBatch:
         reward=s["reward"],
         state=AgentState(s["h"], s["c"]),
         expert=expert,
+        behaviour_log_prob_heads=s.get("behaviour_log_prob_heads"),
+        context=context,
     )
+
+
+def demo_context(items: list[dict], index: int, steps: int) -> dict[str, np.ndarray]:
+    """Returns the context (`context_tail`) of item `index` of a list of consecutive unrolls (a
+    `training.agent.data.UnrollDataset`'s items, whose episodes continue from one item to the next): the
+    last `steps` steps before it, from the items before it."""
+    pieces, have, i = [], 0, index
+    while have < steps and i > 0:
+        i -= 1
+        item = items[i]
+        pieces.insert(0, {k: item[k] for k in (*DISC_KEYS, "valid")})
+        have += len(item["first"])
+    return context_tail(pieces, steps, like=items[index])
+
+
+def stack_contexts(contexts: list[dict[str, np.ndarray]]) -> DiscContext:
+    """Stacks `context_tail` contexts into a (B, C, ...) `DiscContext`."""
+    return DiscContext(*(torch.from_numpy(np.stack([c[k] for c in contexts])) for k in CONTEXT_FIELDS))
 
 
 def disc_inputs(tensors: dict[str, torch.Tensor] | AgentInputs, length: int | None = None) -> DiscInputs:
@@ -322,6 +468,14 @@ class LearnerConfig:
     """Entropy scale (paper: 1e-5)."""
     rl_weight: float = 1.0
     """Weight of the V-trace losses against the BC total (the paper adds them)."""
+    vtrace_ratios: str = "per_head"
+    """"per_head": importance ratios, returns and policy-gradient advantages for each `POLICY_HEADS` head,
+    over the shared reward and value (paper, appendix "Reinforcement Learning"); "joint": one ratio for the
+    whole action, the product of the heads' (ours before issue 29; clipped whenever the product exceeds 1)."""
+
+    def __post_init__(self) -> None:
+        if self.vtrace_ratios not in VTRACE_RATIOS:
+            raise ValueError(f"LearnerConfig.vtrace_ratios: {self.vtrace_ratios!r}; allowed: {VTRACE_RATIOS}")
 
 
 def value_at_chance(gamma: float) -> float:
@@ -363,17 +517,27 @@ def agent_learner_step(
     if config.rl and online is not None:
         output = agent(online.inputs, online.state)
         heads = agent.policy(output, online.inputs, _pad_actions(online.actions))
-        target = action_log_prob(heads)[:, :T].T  # [T, B]
+        joint = action_log_prob(heads)[:, :T].T  # [T, B]
+        if config.vtrace_ratios == "per_head":
+            if online.behaviour_log_prob_heads is None:
+                raise ValueError(
+                    "LearnerConfig.vtrace_ratios: 'per_head' needs unrolls with behaviour_log_prob_heads "
+                    "(recorded by OnlineActor); use 'joint' for unrolls without them"
+                )
+            target = head_log_probs(heads)[:, :T].transpose(0, 1)  # [T, B, heads]
+            behaviour = online.behaviour_log_prob_heads.transpose(0, 1)
+        else:
+            target, behaviour = joint, online.behaviour_log_prob.T
         first = online.inputs.first.T  # [T + 1, B]
         rl = actor_critic_losses(
             target_log_prob=target,
-            behaviour_log_prob=online.behaviour_log_prob.T,
+            behaviour_log_prob=behaviour,
             entropy=action_entropy(heads)[:, :T].T,
             values=heads.value[:, :T].T,
             bootstrap_value=heads.value[:, T],
             rewards=online.reward.T,
             discounts=discounts_from_first(first[:T], first[T], config.gamma),
-            valid=torch.ones_like(target, dtype=torch.bool),
+            valid=torch.ones_like(joint, dtype=torch.bool),
             entropy_cost=config.entropy_cost,
         )
         total = total + config.rl_weight * rl.total
@@ -381,7 +545,14 @@ def agent_learner_step(
             {"rl/policy_gradient": rl.policy_gradient, "rl/baseline": rl.baseline, "rl/entropy": rl.entropy}
         )
         terms["rl/reward"] = online.reward.mean()
-        terms["rl/log_rho"] = (target.detach() - online.behaviour_log_prob.T).mean()
+        terms["rl/log_rho"] = (joint.detach() - online.behaviour_log_prob.T).mean()
+        if config.vtrace_ratios == "per_head":
+            log_rhos = (target.detach() - behaviour).mean(dim=(0, 1))
+            for h, name in enumerate(POLICY_HEADS):
+                terms[f"rl/log_rho_{name}"] = log_rhos[h]
+                terms[f"rl/clipped_{name}"] = rl.clipped[h]
+        else:
+            terms["rl/clipped_joint"] = rl.clipped
     if online is not None and online.expert is not None:
         cut = AgentInputs(*(x[:, :T] for x in online.inputs))
         labelled = Batch(
@@ -403,11 +574,22 @@ def agent_learner_step(
 def reward_learner_step(
     model: Discriminator,
     optimizer: torch.optim.Optimizer,
-    demo: Batch,
+    demo: Batch | DemoBatch,
     online: OnlineBatch,
     generator: torch.Generator,
 ) -> dict[str, float]:
-    """One reward-model update: LM on the demonstration batch, GAIL on it (positives) and the agent's batch."""
+    """One reward-model update: LM on the demonstration batch, GAIL on it (positives) and the agent's batch.
+
+    With `DiscriminatorConfig.carry_history` both sides' buffers reach back into the steps before their
+    unrolls (a `DemoBatch`'s context and the online unrolls'); a side without a context is cut there."""
+    demo, demo_ctx = (demo.batch, demo.context) if isinstance(demo, DemoBatch) else (demo, None)
+    if model.config.context_steps and (demo_ctx is None) != (online.context is None):
+        raise ValueError(
+            "reward_learner_step: a context for one side only (demonstrations "
+            f"{'with' if demo_ctx is not None else 'without'}, agent unrolls "
+            f"{'with' if online.context is not None else 'without'}); the two sides' buffers must reach "
+            "back alike, or the discriminator could tell them apart by their history's length"
+        )
     T = online.reward.shape[1]
     losses = discriminator_losses(
         model,
@@ -416,6 +598,8 @@ def reward_learner_step(
         disc_inputs(online.inputs, T),
         torch.ones_like(online.reward, dtype=torch.bool),
         generator,
+        demo_context=demo_ctx,
+        agent_context=online.context,
     )
     optimizer.zero_grad(set_to_none=True)
     losses.total.backward()
