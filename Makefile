@@ -41,8 +41,8 @@ catalogue: $(STAMP)
 # Reproduces the bundled solver end to end (README "The agent"), resuming wherever an interrupted call
 # stopped (generation skips finished episodes, training resumes from its last checkpoint, a finished
 # stage or probe file is not redone). Stage 1: 800 demonstrations (seeds 11, 12), `small` B·A BC for
-# 7,500 steps (`bundled_small_ba.yaml`, ~4 h on 2 cores). Stage 2: 3,000 fresh demonstrations (seed 31;
-# 40 held out, seed 32) and 75 minutes of B·A with the referent loss and carried memory from stage 1
+# 7,500 steps (`bundled_small_ba.yaml`, ~4 h on 2 cores). Stage 2: 2,000 fresh demonstrations (seed 31;
+# 40 held out, seed 32) and 60 minutes of B·A with the referent loss and carried memory from stage 1
 # (`bundled_small_ba_r.yaml`). Then the probe table (fixed wording, seeds 1-3; the orange-duck variant),
 # and the checkpoint is copied into training/policies/default with its provenance.
 DEMO_PROMPTS := go lift "position object" "question about colour" "question about existence" count
@@ -61,7 +61,7 @@ bundled-policy: $(STAMP)
 	$(call demos,runs/demos,300,11)
 	$(call demos,runs/demos2,500,12)
 	$(call stage,configs/train/bundled_small_ba.yaml,$(STAGE1_RUN))
-	$(call demos,runs/demos_r,3000,31)
+	$(call demos,runs/demos_r,2000,31)
 	$(call demos,runs/demos_rval,40,32)
 	$(call stage,configs/train/bundled_small_ba_r.yaml,$(BUNDLED_RUN))
 	for s in 1 2 3; do $(call probes,$(BUNDLED_RUN),$$s,s$$s,) || exit 1; done
