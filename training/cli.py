@@ -90,7 +90,11 @@ def register_cli(sub, bench) -> None:
     register_counterfactual_cli(ev_sub)
 
     train = sub.add_parser("train", help="behavioural cloning of the paper's agent on recorded episodes")
-    train.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
+    train.add_argument(
+        "config",
+        nargs="?",
+        help="training config YAML: configs/train/*.yaml, or an overlay in configs/experiments/",
+    )
     train.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory bit-identically")
     train.add_argument("--steps", type=int, help="stop at this step instead of the config's")
     train.add_argument(

@@ -234,38 +234,6 @@ def test_a_time_budget_stops_at_a_step_boundary_with_a_checkpoint(session, tmp_p
         _config(session, tmp_path / "bad", time_budget_s=-1.0)
 
 
-def test_every_repository_train_config_parses():
-    from pathlib import Path
-
-    import yaml
-
-    from training.rl.config import GailTrainConfig
-
-    root = Path(__file__).resolve().parents[2] / "configs" / "train"
-    paths = sorted(root.glob("*.yaml"))
-    assert len(paths) >= 10
-    for path in paths:
-        kind = yaml.safe_load(path.read_text(encoding="utf-8")).get("kind", "bc")
-        config = (GailTrainConfig if kind == "gail" else TrainConfig).from_yaml(path)
-        assert config.data, path.name
-    stage2 = TrainConfig.from_yaml(root / "stage2_small_ba.yaml")
-    # The measured run's recipe (README): the steps its time budget reached, from the bundled weights.
-    assert (stage2.steps, stage2.time_budget_s, stage2.init_from) == (2534, 0.0, "training/policies/default")
-
-
-@pytest.mark.parametrize("name,variant", [("b", "B"), ("b_novis", "B-no-vis"), ("b_nolang", "B-no-lang")])
-def test_the_bc_ablations_are_trained_like_the_bundled_policy(name, variant):
-    from dataclasses import asdict
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[2] / "configs" / "train"
-    bundled = asdict(TrainConfig.from_yaml(root / "bundled_small_ba.yaml"))
-    ablation = asdict(TrainConfig.from_yaml(root / f"bundled_small_{name}.yaml"))
-    assert (ablation.pop("variant"), ablation.pop("out")) == (variant, f"runs/bundled_small_{name}")
-    bundled.pop("variant"), bundled.pop("out")
-    assert ablation == bundled
-
-
 def test_a_generate_directory_stands_for_its_sessions(session, tmp_path):
     from training.agent.trainer import session_dirs
 

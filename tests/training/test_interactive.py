@@ -227,82 +227,11 @@ def test_the_ablation_configs_are_the_papers_agents(name):
     assert got == expected
 
 
-def _gail_config_difference(base: str, arm: str) -> dict:
-    """{field: (base value, arm value)} for the fields where two configs/train GAIL configs differ."""
-    a, b = (GailTrainConfig.from_yaml(f"configs/train/{name}.yaml").to_dict() for name in (base, arm))
-    return {k: (a[k], b[k]) for k in a if a[k] != b[k]}
-
-
-def test_the_batched_actor_arm_is_bgra_with_four_rooms_per_actor():
-    differ = _gail_config_difference("finetune_bgra_small", "finetune_bgra4_small")
-    assert differ == {
-        "out": ("runs/finetune_bgra_small", "runs/finetune_bgra4_small"),
-        "actor_envs": (1, 4),
-    }
-
-
-def test_the_50_minute_arms_differ_from_the_15_minute_ones_in_budget_run_directory_and_value_start():
-    from dataclasses import asdict
-
-    from training.agent.trainer import TrainConfig
-
-    for arm, load, as_dict in (
-        ("bgra", GailTrainConfig.from_yaml, GailTrainConfig.to_dict),
-        ("ba", TrainConfig.from_yaml, asdict),
-    ):
-        base = as_dict(load(f"configs/train/finetune_{arm}_small.yaml"))
-        long = as_dict(load(f"configs/train/finetune_{arm}_small_50min.yaml"))
-        differ = {k: (base[k], long[k]) for k in base if base[k] != long[k]}
-        expected = {
-            "out": (f"runs/finetune_{arm}_small", f"runs/finetune_{arm}_small_50min"),
-            "time_budget_s": (900.0, 3000.0),
-        }
-        if arm == "bgra":
-            expected["value_at_chance"] = (False, True)
-        assert differ == expected
-
-
-def test_the_reward_model_init_arm_differs_from_bgra_50min_in_its_reward_model_start_only():
-    differ = _gail_config_difference("finetune_bgra_small_50min", "finetune_bgra_small_50min_rminit")
-    assert differ == {
-        "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_rminit"),
-        "reward_init_from": (None, "training/policies/default"),
-        "discriminator_overrides": (  # the agent's MMT width, so its MMT copies
-            {"history": 8, "carry_history": False},
-            {"mmt_mlp": 256, "history": 8, "carry_history": False},
-        ),
-    }
+def test_the_reward_model_init_arm_copies_the_bundled_policys_encoder():
     from training.rl.discriminator import Discriminator, init_from_policy
 
-    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_rminit.yaml")
+    config = GailTrainConfig.from_yaml("configs/experiments/finetune_bgra_small_50min_rminit.yaml")
     assert init_from_policy(Discriminator(config.discriminator_config()), config.reward_init_from)
-
-
-def test_the_all_replay_arm_differs_from_bgra_50min_in_its_setter_replay_fraction_only():
-    differ = _gail_config_difference("finetune_bgra_small_50min", "finetune_bgra_small_50min_allreplay")
-    assert differ == {
-        "out": ("runs/finetune_bgra_small_50min", "runs/finetune_bgra_small_50min_allreplay"),
-        "setter_replay": (0.5, 1.0),
-    }
-    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_allreplay.yaml")
-    assert config.replay_actors == config.online_actors == 2  # every online actor replays a setter
-
-
-def test_the_unregularised_all_replay_arm_differs_in_its_reward_model_regularisers_only():
-    differ = _gail_config_difference(
-        "finetune_bgra_small_50min_allreplay", "finetune_bgra_small_50min_allreplay_unreg"
-    )
-    assert differ == {
-        "out": ("runs/finetune_bgra_small_50min_allreplay", "runs/finetune_bgra_small_50min_allreplay_unreg"),
-        "discriminator_overrides": (  # BG's reward model
-            {"history": 8, "carry_history": False},
-            {"lm_weight": 0.0, "augment": False, "history": 8, "carry_history": False},
-        ),
-    }
-    config = GailTrainConfig.from_yaml("configs/train/finetune_bgra_small_50min_allreplay_unreg.yaml")
-    disc = config.discriminator_config()
-    agent = make_config(config.preset, config.variant, **config.agent)
-    assert (disc.lm_weight, disc.augment, agent.lm_weight > 0) == (0.0, False, True)  # the agent keeps its ·A
 
 
 def test_a_value_started_at_chance_makes_the_first_rl_update_on_a_chance_reward_zero(unrolls):
@@ -486,7 +415,11 @@ def test_the_paper_configs_use_the_papers_four_settings_and_the_measured_arms_ke
     assert (defaults.action_repeat, defaults.stride_mode, defaults.vtrace_ratios) == (2, "skip", "per_head")
     from pathlib import Path
 
-    arms = [p for p in sorted(Path("configs/train").glob("finetune_*.yaml")) if "kind: gail" in p.read_text()]
+    from training.rl.config import config_kind
+
+    arms = [
+        p for p in sorted(Path("configs/experiments").glob("finetune_*.yaml")) if config_kind(p) == "gail"
+    ]
     assert len(arms) == 10
     for path in arms:  # measured before issue 29: they reproduce what was measured
         config = GailTrainConfig.from_yaml(path)

@@ -38,6 +38,7 @@ from training.agent.data import UnrollDataset, collate, to_device
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent, AgentState
 from training.agent.policy import init_weights, load_agent, save_agent
+from training.config_overlay import resolve_config
 
 TRAIN_CONFIG = "train_config.json"
 MEMORY = "memory.safetensors"
@@ -162,14 +163,19 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
-        """Returns the config of a YAML file of TrainConfig fields."""
-        import yaml
+        """Returns the config of a YAML file of TrainConfig fields, or of an overlay on one.
 
-        values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
-        names = set(cls.__dataclass_fields__)
-        unknown = set(values) - names
-        if unknown:
-            raise ValueError(f"{path}: unknown fields {sorted(unknown)}; allowed: {sorted(names)}")
+        An overlay names its base file (`base: ../train/bundled_small_ba.yaml`, relative to the overlay)
+        and states only the keys that differ; a mapping such as `agent:` merges key by key into the
+        base's (`training.config_overlay.resolve_config`). A key that is not a TrainConfig field, in the
+        file or any of its bases, is an error naming it; so are a missing base and a cycle of bases.
+        """
+        values = resolve_config(path, fields={*cls.__dataclass_fields__, "kind"}, owner=cls.__name__)
+        kind = values.pop("kind", "bc")
+        if kind != "bc":
+            raise ValueError(
+                f"{path}: kind {kind!r}; a TrainConfig is kind: bc (kind: gail is a GailTrainConfig)"
+            )
         return cls(**values)
 
 
@@ -493,7 +499,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="training.agent.trainer", description="Behavioural-cloning training."
     )
-    parser.add_argument("config", nargs="?", help="TrainConfig YAML (configs/train/*.yaml)")
+    parser.add_argument(
+        "config",
+        nargs="?",
+        help="TrainConfig YAML: configs/train/*.yaml, or an overlay in configs/experiments/",
+    )
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue this run directory")
     parser.add_argument("--steps", type=int, help="stop at this step instead of the config's")
     parser.add_argument(

@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from training.config_overlay import resolve_config
+
 KIND = "gail"
 """The `kind:` of a GAIL config YAML."""
 STRIDE_MODES = ("skip", "merge")
@@ -245,21 +247,21 @@ class GailTrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> GailTrainConfig:
-        """Returns the config of a YAML file."""
-        import yaml
+        """Returns the config of a YAML file, or of an overlay on one.
 
-        values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
-        if not isinstance(values, dict):
-            raise ValueError(f"{path}: need a mapping of GailTrainConfig fields")
+        An overlay names its base file (`base: ../train/bgra_small.yaml`, relative to the overlay) and
+        states only the keys that differ; a mapping such as `agent:` or `discriminator_overrides:` merges
+        key by key into the base's (`training.config_overlay.resolve_config`). A key that is not a
+        GailTrainConfig field, in the file or any of its bases, is an error naming it; so are a missing
+        base and a cycle of bases.
+        """
+        values = resolve_config(path, fields={*cls.__dataclass_fields__, "kind"}, owner=cls.__name__)
         return cls.from_dict(values, source=str(path))
 
 
 def config_kind(path: str | Path) -> str:
-    """Returns the `kind:` of a training YAML ("bc" when absent), for `playroom train` to dispatch on."""
-    import yaml
-
-    values = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
-    kind = values.get("kind", "bc") if isinstance(values, dict) else "bc"
+    """Returns the `kind:` of a training YAML or of its bases ("bc" when absent), for `playroom train`."""
+    kind = resolve_config(path).get("kind", "bc")
     if kind not in ("bc", KIND):
         raise ValueError(
             f"{path}: kind {kind!r}; allowed: bc (behavioural cloning), {KIND} (interactive GAIL)"

@@ -1,0 +1,74 @@
+# The research runs recorded in docs/experiments/, each hours on 2 CPU cores; included by the Makefile, whose
+# macros (`demos`, `stage`, `probes`) and variables (BIN, STAMP, DEMO_PROMPTS) they use. Their configs are the
+# overlays in configs/experiments/. `make help` lists them.
+
+.PHONY: ablation-table stage2-policy finetune-table finetune-long
+
+# The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
+# B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
+# then the same probe table for them and, played the same (batched) way, for the bundled policy itself; then
+# each arm paired with the bundled policy episode by episode (`playroom eval compare`).
+# ~2 h of training each on 2 cores; a run left by an interrupted call is resumed from its run directory.
+BUNDLED_STEP ?= 7500
+ABLATION_ARMS := bundled_small_b bundled_small_b_novis bundled_small_b_nolang
+ablation-table: $(STAMP) ## B, B(no vis.), B(no lang.) trained as the bundled B·A, probed and paired with it
+	$(call demos,runs/demos,300,11)
+	$(call demos,runs/demos2,500,12)
+	for arm in $(ABLATION_ARMS); do if test -f runs/$$arm/checkpoints/last; then src="--resume runs/$$arm"; \
+		else src=configs/experiments/$$arm.yaml; fi; OMP_NUM_THREADS=2 $(BIN)/playroom train $$src || exit 1; done
+	for arm in $(ABLATION_ARMS); do $(BIN)/playroom eval probes --solver \
+		runs/$$arm/checkpoints/step_$$(printf %08d $(BUNDLED_STEP)) --episodes 20 --seed 1 --json \
+		> runs/$$arm/probes.json || exit 1; done
+	$(BIN)/playroom eval probes --solver default --episodes 20 --seed 1 --json \
+		> runs/bundled_probes.json
+	for arm in $(ABLATION_ARMS); do $(BIN)/playroom eval compare runs/bundled_probes.json runs/$$arm/probes.json \
+		|| exit 1; done
+
+# A second BC stage on 1,500 fresh demonstrations from the bundled policy, then the probe table
+# (docs/experiments/stage2-bc.md: it lowered the held-out losses, not the probe rates, so it is measured, not
+# bundled). ~2 h on 2 cores.
+STAGE2_RUN := runs/stage2_small_ba
+STAGE2_STEP ?= $(shell sed -n 's/^steps: //p' configs/experiments/stage2_small_ba.yaml)
+stage2-policy: $(STAMP) ## a second BC stage on 1,500 fresh demonstrations, then its probe table
+	$(call demos,runs/demos3,300,14)
+	$(call demos,runs/demos4,300,15)
+	$(call demos,runs/demos5,900,22)
+	$(call demos,runs/demos_val,25,16)
+	OMP_NUM_THREADS=2 $(BIN)/playroom train configs/experiments/stage2_small_ba.yaml
+	$(BIN)/playroom eval probes --solver \
+		$(STAGE2_RUN)/checkpoints/step_$$(printf %08d $(STAGE2_STEP)) --episodes 20 --seed 1 --json > $(STAGE2_RUN)/probes.json
+
+# The equal wall-clock table (docs/experiments/interactive-15min.md): B·A, BG, BG·A, BGR·A, G·A, B·A + DAgger
+# and BGR·A with 4 rooms per actor each fine-tune the bundled policy for 15 minutes on 300 fresh
+# demonstrations, then play the probe tasks (~10 min each, batched). ~3 h on 2 cores.
+FINETUNE_ARMS := finetune_ba_small finetune_bg_small finetune_bga_small finetune_bgra_small finetune_ga_small \
+	finetune_dagger_small finetune_bgra4_small
+# $(call finetune,ARMS): trains each arm's config one after another on runs/demos3, then plays 20 episodes
+# a probe task (seed 1) with each arm's last checkpoint into runs/ARM/probes.json.
+define finetune
+	$(call demos,runs/demos3,300,14)
+	for arm in $(1); do OMP_NUM_THREADS=2 $(BIN)/playroom train \
+		configs/experiments/$$arm.yaml || exit 1; done
+	for arm in $(1); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
+		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) \
+		--episodes 20 --seed 1 --json > runs/$$arm/probes.json || exit 1; done
+endef
+finetune-table: $(STAMP) ## 15 minutes' fine-tuning per arm (B·A, BG, BG·A, BGR·A, G·A, DAgger, BGR·A x4), probed
+	$(call finetune,$(FINETUNE_ARMS))
+
+# The longer equal wall-clock arms (docs/experiments/interactive-50min.md): B·A, BGR·A, BGR·A with the reward
+# model's encoder started from the bundled policy, BGR·A with every setter replayed and the same with the
+# reward model unregularised fine-tune the bundled policy for 50 minutes each, one after the other, then play
+# 20 episodes a probe task each with probe seeds 1 and 2; each BGR·A arm is paired with B·A over both seeds
+# (`playroom eval compare --pair`). ~5.5 h on 2 cores.
+LONG_BGRA := finetune_bgra_small_50min finetune_bgra_small_50min_rminit finetune_bgra_small_50min_allreplay \
+	finetune_bgra_small_50min_allreplay_unreg
+LONG_ARMS := finetune_ba_small_50min $(LONG_BGRA)
+finetune-long: $(STAMP) ## 50 minutes per arm (B·A and four BGR·A variants), probed on 2 seeds, paired
+	$(call finetune,$(LONG_ARMS))
+	for arm in $(LONG_ARMS); do ckpt=runs/$$arm/checkpoints; test -d $$ckpt || ckpt=runs/$$arm/agent/checkpoints; \
+		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) \
+		--episodes 20 --seed 2 --json > runs/$$arm/probes_s2.json || exit 1; done
+	for arm in $(LONG_BGRA); do base=runs/finetune_ba_small_50min; $(BIN)/playroom eval compare \
+		$$base/probes.json runs/$$arm/probes.json --pair $$base/probes_s2.json runs/$$arm/probes_s2.json \
+		|| exit 1; done
