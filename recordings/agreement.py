@@ -32,8 +32,8 @@ Z_95 = 1.959964
 """Two-sided 95% normal quantile; the paper's "±" is a 95% CI of the mean."""
 
 # Appendix table "rater_agreement", row "Human", in percent (accuracy, balanced accuracy). The table's
-# columns read setter 87.56 / solver 91.88; the text of section 4 gives the same two numbers the other way
-# round (87.56 for solver episodes). We quote the table.
+# columns read setter 87.56 / solver 91.88; the text of section "Observational human evaluation" gives the
+# same two numbers the other way round (87.56 for solver episodes). We quote the table.
 PAPER_HUMAN_AGREEMENT = {
     "setter": {
         "accuracy": 87.56,

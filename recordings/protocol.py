@@ -56,8 +56,11 @@ MOVES = (
 # Why an episode ended.
 END_REASONS = ("success", "failure", "timeout", "abort", "crashed")
 
-# Zenoh key expressions; fill `{session}` with the session id. Actions flow client -> server, the rest
-# server -> clients and recorder. `KEY_ALL` subscribes to everything of one session.
+# Zenoh key expressions; fill `{session}` with the session id. The server publishes episode starts and
+# ends, utterances and task checks on theirs, for clients; a client's actions and words travel the other
+# way as requests on `recordings.live.KEY_CONTROL` (`Teleop`, `Say`), not on these keys. Nothing publishes
+# on `KEY_STEP`, `KEY_ACTION` or `KEY_RATING` now (the recorder is in the server), and `KEY_ALL`, which
+# subscribes to everything of one session, has no user in this repo.
 KEY_EPISODE_START = "playroom/{session}/episode/start"
 KEY_STEP = "playroom/{session}/step"
 KEY_ACTION = "playroom/{session}/action/{role}"
@@ -418,7 +421,8 @@ class EpisodeEnd:
 
 @dataclass(frozen=True, eq=False)
 class Rating:
-    """A rater judged one side of an episode (observational and interactive evaluation, paper section 4)."""
+    """A rater judged one side of an episode (paper, sections "Observational human evaluation" and
+    "Interactive Human Evaluation")."""
 
     episode_id: int
     """The episode rated."""

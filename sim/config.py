@@ -10,12 +10,15 @@ class SimConfig:
     """Settings of a Playroom simulation; presets are plain instances (see `FAST_PHYSICS`)."""
 
     control_hz: int = 30
-    """Observation steps per second: the paper's data rate (appendix "Playroom Environment Description")."""
+    """Observation steps per second: the paper's data rate (appendix "GAIL Data Processing": "The original
+    data was recorded at 30 frames per second")."""
     substeps: int = 8
     """Physics steps per observation step; the physics timestep is 1 / (control_hz * substeps) (4.17 ms)."""
     action_repeat: int = 1
     """Observation steps each `PlayroomEnv.step` action is held for. The paper's agent acts at 15 Hz
-    with GAIL (repeat 2, section "Action Representation"); demonstrations are recorded at 30 Hz."""
+    (section "Action Representation"), each action repeated for two steps when trained with GAIL
+    (appendices "Outputs", "GAIL Data Processing"; its BC-only agents did better at 30 Hz); demonstrations
+    are recorded at 30 Hz."""
     view_size: tuple[int, int] = (96, 72)
     """(width, height) of each avatar's first-person RGB observation (paper: 96x72)."""
     viewer_size: tuple[int, int] | None = None

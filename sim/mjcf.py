@@ -138,7 +138,7 @@ def build_mjcf(spec: RoomSpec, options: BuildOptions) -> str:
         f'<option timestep="{f(options.timestep_s)}" integrator="implicitfast" cone="pyramidal"/>'
         "<visual>"
         f'<global offwidth="{options.max_view_width}" offheight="{options.max_view_height}"/>'
-        # Speed on a software rasterizer: no shadows, no MSAA, coarse tessellation (see DEVELOPERS.md).
+        # Speed on a software rasterizer: no shadows, no MSAA, coarse tessellation (docs/sim.md, "Rendering").
         '<quality shadowsize="0" offsamples="0" numslices="8" numstacks="4" numquads="1"/>'
         '<headlight ambient="0.45 0.45 0.45" diffuse="0.45 0.45 0.45" specular="0.05 0.05 0.05"/>'
         # Clip planes are in units of the model extent, fixed here at 10 m: near 2 cm, far 60 m.

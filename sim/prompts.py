@@ -3,7 +3,14 @@
 Paper, appendix "Detailed Instructions": each episode's cue is a prompt ("Ask the other player to lift
 something") and, in a subset of episodes, a modifier ("Try to refer to objects by colour"); the table "Numbers
 of human demonstration episodes recorded for each combination of prompt and modifier" gives how often each
-combination was played, which we use as sampling weights.
+combination was played, which we use as sampling weights. The 18 prompts are the 17 of its table "Prompts
+used in language games" and "do two things in a row", which only the episode table lists (its full text is
+ours); the main text speaks of 24 base prompts, which the appendix does not list.
+
+Those weights give the paper's distribution only over all 49 combinations (`judgeable_only=False`, as for
+a human setter). By default `sample_prompt` draws among the 12 prompts a program can judge, so it draws
+the paper's per-combination counts renormalised over those 12, which hold 79% of the table's episodes:
+not the distribution the paper's setters saw.
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ def _rows(name: str) -> list[list[str]]:
 
 
 PROMPTS: dict[str, str] = {name: text for name, text in _rows("prompts.tsv")}
-"""Prompt name -> full text the setter reads, in the paper's table order (18)."""
+"""Prompt name -> full text the setter reads (18): the paper's table order, then "do two things in a row"."""
 MODIFIERS: dict[str, str] = {name: text for name, text in _rows("modifiers.tsv")}
 """Modifier name -> full text (10)."""
 EPISODES: tuple[tuple[str, str | None, int], ...] = tuple(
@@ -126,7 +133,9 @@ def combinations(judgeable_only: bool = False) -> tuple[tuple[str, str | None, i
 def sample_prompt(
     rng: np.random.Generator, judgeable_only: bool = True, prompts: tuple[str, ...] | None = None
 ) -> PromptChoice:
-    """Returns a cue drawn with the paper's episode counts as weights (renormalised over what is allowed)."""
+    """Returns a cue drawn with the paper's per-combination episode counts as weights, renormalised over what
+    is allowed: by default the 12 judgeable prompts (79% of the paper's episodes), so the paper's distribution
+    only with `judgeable_only=False` and no `prompts`."""
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"rng: {type(rng).__name__}; expected a numpy.random.Generator")
     if prompts is not None:

@@ -1,5 +1,11 @@
 """Draws a random `RoomSpec` with the paper's randomisation (appendix "Randomisation").
 
+The appendix gives the room's shape and size, the counts of shelves, furniture and small objects, and that
+furniture stands against the walls; the rest is ours: the counts of doors (1-2) and windows (0-3), the
+sizes and heights of doors, windows and shelves, the clearances, and which surfaces hold the second group
+of small objects (the appendix says "on top of furniture items"; here also the insides of containers and
+the shelves).
+
 All randomness flows through one `np.random.Generator`, so `sample_room(seed)` is a pure function of the
 seed. Placement is by rejection: a room whose items cannot all be placed is redrawn from the same
 generator, which keeps the result deterministic. Every footprint is an axis-aligned rectangle (walls are
@@ -266,7 +272,7 @@ def _try_room(
             wall_use[wall].append((off - width / 2, off + width / 2, bottom, bottom + height))
 
     shelf_boxes: list[tuple[Rect, float, float]] = []
-    shelf_count = int(rng.integers(0, 9))  # shelves on walls: 0-8 (paper)
+    shelf_count = int(rng.integers(0, 9))  # shelves on walls: 0-8 (paper); their widths and heights are ours
     for _ in range(shelf_count):
         for _attempt in range(20):
             wall = int(rng.integers(6))
@@ -324,7 +330,9 @@ def _try_room(
     if not supports:
         return None
     placed_on: dict[str, list[tuple[float, float, float]]] = {}
-    for _ in range(int(rng.integers(2, 7))):  # on furniture and shelves: 2-6 (paper)
+    # 2-6: the paper's count of objects "on top of furniture items"; also using container insides and the
+    # shelves as supports is ours.
+    for _ in range(int(rng.integers(2, 7))):
         type_, colour, size = draw_looks()
         radius = _radius(type_, size)
         for _attempt in range(50):

@@ -1,15 +1,16 @@
 """The setter's sentence templates per instruction kind, shared by `sim.phrasing.render` and `parse`.
 
 Slots: {X} the target, {Y} the reference, {L} the row members, {P} a position phrase ("behind me"). The first
-template of each kind is the probe task's own phrasing (paper, appendix "Scripted Probe Tasks"); the rest are
-variations in the spirit of the human instructions. Parse reads the render templates first, then the
-parse-only ones (phrasings humans use that we do not render). Every template word must be a vocabulary word
-(tests check this).
+template of each probe kind (go, lift, position, colour, existence, count) is the probe task's own phrasing
+(paper, appendix "Scripted Probe Tasks"); the other kinds' templates and the rest are ours, variations in
+the spirit of the human instructions. Parse reads the render templates first, then the parse-only ones
+(phrasings humans use that we do not render). Every template word must be a vocabulary word (tests check
+this).
 """
 
 from __future__ import annotations
 
-# The first template of each kind is the probe task's own phrasing (paper, "Scripted Probe Tasks").
+# The first template of each probe kind is the probe task's own phrasing (paper, "Scripted Probe Tasks").
 TEMPLATES: dict[str, tuple[str, ...]] = {
     "go": (
         "go near {X}",

@@ -1,4 +1,4 @@
-"""The dependency direction of DEVELOPERS.md, checked two ways: import-linter and a fresh interpreter."""
+"""README.md's dependency direction ("Layout"), checked two ways: import-linter and a fresh interpreter."""
 
 from __future__ import annotations
 

@@ -211,8 +211,9 @@ def play_probes(jobs: Sequence[ProbeJob], batch: int = BATCH, on_result=None) ->
     A trained solver steps every live episode in one batched forward (`training.agent.policy.act_batch`);
     a finished episode's world takes the next job at once, so the batch stays full. Each episode samples
     from its own generator, so its result is the one `play_probe` gives up to the float error of a batched
-    forward (a sample flips only where a draw falls within it of a category boundary; measured: README).
-    Other solvers play one episode at a time. `on_result` is called with each result as it comes.
+    forward (a sample flips only where a draw falls within it of a category boundary; measured:
+    docs/experiments/bundled-policy.md). Other solvers play one episode at a time. `on_result` is called
+    with each result as it comes.
     """
     if batch < 1:
         raise ValueError(f"--batch {batch}; need at least 1")

@@ -1,9 +1,11 @@
 """`playroom eval sessions DIR`: interactive-evaluation success by prompt category, with 95% intervals.
 
 The paper's interactive human evaluation (section "Interactive Human Evaluation") reports, per agent, the
-share of episodes the human setter judged successful, by prompt. Here every recorded episode counts once,
-judged by (in order) its solver ratings' majority, the live setter's verdict, or the task check; episodes
-nobody judged are counted as unjudged. Episodes are grouped by the solver that played and by the prompt
+share of live episodes that human raters, annotating the solver side offline, judged successful, for
+instruction-following and question-answering tasks; grouping by prompt category is ours (the paper breaks
+its observational evaluation down by prompt). Here every recorded episode counts once, judged by (in
+order) its solver ratings' majority, the live setter's verdict, or the task check; episodes nobody judged
+are counted as unjudged. Episodes are grouped by the solver that played and by the prompt
 category of `sim.prompts.PROMPTS` (the header's prompt is its name or the full text shown to the setter).
 """
 

@@ -7,7 +7,8 @@ Four numbers over a set of episodes, each computed from what the setter said and
   colour is said (the paper: "how often a colour adjective with an object name is found in the room").
   Colours are canonicalised through `sim.lexicon.COLOUR_WORDS` as the appendix says ("turquoise" -> blue).
 - `mean_utterance_words`: words per utterance, after the paper's text preprocessing (`sim.language`).
-- `mean_utterances_per_episode`: setter utterances per episode (the paper's humans: exactly 1).
+- `mean_utterances_per_episode`: setter utterances per episode (the paper's human row is 1 by construction:
+  its table kept only human episodes with one instruction).
 - `unigram_entropy_bits`: the entropy of the pooled 1-gram distribution of the setter's words, in bits.
 
 `setter_metrics(episodes)` takes `SetterEpisode`s; `from_recording` and `from_transcript` build them from a

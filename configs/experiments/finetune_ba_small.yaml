@@ -5,8 +5,8 @@
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_ba_small.yaml
 # then: playroom eval probes --solver RUN/checkpoints/last-step --episodes 20 --seed 1 --json
-# Deviation (CPU): fine-tuning instead of training from scratch (the paper trains every agent from scratch
-# for ~1e9 frames); the bundled run's BC batch 8 = the GAIL learner's 2 x B.
+# Deviation (CPU): fine-tuning instead of training from scratch (the paper trains every agent from scratch,
+# with 2,000 online actors, appendix "Actors"); the bundled run's BC batch 8 = the GAIL learner's 2 x B.
 base: ../train/bundled_small_ba.yaml
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
 out: runs/finetune_ba_small

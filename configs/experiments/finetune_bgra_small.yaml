@@ -6,8 +6,8 @@
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_bgra_small.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json
-# Deviation (CPU): fine-tuning instead of training from scratch (the paper trains every agent from scratch
-# for ~1e9 frames); no probe actor during training.
+# Deviation (CPU): fine-tuning instead of training from scratch (the paper trains every agent from scratch,
+# with 2,000 online actors, appendix "Actors"); no probe actor during training.
 # Pinned to the settings this arm was measured with, before issue 29 made the paper's the defaults:
 # a 30 Hz agent (action_repeat 1), one V-trace ratio for the whole action (vtrace_ratios joint), and the
 # reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false).

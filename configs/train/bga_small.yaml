@@ -2,8 +2,8 @@
 # discriminator (paper table "Agent Nomenclature").
 # Record demonstrations first: playroom generate --episodes 100 --out runs/demos --workers 2
 # then: playroom train configs/train/bga_small.yaml   (resume: playroom train --resume RUN; a cluster: --ray-address)
-# Deviations for 2 CPU cores (paper values in appendix "Reinforcement Learning"): B = 4 (paper 192),
-# 30 s interactive episodes (paper 120 s), 2 online actors (paper 2,000 x 4 environments).
+# Deviations for 2 CPU cores: B = 4 (paper 192, appendix "Reinforcement Learning"), 30 s interactive
+# episodes (paper 120 s), 2 online actors (paper 2,000 x 4 environments, appendix "Actors").
 # The paper's settings (issue 29): the agent acts at 15 Hz, each action held 2 steps, on demonstrations
 # strided by skipping every other step (appendix "GAIL Data Processing"); V-trace ratios per policy head
 # (appendix "Reinforcement Learning"); the reward model's buffer e_{t-16} ... e_t reaches back across

@@ -1,9 +1,13 @@
 """`AgentConfig`: the sizes of the paper's agent and the weights of its losses; presets are plain instances.
 
-Paper, section "Agent Architecture" and appendices "Agent Architecture" / "Agent Training". `paper` is the
-appendix exactly; `small` trains on two CPU cores; `tiny` is for tests. All three go through one code path
-(`training.agent.modeling.Agent`): they differ only in numbers. The YAML files under `configs/agent/` are
-these presets written out (`AgentConfig.to_dict`); regenerate them with
+Paper, section "Agent Architecture" and appendices "Agent Architecture" / "Agent Training". `paper` has
+every size the appendix gives; where it gives none the value is ours: the Language Matching classifier's
+width (`aux_hidden`, the appendix sizes only the Object-in-View MLP), which earlier action components each
+head reads (`training.agent.heads`), relative positions on the keys only, clipped at
+`max_relative_distance`, and the pre-norm layers (`training.agent.modeling`). The paper gives no parameter
+count (`paper` has 35.8M here). `small` trains on two CPU cores; `tiny` is for tests. All three go through
+one code path (`training.agent.modeling.Agent`): they differ only in numbers. The YAML files under
+`configs/agent/` are these presets written out (`AgentConfig.to_dict`); regenerate them with
 `python -m training.agent.configuration configs/agent` (a test checks that they agree).
 
 No torch here: the `playroom` parser may import this module.
@@ -35,7 +39,9 @@ class AgentConfig:
     """Ids per text input, prompt and other player's text alike (paper: "a set length of 16")."""
     step_features: int = 3
     """Log-step features given to the no-op policies: log(1 + steps since the last look, key and language
-    op) (appendix "Miscellaneous Features")."""
+    op). After appendix "Miscellaneous Features", whose counters are steps since the last non-no-op target
+    and since the agent last decided to act, the latter as log(steps); one counter per decision and
+    log(1 + steps) (defined at 0) are ours."""
 
     # ----------------------------------------------------------------------------------------------- vision
     stem_stride: int = 1
@@ -59,7 +65,8 @@ class AgentConfig:
     mmt_mlp: int = 512
     """Hidden units of each transformer MLP (paper: "size 512 embeddings and MLP layers")."""
     max_relative_distance: int = 64
-    """Relative positions (Shaw et al. 2018) are clipped to +-this; 64 >= 65 tokens - 1 leaves none clipped."""
+    """Relative positions (Shaw et al. 2018, which the paper cites) are clipped to +-this; 64 >= 65 tokens - 1
+    leaves none clipped (ours: the paper gives no clipping distance)."""
     cls_tokens: int = 2
     """Learned CLS-like output tokens (paper: two)."""
 
@@ -77,7 +84,8 @@ class AgentConfig:
     look_lstm: int = 100
     """Units of the look head's LSTM over levels (paper: 100)."""
     aux_hidden: int = 512
-    """Hidden units of the Language Matching classifier and of the Object-in-View MLP (paper: 512)."""
+    """Hidden units of the Language Matching classifier and of the Object-in-View MLP (paper: 512 for the
+    Object-in-View MLP; it gives no size for the agent's LM classifier, so 512 there is ours)."""
 
     # ------------------------------------------------------------------------------------------------ losses
     language_weight: float = 50.0
@@ -225,7 +233,8 @@ class AgentConfig:
 
 
 PAPER = AgentConfig()
-"""The appendix's agent: ResNet 16-32-64-128-256, 8x8 MMT at 512, 2x512 LSTM, 512-unit heads."""
+"""The appendix's sizes: ResNet 16-32-64-128-256, 8x8 MMT at 512, 2x512 LSTM, 512-unit heads (the rest ours,
+see the module docstring)."""
 
 SMALL = AgentConfig(
     stem_stride=2,

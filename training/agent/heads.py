@@ -1,16 +1,19 @@
 """The agent's policy heads: no-ops, look, move, grab, language (tied to the word embedding) and value.
 
 Paper, section "Action Representation" and appendix "Outputs". One step's action factorises
-autoregressively (each component conditioned on the core output and on the components chosen before it):
+autoregressively (each component conditioned on the core output and on components chosen before it):
 
     look no-op -> look (5 levels, each conditioned on the previous) -> key no-op -> move -> grab
     -> language no-op -> word
 
 "Key" is the paper's keyboard: the move keys and grab; its no-op and the look's no-op together are the
 appendix's motor no-op policy. The no-op heads also read the log-step features; the word head reads the
-paper's two bits (the language decision and whether the agent has spoken this episode). Every component
-is always computed (paper: "the motor and language policies always sampled actions"); a no-op vetoes it,
-so its log-probability counts only where its no-op head chose to act.
+paper's two bits (the language decision and whether the agent has "already acted in the episode", read as
+spoken). Which earlier components each head reads is ours (`PolicyHeads.__init__`: the look and its no-op
+feed the key heads, the move feeds grab, all motor choices feed the language no-op, and the word reads only
+the two bits): the paper says the policy is autoregressive and names each head's other inputs, but not that
+wiring. Every component is always computed (paper: "the motor and language policies always sampled
+actions"); a no-op vetoes it, so its log-probability counts only where its no-op head chose to act.
 
 `PolicyHeads.run` is the one code path for both uses: given actions it scores them (teacher forcing, for
 BC); without, it samples them from a `torch.Generator`, or from one generator per batch row (`Generators`:
@@ -246,8 +249,10 @@ def action_log_prob(output: HeadOutput) -> torch.Tensor:
     """Returns float (B, T): log pi(a_t | s_t) of the whole factorised action, summed over its components.
 
     The no-ops, move, grab, every look level and the word (the look's levels are already summed in
-    `log_prob["look"]`); a component vetoed by its no-op adds nothing, as it was not acted on. This is the
-    behaviour and target log-probability of V-trace (appendix "Reinforcement Learning").
+    `log_prob["look"]`); a component vetoed by its no-op adds nothing, as it was not acted on. It gives
+    V-trace one importance ratio for the whole action (`vtrace_ratios: joint`, ours); the paper's ratios are
+    per policy head, movement and language (appendix "Reinforcement Learning"), whose log-probabilities
+    `training.rl.interactive.head_log_probs` gives and which multiply to this one.
     """
     return sum(output.log_prob[name] for name in ACTION_COMPONENTS)
 

@@ -5,10 +5,12 @@ One rule for training and acting, so that a trained agent sees at play time what
 - Text buffers (paper, "Perception and Language": "Language input is buffered so that all past tokens up
   to a buffer length are observed at once"): the other player's text input holds the last 16 words heard
   in the episode, oldest first, padded with PAD at the end (`TextBuffer`).
-- Log-step features (appendix "Miscellaneous Features"): for the look, key (move and grab) and language
-  decisions, log(1 + steps since that decision last acted), counted from the episode start
-  (`steps_since_op`).
-- `spoke`: whether the agent has emitted a word earlier in the episode (appendix "Language Policy").
+- Log-step features (after appendix "Miscellaneous Features"): for the look, key (move and grab) and
+  language decisions, log(1 + steps since that decision last acted), counted from the episode start
+  (`steps_since_op`). The appendix counts steps since the last non-no-op target and since the agent last
+  decided to act, the latter as log(steps); one counter per decision and the 1 + are ours.
+- `spoke`: whether the agent has emitted a word earlier in the episode (appendix "Language Policy": a bit
+  for "whether the agent had already acted in the episode", read as spoken).
 
 Layout is batch-major: every tensor is (B, T, ...), as the trainer stacks (T, ...) unrolls.
 """

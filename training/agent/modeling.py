@@ -7,6 +7,11 @@ Paper, section "Agent Architecture" and appendix "Agent Architecture" (sizes of 
     + 2 learned CLS tokens -> 8-layer 8-head transformer, relative positions -> [CLS1, CLS2, mean] (1536)
     -> 2-layer LSTM 512 -> core = [h1, h2, LSTM input] (2560) -> heads (`training.agent.heads`)
 
+Ours where the appendix says no more: relative positions as learned key embeddings only (the appendix
+names "relative position encoding", Shaw et al. 2018; `RelativeSelfAttention`), pre-norm layers with a
+final LayerNorm, the LSTM's "1024-dimensional" output read as both layers' h, and the Language Matching
+classifier's single hidden layer of `aux_hidden` units (the appendix: "a simple MLP classifier head").
+
 Layout is batch-major: inputs are (B, T, ...) (`training.agent.inputs.AgentInputs`). `first` resets the
 memory inside an unroll, before the step it marks. PAD text tokens are masked out of attention and of the
 mean-pool; the CLS tokens are never masked, so no attention row is empty.
@@ -92,7 +97,7 @@ class ResNet(nn.Module):
 class RelativeSelfAttention(nn.Module):
     """Multi-head self-attention with learned relative-position key embeddings (Shaw et al. 2018):
     logit_ij = q_i . (k_j + a_clip(j - i)) / sqrt(d_head). (Shaw et al. also add them to the values; they
-    report the keys carry the effect, and we keep the cheaper half.)"""
+    report the keys carry the effect, and we keep the cheaper half: ours, the paper does not say which.)"""
 
     def __init__(self, d_model: int, heads: int, max_distance: int) -> None:
         super().__init__()

@@ -12,7 +12,7 @@ Sources:
   `SHARD_EPISODES` episodes (`DIR/shard-0000.npz`, ...) so a run resumes, and example `i` is a pure function
   of `(seed, i)`.
 - `examples_from_recordings`: recorded episodes, labelled by the majority of their ratings when rated
-  (ties unsuccessful, appendix "Human Annotations") and else by the recorded task check.
+  (ties unsuccessful, section "Observational human evaluation") and else by the recorded task check.
 """
 
 from __future__ import annotations
@@ -351,9 +351,10 @@ def load_examples(paths: Iterable[str | Path]) -> Examples:
 def recorded_label(episode) -> tuple[bool | None, int | None]:
     """Returns (label, success step) of a recorded episode for the solver.
 
-    The majority of its solver ratings when rated (each rater's latest; ties unsuccessful, as the paper's
-    appendix "Human Annotations"; `recordings.agreement.majority`) with the median marked step, else the
-    setter's verdict (a person's, live), else the recorded task check; (None, None) when nothing judged it.
+    The majority of its solver ratings when rated (each rater's latest; ties unsuccessful, as in the paper's
+    section "Observational human evaluation"; `recordings.agreement.majority`) with the median marked step,
+    else the setter's verdict (a person's, live), else the recorded task check; (None, None) when nothing
+    judged it.
     """
     from recordings.agreement import labels_by_item, majority
 

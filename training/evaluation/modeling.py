@@ -310,10 +310,10 @@ class EvalEnsemble(nn.Module):
     """Members of one config, trained from different seeds; their success probabilities are averaged.
 
     A deviation from the appendix's single model: five single `small` runs on the same data scored
-    0.816-0.846 balanced accuracy on the same 525 held-out episodes (README "Judging agents"), a spread as
-    large as the gap to the 85% goal; five averaged scored 0.862 on 350 of them, above each member. With vision
-    "agent" the frozen ResNet (the same in every member; each member's copy is saved) encodes the frames
-    once.
+    0.816-0.846 balanced accuracy on the same 525 held-out episodes (docs/experiments/evaluation-model.md),
+    a spread as large as the gap to the 85% goal; five averaged scored 0.862 on 350 of them, above each
+    member. With vision "agent" the frozen ResNet (the same in every member; each member's copy is saved)
+    encodes the frames once.
     """
 
     def __init__(self, config: EvalModelConfig, members: int) -> None:

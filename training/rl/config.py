@@ -118,7 +118,7 @@ class GailTrainConfig:
     """Interactive plus setter-replay actors."""
     actor_envs: int = 1
     """Rooms each online actor plays side by side, its agent steps batched (`ActorConfig.envs`; the paper's
-    actor plays one)."""
+    online actors play 4 each, appendix "Actors")."""
     dataset_actors: int = 1
     """Actors that cut demonstration unrolls into BC and reward-model batches."""
     probe_every: int = 0

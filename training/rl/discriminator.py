@@ -11,6 +11,11 @@ sees: the first-person RGB, the setter's words (the solver's text buffer) and th
     -> 2-layer 4-head temporal transformer, relative positions -> mean-pool -> MLP (hidden 256) -> logit D_t
     loss L_LM + alpha L_GAIL, alpha = 0.01; reward r_t = -ln(1 - D_t) = softplus(logit_t)
 
+Ours where the appendix gives no number: the MMT's depth, heads and MLP width (taken from the agent's MMT,
+which the appendix points to), the temporal transformer's MLP width (its embedding width, 256), the
+linear map of e_t to 256, and the agent's layers (`training.agent.modeling.TransformerLayer`: pre-norm,
+relative positions as key embeddings only).
+
 Appendix "Buffered Memory": on an agent that already acts on every other frame
 (`GailTrainConfig.action_repeat`), 16 agent steps back is "32 real time frames or about 1 second of
 history". At 30 Hz (`action_repeat: 1`) the same buffer spans half a second.
@@ -209,8 +214,8 @@ DISCRIMINATOR_PRESETS: dict[str, DiscriminatorConfig] = {
         head_hidden=32,
     ),
 }
-"""`paper` is the appendix; `small` matches the agent's `small` encoder sizes for 2 CPU cores (e_t is 384-d,
-not 768); `tiny` is for tests."""
+"""`paper` has every size the appendix gives, and ours where it gives none (module docstring); `small` matches
+the agent's `small` encoder sizes for 2 CPU cores (e_t is 384-d, not 768); `tiny` is for tests."""
 
 
 class DiscInputs(NamedTuple):
@@ -525,7 +530,8 @@ def load_discriminator(directory: str | Path) -> Discriminator:
 
 ENCODER_PREFIXES = ("resnet.", "embedding.", "cls", "layers.", "norm.")
 """The discriminator's parameters that have the agent's names and roles: ResNet, word embedding, CLS tokens
-and MMT (the paper's discriminator has "the same kinds of encoders" as the agent)."""
+and MMT (the paper's discriminator encodes the agent's inputs "with similar encoders (ResNet, text embedder,
+and Multi-Modal Transformer)", figure "GAIL Discriminator Architecture")."""
 
 
 def init_from_policy(model: Discriminator, directory: str | Path) -> list[str]:
@@ -535,7 +541,7 @@ def init_from_policy(model: Discriminator, directory: str | Path) -> list[str]:
 
     Beyond the paper, whose reward model starts untrained; tried because in a CPU's few hundred
     reward-model steps an untrained one barely separates demonstrations from a BC policy's play. Measured
-    (README "Interactive training"): in 50 minutes it separated no sooner. The copy is a start, not a
+    (docs/experiments/interactive-50min.md): in 50 minutes it separated no sooner. The copy is a start, not a
     share: the two models train apart from there. Every encoder parameter must match by name and shape, or
     a ValueError names those that do not (the discriminator's MMT sizes, e.g. `mmt_mlp`, must be the
     agent's)."""

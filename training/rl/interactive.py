@@ -1,11 +1,12 @@
 """Interactive training: the agent as setter and solver in one room, setter replay, and the two learner steps.
 
 Paper, section "Interactive Training" and appendices "GAIL and Interactive Training" / "Distributed Training
-Infrastructure". One model is instantiated twice in a room: as the setter (with a prompt drawn with the
-paper's weights) and as the solver. With setter replay the room and the setter's actions come step by step
-from a recorded demonstration instead. Only the solver's trajectory is kept: the reward model scores it
-(reward r_t = -ln(1 - D_t) of observation t) and the agent learns from it by V-trace, each policy head
-with its own importance ratios (`POLICY_HEADS`, `LearnerConfig.vtrace_ratios`).
+Infrastructure". One model is instantiated twice in a room: as the setter (with a prompt drawn among the 12
+judgeable ones, weighted by the paper's per-combination episode counts: `sim.prompts.sample_prompt`) and as
+the solver. With setter replay the room and the setter's actions come step by step from a recorded
+demonstration instead. Only the solver's trajectory is kept: the reward model scores it (reward
+r_t = -ln(1 - D_t) of observation t) and the agent learns from it by V-trace, each policy head with its
+own importance ratios (`POLICY_HEADS`, `LearnerConfig.vtrace_ratios`).
 
 The agent acts at 15 Hz as the paper's GAIL agent does (`ActorConfig.action_repeat`, appendix "GAIL Data
 Processing"): one agent step holds its action for `action_repeat` observation steps of the world, by the
@@ -115,7 +116,8 @@ class ActorConfig:
     envs: int = 1
     """Rooms the actor plays side by side: every agent step of all of them (solvers and agent setters) is
     one batched forward (`training.agent.policy.step_batch`), and each T steps give `envs` unrolls.
-    Batch-1 inference is most of an actor's step on a CPU; one room is the paper's actor."""
+    Batch-1 inference is most of an actor's step on a CPU. The paper's online actors play 4 environments
+    each (appendix "Actors")."""
     action_repeat: int = 2
     """Observation steps each agent step's action is held for (solver and agent setter): 2 is the paper's
     15 Hz (appendix "GAIL Data Processing"); 1 acts every step. `unroll` counts agent steps,
