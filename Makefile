@@ -48,10 +48,14 @@ bench: $(STAMP) ## simulation benchmark, as JSON
 catalogue: $(STAMP) ## a contact sheet of every object and piece of furniture: out/catalogue.png
 	$(BIN)/playroom sim catalogue --out out/catalogue.png
 
-# Shared by the recipes below and by experiments.mk.
+# Shared by the recipes below and by experiments.mk. Generation uses every core (episode i is a function of
+# the seed and i, so the worker count changes nothing but the speed); training uses CUDA when torch sees
+# one (`TrainConfig.device: auto`), so on a GPU machine `make bundled-policy` is the same recipe, faster.
+WORKERS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_PROMPTS := go lift "position object" "question about colour" "question about existence" count
 # $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games (resumable).
-demos = $(BIN)/playroom generate --episodes $(2) --out $(1) --workers 2 --seed $(3) --prompts $(DEMO_PROMPTS)
+demos = $(BIN)/playroom generate --episodes $(2) --out $(1) --workers $(WORKERS) --seed $(3) \
+	--prompts $(DEMO_PROMPTS)
 # $(call stage,CONFIG,RUN): trains a config to its end, resuming RUN if a call was interrupted.
 stage = test -f $(2)/FINISHED || { if test -f $(2)/checkpoints/last; then src="--resume $(2)"; \
 	else src=$(1); fi; OMP_NUM_THREADS=2 $(BIN)/playroom train $$src && touch $(2)/FINISHED; }
