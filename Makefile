@@ -65,22 +65,18 @@ probes = test -s $(1)/probes_$(3).json || $(BIN)/playroom eval probes --solver \
 
 # Reproduces the bundled solver end to end (docs/experiments/bundled-policy.md), resuming wherever an
 # interrupted call stopped (generation skips finished episodes, training resumes from its last checkpoint, a
-# finished stage or probe file is not redone). Stage 1: 800 demonstrations (seeds 11, 12), `small` B·A BC
-# for 7,500 steps (`bundled_small_ba.yaml`, ~4 h on 2 cores). Stage 2: 2,000 fresh demonstrations (seed 31;
-# 40 held out, seed 32) and 60 minutes of B·A with the referent loss and carried memory from stage 1
-# (`bundled_small_ba_r.yaml`). Then the probe table (fixed wording, seeds 1-3; the orange-duck variant),
-# and the checkpoint is copied into training/policies/default with its provenance.
-STAGE1_RUN := runs/bundled_small_ba_v2
-BUNDLED_RUN := runs/bundled_small_ba_r
-bundled-policy: $(STAMP) ## rebuild the bundled solver (two BC stages, probes, bundling; hours)
+# finished stage or probe file is not redone): 800 demonstrations (seeds 11, 12), `small` B·A BC for 7,500
+# steps (`bundled_small_ba.yaml`, ~4 h on 2 cores), the probe table (fixed wording, seeds 1 and 2; the
+# paraphrased wording and the orange-duck variant, seed 1), then the checkpoint is copied into
+# training/policies/default with its provenance. Demonstrations regenerated with today's scripted solver and
+# sampler differ from those the bundled weights saw (docs/experiments/solver-competence.md).
+BUNDLED_RUN := runs/bundled_small_ba_v2
+bundled-policy: $(STAMP) ## rebuild the bundled solver (demonstrations, BC, probes, bundling; hours)
 	$(call demos,runs/demos,300,11)
 	$(call demos,runs/demos2,500,12)
-	$(call stage,configs/train/bundled_small_ba.yaml,$(STAGE1_RUN))
-	$(call demos,runs/demos_r,2000,31)
-	$(call demos,runs/demos_rval,40,32)
-	$(call stage,configs/train/bundled_small_ba_r.yaml,$(BUNDLED_RUN))
-	for s in 1 2 3; do $(call probes,$(BUNDLED_RUN),$$s,s$$s,) || exit 1; done
-	for s in 1 2 3; do $(call probes,$(BUNDLED_RUN),$$s,varied_s$$s,--wording varied) || exit 1; done
+	$(call stage,configs/train/bundled_small_ba.yaml,$(BUNDLED_RUN))
+	for s in 1 2; do $(call probes,$(BUNDLED_RUN),$$s,s$$s,) || exit 1; done
+	$(call probes,$(BUNDLED_RUN),1,varied_s1,--wording varied)
 	$(call probes,$(BUNDLED_RUN),1,orange_duck_s1,--held-out 'orange:rubber duck')
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/$$(cat $(BUNDLED_RUN)/checkpoints/last) \
 		--probes $(BUNDLED_RUN)/probes_s1.json

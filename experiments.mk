@@ -2,7 +2,7 @@
 # macros (`demos`, `stage`, `probes`) and variables (BIN, STAMP, DEMO_PROMPTS) they use. Their configs are the
 # overlays in configs/experiments/. `make help` lists them.
 
-.PHONY: ablation-table stage2-policy finetune-table finetune-long
+.PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -72,3 +72,16 @@ finetune-long: $(STAMP) ## 50 minutes per arm (B·A and four BGR·A variants), p
 	for arm in $(LONG_BGRA); do base=runs/finetune_ba_small_50min; $(BIN)/playroom eval compare \
 		$$base/probes.json runs/$$arm/probes.json --pair $$base/probes_s2.json runs/$$arm/probes_s2.json \
 		|| exit 1; done
+
+# A second BC stage on the bundled solver's first stage (docs/experiments/solver-competence.md): 2,000 fresh
+# demonstrations (seed 31; 40 held out, seed 32) and 60 minutes of B·A with the referent loss and carried
+# memory (`configs/experiments/bundled_small_ba_r.yaml`), then its probes (seeds 1 and 2) paired with its
+# parent's. Resumes an interrupted call. ~4 h for the parent (skipped when `make bundled-policy` ran) + ~2 h.
+STAGE2R_RUN := runs/bundled_small_ba_r
+stage2r-policy: bundled-policy ## 2,000 more demonstrations, referent loss, carried memory; probed, paired
+	$(call demos,runs/demos_r,2000,31)
+	$(call demos,runs/demos_rval,40,32)
+	$(call stage,configs/experiments/bundled_small_ba_r.yaml,$(STAGE2R_RUN))
+	for s in 1 2; do $(call probes,$(STAGE2R_RUN),$$s,s$$s,) || exit 1; done
+	$(BIN)/playroom eval compare $(BUNDLED_RUN)/probes_s1.json $(STAGE2R_RUN)/probes_s1.json \
+		--pair $(BUNDLED_RUN)/probes_s2.json $(STAGE2R_RUN)/probes_s2.json
