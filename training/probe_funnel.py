@@ -51,24 +51,8 @@ QUESTION_STAGES = ("no_answer", "wrong_kind", "wrong_answer", "success")
 """Every stage of the questions, in funnel order."""
 STAGES: dict[str, tuple[str, ...]] = {
     "go": ("never_saw", "not_approached", "success"),
-    "lift": (
-        "never_saw",
-        "not_approached",
-        "not_aimed",
-        "not_grabbed",
-        "grabbed_wrong",
-        "not_lifted",
-        "success",
-    ),
-    "position": (
-        "never_saw",
-        "not_approached",
-        "not_aimed",
-        "not_grabbed",
-        "grabbed_wrong",
-        "not_placed",
-        "success",
-    ),
+    "lift": tuple(s for s in MOTOR_STAGES if s != "not_placed"),
+    "position": tuple(s for s in MOTOR_STAGES if s != "not_lifted"),
     "colour": QUESTION_STAGES,
     "existence": QUESTION_STAGES,
     "count": QUESTION_STAGES,
