@@ -390,16 +390,13 @@ def _stored_memory(agent: Agent, unrolls: int, checkpoint: Path | None) -> Agent
 
 def session_dirs(directories: tuple[str, ...]) -> list[Path]:
     """Returns the session directories of `data` entries: a session itself, or a `playroom generate`
-    output directory, which stands for all its `session-*` directories in order."""
-    from recordings import schema
+    output directory, which stands for all its sessions in order (`recordings.reader.iter_sessions`)."""
+    from recordings.reader import iter_sessions
 
-    out = []
+    out: list[Path] = []
     for d in map(Path, directories):
-        sessions = sorted(p for p in d.glob("session-*") if (p / schema.SESSION_INDEX).is_file())
-        if (d / schema.SESSION_INDEX).is_file() or not sessions:
-            out.append(d)  # a session (or a missing directory: SessionReader names it)
-        else:
-            out.extend(sessions)
+        # A missing directory stays as it is: SessionReader names it.
+        out.extend([session.root for session in iter_sessions(d)] if d.is_dir() else [d])
     return out
 
 
