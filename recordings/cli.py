@@ -322,7 +322,8 @@ def _rate_agreement(args: argparse.Namespace) -> int:
 def _import_ratings(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from recordings.ratings import RatingError, import_ratings
+    from recordings.rating_import import import_ratings
+    from recordings.ratings import RatingError
 
     try:
         document = json.loads(Path(args.file).read_bytes())

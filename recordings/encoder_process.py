@@ -18,6 +18,7 @@ from typing import BinaryIO
 
 import pyarrow as pa
 
+from recordings.chunks import encode_chunk_table
 from recordings.codec import CodecConfig
 from recordings.protocol import EpisodeStart, from_json_dict
 
@@ -54,8 +55,6 @@ def _die_with_parent(parent_pid: int) -> None:
 def main(parent_pid: int) -> None:
     """Serves chunk jobs until stdin closes."""
     import av  # noqa: F401 - imported now, so the first chunk does not wait for it
-
-    from recordings.writer import encode_chunk_table
 
     _die_with_parent(parent_pid)
     stdin, stdout = sys.stdin.buffer, sys.stdout.buffer

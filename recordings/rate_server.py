@@ -16,7 +16,8 @@ from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
-from recordings.ratings import RatingError, SessionIndex, parse_ratings_document
+from recordings.rating_import import SessionIndex
+from recordings.ratings import RatingError, parse_ratings_document
 
 MAX_BODY_BYTES = 4 * 1024 * 1024
 """A full batch of ratings is tens of kilobytes; anything near this is not from the page."""

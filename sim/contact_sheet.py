@@ -13,7 +13,7 @@ import numpy as np
 from sim.catalogue import FURNITURE, FURNITURE_SIZE_SCALE, OBJECT_COLOURS, SMALL_OBJECTS
 from sim.mjcf import CAMERA_FOVY_DEG, EYE_HEIGHT_M, f, shape_geoms, vec
 from sim.render import RoomRenderer
-from sim.shapes import get_shape
+from sim.shape_registry import get_shape
 
 FILL = 0.9
 """Fraction of the tile's width or height the framed shape spans (whichever binds first)."""

@@ -9,7 +9,11 @@ boxes, as many as the item's function needs (open space under a table, an open t
 from __future__ import annotations
 
 from sim.meshes import MeshBuilder
-from sim.shapes import Collider, Part, Shape, Surface, shape
+from sim.shapes import Builder, Collider, Part, Shape, Surface, shape_registrar
+
+BUILDERS: dict[str, Builder] = {}
+"""Each furniture type's shape builder, by catalogue name (gathered by `sim.shape_registry`)."""
+shape = shape_registrar(BUILDERS)
 
 PLACE_MARGIN_M = 0.15
 """Radius of the largest small object a surface must hold entirely: surfaces are inset by this much."""

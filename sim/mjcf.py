@@ -21,7 +21,8 @@ from sim.catalogue import FURNITURE_SIZE_SCALE, SIZE_SCALE, rgb_of
 from sim.meshes import MeshBuilder
 from sim.room_spec import ROLES, RoomSpec
 from sim.sampling import AVATAR_RADIUS_M
-from sim.shapes import Shape, get_shape
+from sim.shape_registry import get_shape
+from sim.shapes import Shape
 
 GROUP_SHELL, GROUP_MESH, GROUP_CEILING, GROUP_COLLIDER = 0, 1, 2, 3
 GROUP_AVATAR = {"setter": 4, "solver": 5}

@@ -11,7 +11,11 @@ import math
 import numpy as np
 
 from sim.meshes import MeshBuilder, pointing_euler_deg, rotation
-from sim.shapes import Collider, Part, Shape, shape
+from sim.shapes import Builder, Collider, Part, Shape, shape_registrar
+
+BUILDERS: dict[str, Builder] = {}
+"""Each small object type's shape builder, by catalogue name (gathered by `sim.shape_registry`)."""
+shape = shape_registrar(BUILDERS)
 
 # The 12 directions of an icosahedron's vertices: where a football's dark pentagons sit.
 _GOLDEN = (1 + math.sqrt(5)) / 2

@@ -14,7 +14,7 @@ from sim.mjcf import EYE_HEIGHT_M
 from sim.room_spec import RoomSpec, feature_centre
 from sim.sampling import furniture_surfaces
 from sim.scene import Landmark, SceneAvatar, SceneFurniture, SceneObject, SceneState
-from sim.shapes import get_shape
+from sim.shape_registry import get_shape
 
 
 def scene_of_room(spec: RoomSpec) -> SceneState:

@@ -42,7 +42,7 @@ from sim.room_spec import (
     floor_contains,
     wall_segments,
 )
-from sim.shapes import get_shape
+from sim.shape_registry import get_shape
 
 AVATAR_RADIUS_M = 0.25
 """Radius of an avatar's collision cylinder (shared with `sim.mjcf`)."""

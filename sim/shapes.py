@@ -115,42 +115,24 @@ class Shape:
         return float(self.half_extents[2])
 
 
-_REGISTRY: dict[str, Callable[[], Shape]] = {}
-_BUILT: dict[str, Shape] = {}
+Builder = Callable[[], Shape]
+"""A zero-argument function that returns one catalogue type's shape at medium size."""
 
 
-def shape(name: str) -> Callable[[Callable[[], Shape]], Callable[[], Shape]]:
-    """Registers a zero-argument builder as the shape of catalogue type `name`."""
+def shape_registrar(builders: dict[str, Builder]) -> Callable[[str], Callable[[Builder], Builder]]:
+    """Returns the `@shape(name)` decorator that files a definitions module's builders into `builders`.
 
-    def register(builder: Callable[[], Shape]) -> Callable[[], Shape]:
-        if name in _REGISTRY:
-            raise ValueError(f"shape {name!r} registered twice")
-        _REGISTRY[name] = builder
-        return builder
+    `sim.shape_registry` gathers the builders of `sim.furniture` and `sim.objects`; this module knows
+    neither, so the definitions can import it without a cycle.
+    """
 
-    return register
+    def shape(name: str) -> Callable[[Builder], Builder]:
+        def register(builder: Builder) -> Builder:
+            if name in builders:
+                raise ValueError(f"shape {name!r} registered twice")
+            builders[name] = builder
+            return builder
 
+        return register
 
-def get_shape(name: str) -> Shape:
-    """Returns the (cached) shape of a catalogue type."""
-    _load_definitions()
-    if name not in _BUILT:
-        if name not in _REGISTRY:
-            raise ValueError(f"shape: {name!r} is not a catalogue type; allowed: {sorted(_REGISTRY)}")
-        built = _REGISTRY[name]()
-        if built.name != name:
-            raise ValueError(f"shape builder for {name!r} returned a shape named {built.name!r}")
-        _BUILT[name] = built
-    return _BUILT[name]
-
-
-def registered_shapes() -> tuple[str, ...]:
-    """Returns every catalogue type that has a shape."""
-    _load_definitions()
-    return tuple(_REGISTRY)
-
-
-def _load_definitions() -> None:
-    # The definitions register themselves on import; importing here keeps the registry complete no matter
-    # which module a caller imported first.
-    from sim import furniture, objects  # noqa: F401
+    return shape

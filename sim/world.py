@@ -40,7 +40,7 @@ from sim.room_scene import furniture_of, landmarks_of
 from sim.room_spec import ROLES, RoomSpec
 from sim.sampling import AVATAR_RADIUS_M, sample_room
 from sim.scene import SceneAvatar, SceneObject, SceneState
-from sim.shapes import get_shape
+from sim.shape_registry import get_shape
 
 _RAY_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)  # shell + colliders: what blocks sight and grasp
 _SHELL_GROUP = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # walls, floor, shelves, doors and windows

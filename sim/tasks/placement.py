@@ -26,7 +26,7 @@ from sim.sampling import (
     furniture_footprint,
     furniture_surfaces,
 )
-from sim.shapes import get_shape
+from sim.shape_registry import get_shape
 
 GAP_M = 0.01
 """Clearance between things placed next to each other (`sim.sampling`'s gap)."""

@@ -16,7 +16,7 @@ from recordings.agreement import (
     per_rater_agreement,
 )
 from recordings.protocol import Rating
-from recordings.ratings import SessionIndex
+from recordings.rating_import import SessionIndex
 
 
 def _r(episode, rater, success, role="solver", t=1.0):

@@ -8,14 +8,8 @@ from rating_testlib import write_session
 
 from playroom_cli.main import main
 from recordings import protocol, schema
-from recordings.ratings import (
-    RatingError,
-    SessionIndex,
-    add_ratings,
-    import_ratings,
-    parse_ratings_document,
-    ratings_document,
-)
+from recordings.rating_import import SessionIndex, import_ratings
+from recordings.ratings import RatingError, add_ratings, parse_ratings_document, ratings_document
 from recordings.reader import SessionReader
 from recordings.writer import SessionWriter
 

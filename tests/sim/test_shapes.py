@@ -13,7 +13,7 @@ from sim.catalogue import CONTAINERS, DETAIL_RGB, FURNITURE, OBJECT_COLOURS, SMA
 from sim.contact_sheet import contact_sheet, render_shape, save_contact_sheet, shape_scene, upscale
 from sim.furniture import PLACE_MARGIN_M
 from sim.mjcf import shape_geoms, vec
-from sim.shapes import get_shape, registered_shapes
+from sim.shape_registry import BUILDERS, get_shape, registered_shapes
 
 ALL = SMALL_OBJECTS + FURNITURE
 BALLS = ("basketball", "football")
@@ -167,7 +167,7 @@ def test_small_object_stays_put_on_the_floor(name):
 
 @pytest.mark.parametrize("name", ALL)
 def test_building_twice_gives_identical_geometry(name):
-    first, second = shapes._REGISTRY[name](), shapes._REGISTRY[name]()  # builders, bypassing the cache
+    first, second = BUILDERS[name](), BUILDERS[name]()  # builders, bypassing the cache
     assert len(first.parts) == len(second.parts)
     for a, b in zip(first.parts, second.parts, strict=True):
         np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
