@@ -5,7 +5,8 @@ checks); this module adds what only a live session needs: a client asks a server
 drives it (`OpenSession`, `NewEpisode`, `Say`, `Teleop`, `EndEpisode`, `Pause`, ...), the server answers
 every request with a `Reply`, and publishes one `LiveStep` per step with JPEG frames at viewer size.
 
-Wire encoding (version `LIVE_VERSION`), the framing `recordings.framing` gives both formats, little-endian:
+Wire encoding (version `LIVE_VERSION`; `CODEC`, the codec `recordings.framing` gives both formats),
+little-endian:
 
     offset  size  field
     0       4     magic b"PLRL"
@@ -23,16 +24,14 @@ field's type and range, and raises `ProtocolError` naming the field and what is 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-import struct
 import types
 import typing
 import unicodedata
 from dataclasses import dataclass, field
 from typing import Any
 
-from recordings.framing import HEADER, NOT_A_LEAF, ProtocolError, fields_of, frame, unframe, value_from_json
+from recordings.framing import NOT_A_LEAF, BlobPayload, Codec, ProtocolError, fields_of
 from recordings.framing import check as _check
 from recordings.framing import fail as _fail
 from recordings.protocol import MOVES, ROLES
@@ -402,82 +401,31 @@ def _validate_common(message: Any) -> None:
         _check(f"{name}.success_step", _is_int(step) and step >= 0, "None or an int >= 0", step)
 
 
+def _internal(hint: Any, value: Any, path: str) -> Any:
+    """Decodes an `Internal` field: a finite number, or a list of 1..MAX_INTERNAL_VALUES of them."""
+    if hint is not Internal:
+        return NOT_A_LEAF
+    if _is_number(value):
+        return float(value)
+    if isinstance(value, list) and _is_internal(tuple(value)):
+        return tuple(float(v) for v in value)
+    _fail(path, f"expected a finite number or a list of 1-{MAX_INTERNAL_VALUES}, got {value!r:.60}")
+
+
+CODEC = Codec(
+    MAGIC, LIVE_VERSION, LIVE_KINDS, "live", BlobPayload(), finite=True, max_items=1024, leaf=_internal
+)
+"""The live wire format (`recordings.framing`): byte blobs outside the JSON, finite floats only."""
+
+
 def encode(message: LiveMessage) -> bytes:
     """Returns the wire bytes of `message`."""
-    kind = type(message)
-    if kind not in LIVE_KINDS:
-        raise ProtocolError(
-            f"message: expected one of {[k.__name__ for k in LIVE_KINDS]}, got {kind.__name__}"
-        )
-    blobs: list[bytes] = []
-    fields = _to_json(message, blobs)
-    text = json.dumps({"fields": fields, "blobs": [len(b) for b in blobs]}, separators=(",", ":")).encode()
-    return frame(MAGIC, LIVE_VERSION, LIVE_KINDS.index(kind), text, blobs)
+    return CODEC.encode(message)
 
 
 def decode(data: bytes | bytearray | memoryview, max_bytes: int | None = None) -> LiveMessage:
     """Returns the message encoded in `data`; raises ProtocolError naming what is wrong."""
-    data = memoryview(data).cast("B")
-    if max_bytes is not None and len(data) > max_bytes:
-        _fail("message", f"{len(data)} bytes; at most {max_bytes} are accepted here")
-    kind, doc, body = unframe(data, MAGIC, LIVE_VERSION, len(LIVE_KINDS), "live")
-    if not (isinstance(doc, dict) and set(doc) == {"fields", "blobs"} and isinstance(doc["blobs"], list)):
-        _fail("json", 'expected an object with exactly "fields" and a list "blobs"')
-    sizes = doc["blobs"]
-    if not all(_is_int(n) and n >= 0 for n in sizes) or body + sum(sizes) != len(data):
-        _fail(
-            "json.blobs",
-            f"blob sizes {sizes!r:.80} do not add up to the {len(data) - body} bytes that follow",
-        )
-    blobs, offset = [], body
-    for n in sizes:
-        blobs.append(bytes(data[offset : offset + n]))
-        offset += n
-    cls = LIVE_KINDS[kind]
-    try:
-        return _from_json(cls, doc["fields"], blobs, cls.__name__)
-    except ProtocolError:
-        raise
-    except (TypeError, ValueError, RecursionError) as exc:
-        _fail(cls.__name__, str(exc))
-
-
-def _to_json(value: Any, blobs: list[bytes]) -> Any:
-    if dataclasses.is_dataclass(value):
-        return {f.name: _to_json(getattr(value, f.name), blobs) for f in dataclasses.fields(value)}
-    if isinstance(value, bytes | bytearray | memoryview):
-        blobs.append(bytes(value))
-        return {"$blob": len(blobs) - 1}
-    if isinstance(value, dict):
-        return {k: _to_json(v, blobs) for k, v in value.items()}
-    if isinstance(value, tuple | list):
-        return [_to_json(v, blobs) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ProtocolError(f"value: {value!r} is not finite; send a finite number")
-    return value
-
-
-def _from_json(hint: Any, value: Any, blobs: list[bytes], path: str) -> Any:
-    def leaf(hint: Any, value: Any, path: str) -> Any:
-        if hint is bytes:
-            if not (isinstance(value, dict) and set(value) == {"$blob"} and _is_int(value["$blob"])):
-                _fail(path, f'expected {{"$blob": index}}, got {value!r:.60}')
-            if not 0 <= value["$blob"] < len(blobs):
-                _fail(path, f"blob index {value['$blob']} outside 0..{len(blobs) - 1}")
-            return blobs[value["$blob"]]
-        if hint is float:
-            if not _is_number(value):
-                _fail(path, f"expected a finite number, got {value!r:.60}")
-            return float(value)
-        if hint is Internal:
-            if _is_number(value):
-                return float(value)
-            if isinstance(value, list) and _is_internal(tuple(value)):
-                return tuple(float(v) for v in value)
-            _fail(path, f"expected a finite number or a list of 1-{MAX_INTERNAL_VALUES}, got {value!r:.60}")
-        return NOT_A_LEAF
-
-    return value_from_json(hint, value, path, leaf, max_items=1024)
+    return CODEC.decode(data, max_bytes)
 
 
 def _typecheck(hint: Any, value: Any, path: str) -> None:
@@ -513,10 +461,5 @@ def _typecheck(hint: Any, value: Any, path: str) -> None:
 
 def request_name(data: bytes | memoryview) -> str:
     """Returns the message name a payload's header announces, or "unknown" (for error replies)."""
-    try:
-        magic, version, kind, _, _ = HEADER.unpack_from(memoryview(data).cast("B"))
-    except struct.error:
-        return "unknown"
-    if magic != MAGIC or version != LIVE_VERSION or kind >= len(LIVE_KINDS):
-        return "unknown"
-    return LIVE_KINDS[kind].__name__
+    kind = CODEC.kind_of(data)
+    return "unknown" if kind is None else kind.__name__

@@ -3,7 +3,8 @@
 One schema for wire and disk: the server publishes these messages and the recorder writes the same messages
 into a session directory (see `recordings.schema` and docs/recordings.md).
 
-Wire encoding (version `PROTOCOL_VERSION`), all integers little-endian:
+Wire encoding (version `PROTOCOL_VERSION`; `CODEC`, the codec `recordings.framing` gives both formats),
+all integers little-endian:
 
     offset  size  field
     0       4     magic b"PLRM"
@@ -20,18 +21,15 @@ only builds the dataclasses below from JSON scalars and typed arrays, and refuse
 
 from __future__ import annotations
 
-import dataclasses
-import json
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 # ProtocolError is also imported from here (`recordings.protocol.ProtocolError`): every decoder raises it.
-from recordings.framing import NOT_A_LEAF, ProtocolError, unframe, value_from_json
+from recordings.framing import ArrayPayload, Codec, ProtocolError
 from recordings.framing import check as _check
 from recordings.framing import fail as _fail
-from recordings.framing import frame as _frame
 
 PROTOCOL_VERSION = 1
 MAGIC = b"PLRM"
@@ -467,96 +465,24 @@ def _is_number(value: Any) -> bool:
     )
 
 
+CODEC = Codec(MAGIC, PROTOCOL_VERSION, MESSAGE_KINDS, "protocol", ArrayPayload())
+"""The protocol's wire format (`recordings.framing`): typed arrays outside the JSON, any float allowed."""
+
+
 def encode(message: Message) -> bytes:
     """Returns the wire bytes of `message`."""
-    kind = type(message)
-    if kind not in MESSAGE_KINDS:
-        raise ProtocolError(
-            f"message: expected one of {[k.__name__ for k in MESSAGE_KINDS]}, got {kind.__name__}"
-        )
-    arrays: list[np.ndarray] = []
-    fields = _to_json(message, arrays)
-    specs, offset = [], 0
-    for a in arrays:
-        specs.append({"dtype": a.dtype.str, "shape": list(a.shape), "offset": offset})
-        offset += a.nbytes
-    text = json.dumps({"fields": fields, "arrays": specs}, separators=(",", ":"), allow_nan=True).encode()
-    return _frame(MAGIC, PROTOCOL_VERSION, MESSAGE_KINDS.index(kind), text, [a.tobytes() for a in arrays])
+    return CODEC.encode(message)
 
 
 def decode(data: bytes | bytearray | memoryview) -> Message:
     """Returns the message encoded in `data`; raises ProtocolError naming what is wrong."""
-    data = memoryview(data).cast("B")
-    kind, doc, body_start = unframe(data, MAGIC, PROTOCOL_VERSION, len(MESSAGE_KINDS), "protocol")
-    if not isinstance(doc, dict) or set(doc) != {"fields", "arrays"} or not isinstance(doc["arrays"], list):
-        _fail("json", 'expected an object with exactly "fields" and a list "arrays"')
-    payload = data[body_start:]
-    arrays = [_read_array(f"arrays[{i}]", spec, payload) for i, spec in enumerate(doc["arrays"])]
-    cls = MESSAGE_KINDS[kind]
-    try:
-        return _from_json(cls, doc["fields"], arrays, cls.__name__)
-    except ProtocolError:
-        raise
-    except (TypeError, ValueError) as exc:
-        _fail(cls.__name__, str(exc))
-
-
-def _read_array(path: str, spec: Any, payload: memoryview) -> np.ndarray:
-    if not isinstance(spec, dict) or set(spec) != {"dtype", "shape", "offset"}:
-        _fail(path, 'expected {"dtype", "shape", "offset"}')
-    dtype_str, shape, offset = spec["dtype"], spec["shape"], spec["offset"]
-    allowed = ("|u1", "|i1", "<i2", "<i4", "<i8", "<f4", "<f8", "|b1")
-    if dtype_str not in allowed:
-        _fail(f"{path}.dtype", f"expected one of {allowed}, got {dtype_str!r}")
-    if not (isinstance(shape, list) and all(isinstance(s, int) and s >= 0 for s in shape)):
-        _fail(f"{path}.shape", f"expected a list of ints >= 0, got {shape!r}")
-    dtype = np.dtype(dtype_str)
-    nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
-    if not isinstance(offset, int) or offset < 0 or offset + nbytes > len(payload):
-        _fail(
-            f"{path}.offset",
-            f"{nbytes} bytes at offset {offset!r} lie outside the {len(payload)}-byte payload",
-        )
-    return np.frombuffer(payload, dtype, count=nbytes // dtype.itemsize, offset=offset).reshape(shape)
-
-
-def _to_json(value: Any, arrays: list[np.ndarray]) -> Any:
-    if dataclasses.is_dataclass(value):
-        return {f.name: _to_json(getattr(value, f.name), arrays) for f in dataclasses.fields(value)}
-    if isinstance(value, np.ndarray):
-        arrays.append(np.ascontiguousarray(value).astype(value.dtype.newbyteorder("<"), copy=False))
-        return {"$array": len(arrays) - 1}
-    if isinstance(value, dict):
-        return {k: _to_json(v, arrays) for k, v in value.items()}
-    if isinstance(value, tuple | list):
-        return [_to_json(v, arrays) for v in value]
-    return value
-
-
-def _from_json(hint: Any, value: Any, arrays: list[np.ndarray], path: str) -> Any:
-    def leaf(hint: Any, value: Any, path: str) -> Any:
-        if hint is np.ndarray:
-            if not (
-                isinstance(value, dict)
-                and set(value) == {"$array"}
-                and isinstance(value["$array"], int)
-                and 0 <= value["$array"] < len(arrays)
-            ):
-                _fail(path, f'expected {{"$array": index < {len(arrays)}}}, got {value!r:.60}')
-            return arrays[value["$array"]]
-        if hint is float:
-            if not _is_number(value):
-                _fail(path, f"expected a number, got {value!r:.60}")
-            return float(value)
-        return NOT_A_LEAF
-
-    return value_from_json(hint, value, path, leaf)
+    return CODEC.decode(data)
 
 
 def to_json_dict(message: Message) -> dict[str, Any]:
     """Returns an array-free message (EpisodeStart, EpisodeEnd, Rating, ...) as a JSON-ready dict."""
     arrays: list[np.ndarray] = []
-    out = _to_json(message, arrays)
+    out = CODEC.to_json(message, arrays)
     if arrays:
         raise ProtocolError(f"{type(message).__name__}: carries arrays; use encode() for it")
     return out
@@ -566,9 +492,4 @@ def from_json_dict(cls: type, value: Any) -> Any:
     """Returns the message of class `cls` from `to_json_dict`'s output; raises ProtocolError if malformed."""
     if cls not in MESSAGE_KINDS and cls is not RoleInfo:
         raise ProtocolError(f"cls: expected a message class, got {cls!r}")
-    try:
-        return _from_json(cls, value, [], cls.__name__)
-    except ProtocolError:
-        raise
-    except (TypeError, ValueError) as exc:
-        raise ProtocolError(f"{cls.__name__}: {exc}") from exc
+    return CODEC.from_json_dict(cls, value)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
 
 from recordings import live, protocol
-from recordings.framing import HEADER, ProtocolError, frame, unframe
+from recordings.framing import HEADER, BlobPayload, Codec, ProtocolError, frame, unframe
 
 
 def _framed(kind: int = 2) -> bytes:
@@ -46,3 +47,29 @@ def test_both_formats_raise_the_one_error_and_tell_each_other_apart():
     with pytest.raises(ProtocolError, match="not a Playroom live message"):
         live.decode(start)
     assert live.request_name(start) == "unknown"
+
+
+def test_one_codec_carries_both_formats():
+    assert isinstance(protocol.CODEC, Codec) and isinstance(live.CODEC, Codec)
+    for module in (protocol, live):
+        assert not hasattr(module, "_to_json") and not hasattr(module, "_from_json")
+    pause = live.encode(live.Pause("s1", True))
+    assert live.CODEC.kind_of(pause) is live.Pause and protocol.CODEC.kind_of(pause) is None
+    assert live.CODEC.kind_of(b"PLRL") is None
+
+
+def test_a_codec_round_trips_its_payload_and_refuses_what_its_format_does_not_allow():
+    @dataclasses.dataclass(frozen=True)
+    class Note:
+        x: float
+        data: bytes
+
+    codec = Codec(b"TEST", 1, (Note,), "test", BlobPayload(), finite=True)
+    data = codec.encode(Note(0.5, b"\x00\x01"))
+    assert codec.decode(data) == Note(0.5, b"\x00\x01")
+    with pytest.raises(ProtocolError, match="not finite"):
+        codec.encode(Note(float("nan"), b""))
+    with pytest.raises(ProtocolError, match="at most 10 are accepted"):
+        codec.decode(data, max_bytes=10)
+    with pytest.raises(ProtocolError, match="json.blobs"):
+        codec.decode(data + b"x")
