@@ -58,7 +58,8 @@ demos = $(BIN)/playroom generate --episodes $(2) --out $(1) --workers $(WORKERS)
 	--prompts $(DEMO_PROMPTS)
 # $(call stage,CONFIG,RUN): trains a config to its end, resuming RUN if a call was interrupted.
 stage = test -f $(2)/FINISHED || { if test -f $(2)/checkpoints/last; then src="--resume $(2)"; \
-	else src=$(1); fi; OMP_NUM_THREADS=2 $(BIN)/playroom train $$src && touch $(2)/FINISHED; }
+	else src=$(1); fi; OMP_NUM_THREADS=$(THREADS) $(BIN)/playroom train $$src && touch $(2)/FINISHED; }
+THREADS ?= 2
 # $(call probes,RUN,SEED,SUFFIX,ARGS): the probe table of RUN's last checkpoint into RUN/probes_SUFFIX.json.
 probes = test -s $(1)/probes_$(3).json || $(BIN)/playroom eval probes --solver \
 	$(1)/checkpoints/$$(cat $(1)/checkpoints/last) --episodes 20 --seed $(2) $(4) --json > $(1)/probes_$(3).json

@@ -2,7 +2,7 @@
 # macros (`demos`, `stage`, `probes`) and variables (BIN, STAMP, DEMO_PROMPTS) they use. Their configs are the
 # overlays in configs/experiments/. `make help` lists them.
 
-.PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long
+.PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -85,3 +85,25 @@ stage2r-policy: bundled-policy ## 2,000 more demonstrations, referent loss, carr
 	for s in 1 2; do $(call probes,$(STAGE2R_RUN),$$s,s$$s,) || exit 1; done
 	$(BIN)/playroom eval compare $(BUNDLED_RUN)/probes_s1.json $(STAGE2R_RUN)/probes_s1.json \
 		--pair $(BUNDLED_RUN)/probes_s2.json $(STAGE2R_RUN)/probes_s2.json
+
+# One change at a time from the bundled weights themselves (training/policies/default; docs/experiments/
+# solver-competence.md): 1,000 fresh demonstrations (seed 41; 40 held out, seed 32), then three B·A arms of
+# one time budget trained side by side at one thread each, so that load on the machine falls on all alike:
+# the new data alone (`bundled_small_ba_d.yaml`), + the referent loss (`bundled_small_ba_dr.yaml`), + the
+# Object-in-View map (`bundled_small_ba_dv.yaml`). Then the probes (seeds 1 and 2) of every arm and of the
+# bundled policy; the data arm paired with the bundled policy, each loss arm with the data arm. ~3 h.
+ONE_CHANGE_ARMS := bundled_small_ba_d bundled_small_ba_dr bundled_small_ba_dv
+one-change-arms: THREADS := 1
+one-change-arms: $(STAMP) ## bundled weights + new data alone / + referent loss / + view map; probed, paired
+	$(call demos,runs/demos_d,1000,41)
+	$(call demos,runs/demos_rval,40,32)
+	pids=""; for arm in $(ONE_CHANGE_ARMS); do ( $(call stage,configs/experiments/$$arm.yaml,runs/$$arm) ) & \
+		pids="$$pids $$!"; done; for p in $$pids; do wait $$p || exit 1; done
+	mkdir -p runs/baseline; for s in 1 2; do test -s runs/baseline/probes_s$$s.json || $(BIN)/playroom eval \
+		probes --solver default --episodes 20 --seed $$s --json > runs/baseline/probes_s$$s.json || exit 1; done
+	for arm in $(ONE_CHANGE_ARMS); do for s in 1 2; do $(call probes,runs/$$arm,$$s,s$$s,) || exit 1; done; done
+	$(BIN)/playroom eval compare runs/baseline/probes_s1.json runs/bundled_small_ba_d/probes_s1.json \
+		--pair runs/baseline/probes_s2.json runs/bundled_small_ba_d/probes_s2.json
+	for arm in bundled_small_ba_dr bundled_small_ba_dv; do $(BIN)/playroom eval compare \
+		runs/bundled_small_ba_d/probes_s1.json runs/$$arm/probes_s1.json \
+		--pair runs/bundled_small_ba_d/probes_s2.json runs/$$arm/probes_s2.json || exit 1; done

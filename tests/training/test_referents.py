@@ -133,3 +133,58 @@ def test_a_referent_head_starts_fresh_from_a_checkpoint_without_one(sessions, tm
         init_weights(
             Agent(_config(sessions, tmp_path / "x", agent={"lstm_hidden": 8}).agent_config()), source
         )
+
+
+def test_object_cells_name_the_cell_of_every_object_in_the_frame(sessions):
+    from recordings.schema import fixed_column
+    from sim.room_spec import RoomSpec
+    from training.agent.referents import object_cells
+
+    world = Playroom(SimConfig(rendered_roles=()))
+    episode = next(iter(SessionReader(sessions[1])))
+    cells = object_cells(episode, world)
+    table = episode.table(["qpos", "solver.visible"])
+    assert cells.shape == (table.num_rows, len(RoomSpec.from_json(episode.start.roomspec_json).objects))
+    qpos = fixed_column(table, "qpos", "<f8")
+    for t in (0, table.num_rows // 2, table.num_rows - 1):
+        world.pose_kinematics(qpos[t])
+        xy, _ = world.view_coordinates("solver")
+        for i, (x, y, depth) in enumerate(xy):
+            inside = depth > 0 and abs(x) <= 1 and abs(y) <= 1
+            assert cells[t, i] == (view_cell(x, y) if inside else -1)
+        # An object the recording saw has its centre or top in the frame: nearly always a cell.
+    seen = [(t, i) for t, v in enumerate(table.column("solver.visible").to_pylist()) for i in v]
+    assert seen and np.mean([cells[t, i] >= 0 for t, i in seen]) > 0.9
+    world.close()
+
+
+def test_the_view_map_targets_mark_the_proposed_pairs_cells():
+    from training.agent.losses import object_in_view_targets
+
+    visible = torch.tensor([[[[3, 7], [4, 8], [-1, -1]]]])  # (B=1, T=1, K=3, 2)
+    cells = torch.tensor([[[5, 29, -1]]])
+    candidates = torch.tensor([[3, 7], [9, 9]])
+    for seed in range(20):
+        plain = object_in_view_targets(visible, candidates, torch.Generator().manual_seed(seed))
+        mapped = object_in_view_targets(visible, candidates, torch.Generator().manual_seed(seed), cells)
+        assert plain.cells is None
+        assert torch.equal(plain.pair, mapped.pair) and torch.equal(plain.label, mapped.label), "same draws"
+        pair = tuple(mapped.pair[0, 0].tolist())
+        expected = {(3, 7): {5}, (4, 8): {29}}.get(pair, set())
+        assert set(torch.nonzero(mapped.cells[0, 0]).flatten().tolist()) == expected
+        assert bool(mapped.label[0, 0]) == bool(expected)
+
+
+def test_the_view_map_trains_from_cached_sessions_and_from_a_checkpoint_without_it(sessions, tmp_path):
+    lines = train(_config(sessions, tmp_path / "plain", agent={}, carry_memory=False, steps=2))
+    assert "view_map" not in lines[-1]
+    source = tmp_path / "plain" / "checkpoints" / "step_00000002"
+    config = _config(
+        sessions, tmp_path / "map", agent={"view_map_weight": 5.0}, init_from=str(source), unroll_cache=True
+    )
+    lines = train(config)
+    # Zero-initialised last layer: every logit starts at 0, so the first loss is ln 2 per cell.
+    assert lines[0]["view_map"] == pytest.approx(np.log(2), abs=1e-3)
+    assert all(0 < line["view_map"] < 1 for line in lines)
+    agent, _ = load_agent(tmp_path / "map" / "checkpoints" / "step_00000004")
+    assert hasattr(agent, "view_map_mlp")

@@ -100,6 +100,10 @@ class AgentConfig:
     """Weight of the privileged referent-location loss (beyond the paper; `training.agent.referents`): a
     classifier on the core tells which cell of the view holds what the instruction names, or that it is
     not in view. 0 (the paper's agents) builds no referent head."""
+    view_map_weight: float = 0.0
+    """Weight of the Object-in-View map loss (beyond the paper; `training.agent.losses.view_map`): the
+    step's Object-in-View pair asked of each visual token, whether it is seen in that token's cell, from
+    the simulator's positions. 0 (the paper's agents) builds no map head."""
 
     # --------------------------------------------------------------------------------------------- ablations
     vision_input: bool = True
@@ -160,7 +164,14 @@ class AgentConfig:
                 f"AgentConfig: the ResNet reduces {self.image_height}x{self.image_width} to nothing; "
                 "use fewer pooling blocks or stem_stride=1"
             )
-        for name in ("language_weight", "motor_weight", "lm_weight", "ov_weight", "referent_weight"):
+        for name in (
+            "language_weight",
+            "motor_weight",
+            "lm_weight",
+            "ov_weight",
+            "referent_weight",
+            "view_map_weight",
+        ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
                 raise ValueError(f"AgentConfig.{name}: {value!r}; need a number >= 0 (0 switches it off)")

@@ -7,7 +7,8 @@ the previous word, the log-step counters, `spoke` — carried across unroll boun
 episode begins, so an unroll that continues an episode sees the same inputs as the acting policy would.
 Object-in-View needs the privileged `visible` indices as (colour, type) word ids, read from each episode's
 recorded room (`EpisodeStart.roomspec_json`); the referent targets (`training.agent.referents`, optional)
-are computed per episode from its recorded positions. Both are looked up by the unroll's `source` (the
+and the object cells of the Object-in-View map (`referents.object_cells`, optional) are computed per
+episode from its recorded positions. All are looked up by the unroll's `source` (the
 episode's position in the input): episode ids repeat across sessions and runs.
 
 `UnrollDataset` keeps every unroll's small arrays in memory; its frames (nearly all of the bytes: 1 MB per
@@ -56,11 +57,14 @@ def unroll_arrays(
     rooms: Sequence[np.ndarray],
     text_tokens: int = 16,
     referents: Sequence[np.ndarray] | None = None,
+    cells: Sequence[np.ndarray] | None = None,
 ) -> Iterator[dict[str, np.ndarray]]:
     """Yields each unroll's model inputs, targets and visible (colour, type) pairs as arrays (T, ...).
 
     `rooms[k]` is the k-th input episode's `room_objects`; `referents[k]`, if given, its per-step
-    `referent_labels` (then each unroll also has "referent", int64 (T,), -1 where there is none)."""
+    `referent_labels` (then each unroll also has "referent", int64 (T,), -1 where there is none);
+    `cells[k]`, if given, its `object_cells` (then each unroll also has "visible_cell", int64 (T, K): the
+    view cell of each "visible" pair, -1 where there is none)."""
     heard = TextBuffer(text_tokens)
     prev_word, counts, spoke = PAD_ID, np.zeros(3, np.int64), False
     for u in unrolls:
@@ -84,6 +88,8 @@ def unroll_arrays(
         }
         if referents is not None:
             out["referent"] = np.full(T, -1, np.int64)
+        if cells is not None:
+            out["visible_cell"] = np.full((T, u.visible.shape[1]), -1, np.int64)
         for t in range(T):
             if u.first[t]:
                 heard.clear()
@@ -106,17 +112,31 @@ def unroll_arrays(
             out["visible"][t, : len(index)] = objects[index]
             if referents is not None:
                 out["referent"][t] = referents[source][u.step[t]]
+            if cells is not None:
+                out["visible_cell"][t, : len(index)] = cells[source][u.step[t], index]
         yield out
 
 
 def referent_label_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
     """Returns each episode's per-step referent labels (`training.agent.referents`), in order."""
-    from sim import Playroom, SimConfig
     from training.agent.referents import referent_labels
+
+    return _label_list(episodes, referent_labels)
+
+
+def object_cell_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
+    """Returns each episode's per-step object cells (`training.agent.referents.object_cells`), in order."""
+    from training.agent.referents import object_cells
+
+    return _label_list(episodes, object_cells)
+
+
+def _label_list(episodes: Sequence[EpisodeReader], label) -> list[np.ndarray]:
+    from sim import Playroom, SimConfig
 
     world = Playroom(SimConfig(rendered_roles=()))
     try:
-        return [referent_labels(e, world) for e in episodes]
+        return [label(e, world) for e in episodes]
     finally:
         world.close()
 
@@ -131,17 +151,19 @@ class UnrollDataset(torch.utils.data.Dataset):
         text_tokens: int = 16,
         frames_file: str | Path | None = None,
         referents: bool = False,
+        cells: bool = False,
     ) -> None:
         episodes = list(episodes)
         rooms = [room_objects(e) for e in episodes]
         labels = referent_label_list(episodes) if referents else None
+        where = object_cell_list(episodes) if cells else None
         unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
         self.frames: np.ndarray | None = None
         """uint8 (N, T, H, W, 3) memory map of every unroll's frames, when `frames_file` is given."""
         self.items: list[dict[str, torch.Tensor]] = []
         sink = open(frames_file, "wb") if frames_file is not None else None  # noqa: SIM115
         try:
-            for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels):
+            for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels, where):
                 if sink is not None:
                     rgb = np.ascontiguousarray(arrays.pop("rgb"), np.uint8)
                     frame_shape = rgb.shape  # (T, H, W, 3), the same for every unroll
@@ -184,7 +206,11 @@ def collate(
         spoke=s["spoke"],
         first=s["first"],
     )
-    ov = object_in_view_targets(s["visible"], candidates, generator) if len(candidates) else None
+    ov = (
+        object_in_view_targets(s["visible"], candidates, generator, s.get("visible_cell"))
+        if len(candidates)
+        else None
+    )
     actions = actions_from_arrays(s["move"], s["look"], s["grab"], s["word"])
     return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov, referent=s.get("referent"))
 

@@ -39,6 +39,9 @@ class ObjectInView(NamedTuple):
     """bool (B, T): the pair is in view."""
     mask: torch.Tensor
     """bool (B, T): the step has a pair (False where nothing could be proposed)."""
+    cells: torch.Tensor | None = None
+    """bool (B, T, V): the pair is in view with its centre in visual token V's cell (the Object-in-View
+    map, beyond the paper), or None where the data has no object cells."""
 
 
 class Batch(NamedTuple):
@@ -103,6 +106,19 @@ def object_in_view(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Ten
     return _mean(loss, batch.valid & ov.mask)
 
 
+def view_map(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Tensor:
+    """Returns the Object-in-View map's binary cross-entropy per cell (beyond the paper): the step's
+    Object-in-View pair asked of every visual token, dot(MLP(token), mean(E[colour], E[object])) against
+    "the pair's centre is in this token's cell and it is seen". On the ResNet's tokens, before the MMT, so
+    the encoder learns where named things are and in the words' embedding space."""
+    ov = batch.ov
+    pair = agent.embedding(ov.pair).mean(-2)  # (B, T, d)
+    logit = (agent.view_map_mlp(output.vision) * pair.unsqueeze(2)).sum(-1)  # (B, T, V)
+    target = ov.cells.to(logit.dtype)
+    loss = F.binary_cross_entropy_with_logits(logit, target, reduction="none").mean(-1)  # (B, T)
+    return _mean(loss, batch.valid & ov.mask)
+
+
 def referent_location(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Tensor:
     """Returns the referent classifier's cross-entropy (nats per labelled step; ln 31 at chance): which
     view cell holds what the instruction names, or that it is out of view (beyond the paper)."""
@@ -128,6 +144,9 @@ def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
     if config.ov_weight > 0 and batch.ov is not None:
         terms["ov"] = object_in_view(agent, output, batch)
         total = total + config.ov_weight * terms["ov"]
+    if config.view_map_weight > 0 and batch.ov is not None and batch.ov.cells is not None:
+        terms["view_map"] = view_map(agent, output, batch)
+        total = total + config.view_map_weight * terms["view_map"]
     if config.referent_weight > 0 and batch.referent is not None:
         terms["referent"] = referent_location(agent, output, batch)
         total = total + config.referent_weight * terms["referent"]
@@ -136,7 +155,10 @@ def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
 
 
 def object_in_view_targets(
-    visible: torch.Tensor, candidates: torch.Tensor, generator: torch.Generator
+    visible: torch.Tensor,
+    candidates: torch.Tensor,
+    generator: torch.Generator,
+    visible_cell: torch.Tensor | None = None,
 ) -> ObjectInView:
     """Proposes one colour-object pair per step: an in-view pair with probability 1/2, else a candidate.
 
@@ -144,7 +166,9 @@ def object_in_view_targets(
     privileged visible-objects data); `candidates` int64 (P, 2): every pair the room could hold. The label
     is whether the proposed pair is in view, so a candidate that happens to be visible is labelled so
     (paper, appendix "Object-in-View": "choosing with a 50% probability whether a given step would include
-    a colour-object pair that was within view or not").
+    a colour-object pair that was within view or not"). With `visible_cell` int64 (B, T, K), the view cell
+    of each visible pair (-1 unknown: `training.agent.referents.object_cells`), the targets also say which
+    cells hold the proposed pair (`cells`, the Object-in-View map); the draws are the same either way.
     """
     b, t, k, _ = visible.shape
     present = visible[..., 0] >= 0  # (B, T, K)
@@ -158,5 +182,14 @@ def object_in_view_targets(
     chosen_candidate = candidates[pick]  # (B, T, 2)
     use_visible = want_visible & (count > 0)
     pair = torch.where(use_visible.unsqueeze(-1), chosen_visible, chosen_candidate)
-    label = ((visible == pair.unsqueeze(2)).all(-1) & present).any(-1)
-    return ObjectInView(pair=pair, label=label, mask=torch.ones_like(label))
+    match = (visible == pair.unsqueeze(2)).all(-1) & present  # (B, T, K)
+    label = match.any(-1)
+    cells = None
+    if visible_cell is not None:
+        from training.agent.referents import GRID
+
+        grid = GRID[0] * GRID[1]
+        hit = match & (visible_cell >= 0)
+        onehot = F.one_hot(visible_cell.clamp(min=0), grid).bool() & hit.unsqueeze(-1)  # (B, T, K, V)
+        cells = onehot.any(2)
+    return ObjectInView(pair=pair, label=label, mask=torch.ones_like(label), cells=cells)

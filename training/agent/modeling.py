@@ -165,6 +165,12 @@ class Agent(nn.Module):
         nn.init.zeros_(self.lm_classifier[-1].bias)
         nn.init.zeros_(self.ov_mlp[-1].weight)
         nn.init.zeros_(self.ov_mlp[-1].bias)
+        if config.view_map_weight > 0:  # beyond the paper: training.agent.losses.view_map
+            self.view_map_mlp = nn.Sequential(
+                nn.Linear(d, config.aux_hidden), nn.ReLU(), nn.Linear(config.aux_hidden, d)
+            )
+            nn.init.zeros_(self.view_map_mlp[-1].weight)
+            nn.init.zeros_(self.view_map_mlp[-1].bias)
         if config.referent_weight > 0:  # beyond the paper: training.agent.referents
             from training.agent.referents import CLASSES
 

@@ -28,7 +28,7 @@ from training.agent.modeling import Agent
 VALIDATION_SEED = 20_211_210
 """Seeds the Object-in-View pairs of validation batches (any fixed value; never the training seed)."""
 
-MASKED_TERMS = ("lm", "ov", "referent")
+MASKED_TERMS = ("lm", "ov", "referent", "view_map")
 """Terms averaged over a per-batch mask that can be empty (then `compute_losses` reports exactly 0)."""
 
 
@@ -80,10 +80,11 @@ def setter_comparison(
     no-op solver until it has spoken once or `max_steps` pass; the recorded setter's utterances are the
     reference. Metrics come from `training.setter_metrics.setter_metrics`.
     """
+    from sim.players import IdlePlayer
     from sim.room_spec import RoomSpec
     from sim.world import Playroom, SimConfig
     from training.policies import load_policy
-    from training.rollout import IdlePlayer, run_episode
+    from training.rollout import run_episode
     from training.setter_metrics import from_recording, from_transcript, setter_metrics
 
     agent_rows, recorded_rows = [], []

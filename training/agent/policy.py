@@ -1,6 +1,6 @@
 """`Policy`: the agent playing one avatar step by step, and its checkpoint format.
 
-A `Policy` is a `training.rollout.Player`: `act(observation, scene)` returns a `sim.AvatarAction`. It keeps
+A `Policy` is a `sim.players.Player`: `act(observation, scene)` returns a `sim.AvatarAction`. It keeps
 what the network needs between steps: the LSTM state, the prompt's ids (non-empty makes the agent the
 setter, paper "Supervised Learning": the role is "revealed by the presence ... of the prompt"), the buffer
 of words heard from the other player (`inputs.TextBuffer`), the previous word, the step counters of the
@@ -57,7 +57,7 @@ WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
 LOSS_WEIGHTS = frozenset({"language_weight", "motor_weight", "lm_weight", "ov_weight"})
 """AgentConfig fields that only weigh losses: no parameter depends on them (`init_weights` lets them differ)."""
-TRAINING_HEADS = {"referent_weight": "referent_head."}
+TRAINING_HEADS = {"referent_weight": "referent_head.", "view_map_weight": "view_map_mlp."}
 """AgentConfig fields that add a training-only head (its parameters' prefix): `init_weights` lets them
 differ, and a head the checkpoint lacks starts from its initialisation (acting never reads it)."""
 

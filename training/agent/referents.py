@@ -13,6 +13,10 @@ has (or a landmark, which has no sight point), or for instructions without one r
 count as in view as the recorded `visible` says (centre or top unoccluded); furniture when its centre is
 in the frame (no occlusion test). For instructions with a reference (put X near / on / under Y, touch X
 with Y), the referent is X until the solver holds an X, then Y.
+
+`object_cells` labels every recorded step with the view cell of each small object's centre (or -1 out of
+the frame), for the Object-in-View map (`training.agent.losses.view_map`), which asks the step's
+Object-in-View pair of every visual token, one per cell, instead of the core.
 """
 
 from __future__ import annotations
@@ -108,3 +112,25 @@ def referent_labels(episode: EpisodeReader, world) -> np.ndarray:
         x, y, _ = min(points, key=lambda p: p[0] * p[0] + p[1] * p[1])
         labels[t] = 1 + view_cell(float(x), float(y))
     return labels
+
+
+def object_cells(episode: EpisodeReader, world) -> np.ndarray:
+    """Returns int8 (N, objects): the view cell (`view_cell`) of each small object's centre in the solver's
+    view at each of the episode's N recorded steps, -1 where the centre is outside the frame. Whether it is
+    seen (not occluded) is the recorded `visible`'s to say; `world` as for `referent_labels`."""
+    spec = RoomSpec.from_json(episode.start.roomspec_json)
+    table = episode.table(["qpos"])
+    qpos = fixed_column(table, "qpos", "<f8")  # (N, nq)
+    cells = np.full((table.num_rows, len(spec.objects)), -1, np.int8)
+    if not len(spec.objects):
+        return cells
+    world.reset(spec)
+    rows, cols = GRID
+    for t in range(table.num_rows):
+        world.pose_kinematics(qpos[t])
+        xy, _ = world.view_coordinates("solver")
+        inside = (xy[:, 2] > 0) & (np.abs(xy[:, 0]) <= 1) & (np.abs(xy[:, 1]) <= 1)
+        col = np.clip(((xy[:, 0] + 1.0) / 2.0 * cols).astype(np.int64), 0, cols - 1)
+        row = np.clip(((1.0 - xy[:, 1]) / 2.0 * rows).astype(np.int64), 0, rows - 1)
+        cells[t] = np.where(inside, row * cols + col, -1)
+    return cells

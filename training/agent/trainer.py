@@ -286,6 +286,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         (run / "cache").mkdir(exist_ok=True)
         frames_file = run / "cache" / "frames.u8"
     referents = agent_config.referent_weight > 0
+    cells = agent_config.view_map_weight > 0
     held_out = _episodes(config.validation_data)
     if config.unroll_cache:
         from training.agent import session_cache
@@ -293,7 +294,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         def cached(directories):
             sessions = session_dirs(directories)
             caches = session_cache.prepare(
-                sessions, unrolls, agent_config.text_tokens, referents, os.cpu_count() or 1
+                sessions, unrolls, agent_config.text_tokens, referents, os.cpu_count() or 1, cells
             )
             return session_cache.CachedUnrolls(caches)
 
@@ -301,10 +302,15 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         validation = cached(config.validation_data) if held_out else None
     else:
         dataset = UnrollDataset(
-            _episodes(config.data), unrolls, agent_config.text_tokens, frames_file, referents=referents
+            _episodes(config.data),
+            unrolls,
+            agent_config.text_tokens,
+            frames_file,
+            referents=referents,
+            cells=cells,
         )
         validation = (
-            UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents)
+            UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents, cells=cells)
             if held_out
             else None
         )
