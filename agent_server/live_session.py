@@ -24,6 +24,7 @@ from agent_server.next_room import NextRoom, room_for
 from agent_server.players import HUMAN, draw_prompt, make_player, player_info
 from agent_server.recorder import Recorder
 from recordings import live, protocol
+from recordings.capture import start_message, step_message
 from recordings.writer import SessionWriter
 from sim.actions import NOOP, AvatarAction
 from sim.config import SimConfig
@@ -31,7 +32,6 @@ from sim.phrasing import parse
 from sim.room_spec import ROLES, RoomSpec
 from sim.tasks import task_for
 from sim.world import Playroom
-from training.rollout import start_message, step_message
 
 log = logging.getLogger("agent_server")
 VIEWS = ("solver", "setter", "overhead")

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from recordings import protocol
+from recordings.capture import role_info
 from sim.config import SimConfig
+from sim.players import IdlePlayer, RandomPlayer
 from sim.prompts import MODIFIERS, PROMPTS, cue_from_text, sample_prompt
 from sim.scripted import ScriptedSetter, ScriptedSolver
-from training.rollout import IdlePlayer, RandomPlayer, role_info
 
 
 def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig, prompt: str = ""):

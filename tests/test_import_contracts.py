@@ -1,4 +1,4 @@
-"""README.md's dependency direction ("Layout"), checked two ways: import-linter and a fresh interpreter."""
+"""README.md's dependency direction ("Layout"), checked three ways: import-linter, a fresh interpreter, the source."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from imports_testlib import imports_of, package_modules
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,3 +36,15 @@ def test_importing_a_package_loads_nothing_it_must_not(package, forbidden):
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == ""
+
+
+def test_agent_server_takes_only_policies_from_training():
+    # import-linter cannot say "only this module of that package", so this reads the imports itself, the
+    # ones inside functions too. What both need that is not a policy goes below them (recordings, sim).
+    training = package_modules("training")
+    taken = []
+    for name, path in package_modules("agent_server").items():
+        for module, line in imports_of(name, path, training).items():
+            if module != "training.policies" and not module.startswith("training.policies."):
+                taken.append(f"{path.relative_to(ROOT)}:{line} imports {module}")
+    assert not taken, "agent_server may import only training.policies from training:\n" + "\n".join(taken)

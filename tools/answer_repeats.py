@@ -26,9 +26,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from sim import Playroom, SimConfig
     from sim.phrasing import fixed_wording
+    from sim.players import SayAt
     from sim.tasks import make_probe
     from training.policies import load_policy
-    from training.rollout import EpisodeRun, SayAt
+    from training.rollout import EpisodeRun
 
     world = Playroom(SimConfig(rendered_roles=("solver",)))
     episodes = []

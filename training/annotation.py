@@ -100,7 +100,7 @@ POLICIES = ("scripted", "random", "idle")
 
 def make_player(spec: str, role: str, rng: np.random.Generator, prompt: str = "", modifier: str = ""):
     """Returns the player a `--policy` value names, for a role (setters get the prompt)."""
-    from training.rollout import IdlePlayer, RandomPlayer
+    from sim.players import IdlePlayer, RandomPlayer
 
     if spec == "scripted":
         from sim.scripted import ScriptedSetter, ScriptedSolver
@@ -211,7 +211,8 @@ def annotation_setup(
     stop_at_verdict: bool = False,
 ) -> AnnotationSetup:
     """Returns the players, judge and header roles of an offline annotation episode (reusable by servers)."""
-    from training.rollout import IdlePlayer, role_info
+    from recordings.capture import role_info
+    from sim.players import IdlePlayer
 
     check_type(episode_type)
     solver_rng, setter_rng = rng.spawn(2)
@@ -286,10 +287,11 @@ def play_annotation_episode(
     Like `training.generate.play_language_game`, episode i is a pure function of (seed, i) (and, for a
     solver offline episode, of the replayed recording `i mod len(replay_episodes)`).
     """
+    from recordings.capture import start_message
     from sim.prompts import sample_prompt
     from sim.room_spec import RoomSpec
     from sim.sampling import sample_room
-    from training.rollout import run_episode, start_message
+    from training.rollout import run_episode
 
     seq = np.random.SeedSequence([seed, episode_id])
     prompt_rng, room_rng, players_rng = (np.random.default_rng(s) for s in seq.spawn(3))

@@ -105,11 +105,12 @@ def play_language_game(
 ) -> dict:
     """Plays one scripted language game (recording it into `session` if given), going on `linger_s` after
     the setter's verdict; returns a summary."""
+    from recordings.capture import role_info, start_message
     from sim.prompts import sample_prompt
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter, ScriptedSolver
     from training.annotation import mark
-    from training.rollout import role_info, run_episode, start_message
+    from training.rollout import run_episode
 
     seq = np.random.SeedSequence([seed, episode_id])
     prompt_rng, room_rng, setter_rng, solver_rng = (np.random.default_rng(s) for s in seq.spawn(4))

@@ -20,8 +20,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from sim.players import Player
     from training.probe_funnel import ProbeFunnel
-    from training.rollout import EpisodeRun, Player
+    from training.rollout import EpisodeRun
 
 PROBE_KINDS = ("colour", "existence", "count", "go", "lift", "position")
 """The paper's six probe tasks, in the paper's column order."""
@@ -102,7 +103,7 @@ def make_solver(name: str, rng: np.random.Generator):
 
         return ScriptedSolver(rng)
     if name == "random":
-        from training.rollout import RandomPlayer
+        from sim.players import RandomPlayer
 
         return RandomPlayer(rng)
     if name == "default" or os.path.isdir(name):
@@ -169,9 +170,10 @@ class _Episode:
 def _start(job: ProbeJob, slot: int = 0) -> _Episode:
     """Sets up a job's episode in this process's `slot`-th world (deterministic in the job)."""
     from sim.phrasing import fixed_wording, render
+    from sim.players import SayAt
     from sim.tasks import make_probe
     from training.probe_funnel import ProbeFunnel
-    from training.rollout import EpisodeRun, SayAt
+    from training.rollout import EpisodeRun
 
     rng = np.random.default_rng([job.seed, PROBE_KINDS.index(job.kind), job.index])
     spec, task = make_probe(job.kind, rng, held_out=job.held_out)

@@ -1,8 +1,8 @@
 """Playing episodes: players act in a `sim.Playroom`, a task judges, and every step becomes a recording.
 
-The bridge between the simulator and the recordings schema lives here (neither may import the other):
-`step_message` turns one observation step into a `recordings.protocol.Step`, `run_episode` drives the
-loop. Used by demonstration generation, probe evaluation and, later, the agent server.
+`run_episode` drives the loop over `EpisodeRun`; each step is recorded with `recordings.capture.step_message`
+(the bridge from the simulator's state to the recordings schema). Used by demonstration generation, probe
+evaluation and the annotation tools; players that need no training are in `sim.players`.
 """
 
 from __future__ import annotations
@@ -10,70 +10,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
-
-import numpy as np
 
 from recordings import protocol
+from recordings.capture import step_message
 from sim.actions import NOOP, AvatarAction
+from sim.players import Player
 from sim.room_spec import ROLES
 from sim.scene import SceneState
 from sim.world import AvatarObservation, Playroom
-
-
-class Player(Protocol):
-    """Anything that picks an avatar's action from its observation and the (privileged) scene."""
-
-    def act(self, observation: AvatarObservation, scene: SceneState) -> AvatarAction | None:
-        """Returns this step's action (None for a no-op)."""
-
-
-class IdlePlayer:
-    """A player that does nothing (the "no-op solver" of the paper's setter offline evaluation)."""
-
-    name = "idle"
-
-    def act(self, observation: AvatarObservation, scene: SceneState) -> None:
-        """Returns no action."""
-        return None
-
-
-class RandomPlayer:
-    """A player that presses random keys and moves the mouse at random: the chance baseline."""
-
-    name = "random"
-
-    def __init__(
-        self, rng: np.random.Generator, grab_probability: float = 0.02, say_probability: float = 0.005
-    ):
-        self.rng = rng
-        self.grab_probability, self.say_probability = grab_probability, say_probability
-
-    def act(self, observation: AvatarObservation, scene: SceneState) -> AvatarAction:
-        """Returns a uniformly random move and look, a rare grab, and rarely a random colour/number word."""
-        rng = self.rng
-        say = ""
-        if rng.random() < self.say_probability:
-            say = str(rng.choice(["yes", "no", "red", "blue", "green", "one", "two", "three", "zero"]))
-        return AvatarAction(
-            move=int(rng.integers(9)),
-            look=(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))),
-            grab=bool(rng.random() < self.grab_probability),
-            say=say,
-        )
-
-
-class SayAt:
-    """A setter that stands still and says one instruction at a given step (probe tasks' setter)."""
-
-    name = "probe-setter"
-
-    def __init__(self, text: str, at_step: int) -> None:
-        self.text, self.at_step = text, at_step
-
-    def act(self, observation: AvatarObservation, scene: SceneState) -> AvatarAction | None:
-        """Returns the utterance on its step, else nothing."""
-        return AvatarAction(say=self.text) if scene.step == self.at_step else None
 
 
 @dataclass(frozen=True)
@@ -103,79 +47,6 @@ class Outcome:
             success_step=self.success_step,
             task_success=self.success,
         )
-
-
-def role_info(player: object, kind: str = "scripted") -> protocol.RoleInfo:
-    """Returns who played a role, for the episode header."""
-    name = getattr(player, "name", type(player).__name__)
-    checkpoint = getattr(player, "checkpoint_sha256", None)
-    return protocol.RoleInfo(
-        kind="policy" if checkpoint else kind, name=str(name), checkpoint_sha256=checkpoint
-    )
-
-
-def start_message(
-    world: Playroom,
-    session_id: str,
-    episode_id: int,
-    roles: dict[str, protocol.RoleInfo],
-    prompt: str = "",
-    modifier: str = "",
-    seeds: dict[str, int] | None = None,
-) -> protocol.EpisodeStart:
-    """Returns the header of an episode that starts in the world's current room."""
-    width, height = world.config.view_size
-    return protocol.EpisodeStart(
-        session_id=session_id,
-        episode_id=episode_id,
-        room_seed=world.spec.seed if world.spec.seed is not None else -1,
-        roomspec_json=world.spec.to_json(),
-        prompt=prompt,
-        modifier=modifier,
-        roles=roles,
-        nq=world.model.nq,
-        nv=world.model.nv,
-        cameras=tuple(r for r in ROLES if r in world.config.rendered_roles),
-        frame_height=height,
-        frame_width=width,
-        start_time_unix_s=time.time(),
-        seeds=dict(seeds or {}),
-    )
-
-
-def step_message(
-    episode_id: int,
-    world: Playroom,
-    observations: dict[str, AvatarObservation],
-    actions: dict[str, AvatarAction],
-    task_check: str | None = None,
-) -> protocol.Step:
-    """Returns the record of one step: the observation at step t and the actions taken from it."""
-    avatars = {}
-    for role in ROLES:
-        obs, act = observations[role], actions[role]
-        avatars[role] = protocol.AvatarState(
-            move=act.move,
-            look=np.asarray(act.look, dtype=np.float32),
-            grab=act.grab,
-            say=act.say,
-            held=obs.held,
-            pos_m=np.array([*obs.pose.pos_m, obs.pose.camera_pos_m[2]], dtype=np.float32),
-            yaw_rad=float(obs.pose.yaw_rad),
-            pitch_rad=float(obs.pose.pitch_rad),
-            visible=np.asarray(obs.visible, dtype=np.int16),
-        )
-    frames = {role: observations[role].rgb for role in ROLES if observations[role].rgb is not None}
-    return protocol.Step(
-        episode_id=episode_id,
-        step=world.step_count,
-        sim_time_s=world.time_s,
-        qpos=world.data.qpos.copy(),
-        qvel=world.data.qvel.copy(),
-        avatars=avatars,
-        task_check=task_check,
-        frames=frames,
-    )
 
 
 Judge = Callable[[SceneState], tuple[bool, bool | None, str]]

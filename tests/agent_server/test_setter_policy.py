@@ -13,13 +13,13 @@ import torch
 from agent_server.config import ServerConfig
 from agent_server.players import make_player, player_info
 from sim import SimConfig, language
+from sim.players import RandomPlayer
 from sim.prompts import PROMPTS, cue, cue_from_text
 from sim.scripted import ScriptedSetter
 from training.agent.configuration import TINY
 from training.agent.modeling import Agent
 from training.agent.policy import Policy
 from training.policies import has_default, policy_dir, trained_prompts
-from training.rollout import RandomPlayer
 
 
 @pytest.fixture

@@ -6,7 +6,8 @@ import pytest
 
 from sim import Playroom, SimConfig
 from sim.actions import AvatarAction
-from training.rollout import EpisodeRun, IdlePlayer, run_episode
+from sim.players import IdlePlayer
+from training.rollout import EpisodeRun, run_episode
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ episodes, and these solvers supply both classes:
   longer (more timeouts, more wrong grabs);
 - `wrong-object`: the expert carrying out the instruction on a different thing of the room (a purposeful
   failure that looks like a success unless the model reads the instruction);
-- `random`: random keys and mouse (`training.rollout.RandomPlayer`);
+- `random`: random keys and mouse (`sim.players.RandomPlayer`);
 - `idle`: does nothing;
 - `default` or a checkpoint directory: a trained agent (`training.policies.load_policy`), for scoring the
   evaluation model on agent rollouts as the paper did.
@@ -35,8 +35,8 @@ def is_agent(name: str) -> bool:
 
 def make_agent(name: str, rng: np.random.Generator):
     """Returns the solver player called `name` (see `is_agent`)."""
+    from sim.players import IdlePlayer, RandomPlayer
     from sim.scripted.config import SolverConfig
-    from training.rollout import IdlePlayer, RandomPlayer
 
     if name == "scripted":
         return ScriptedSolver(rng)

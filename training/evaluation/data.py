@@ -213,12 +213,13 @@ def _world():
 def play_example(config: GenerateExamplesConfig, episode_id: int) -> tuple[dict | None, str, str]:
     """Plays one labelled episode; returns (example arrays or None, agent name, source name)."""
     from sim.phrasing import render
+    from sim.players import SayAt
     from sim.prompts import sample_prompt
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter
     from sim.tasks import make_probe
     from training.evaluation.agents import make_agent
-    from training.rollout import SayAt, run_episode
+    from training.rollout import run_episode
 
     seq = np.random.SeedSequence([config.seed, episode_id])
     source_rng, setter_rng, solver_rng = (np.random.default_rng(s) for s in seq.spawn(3))
