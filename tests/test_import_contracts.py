@@ -48,3 +48,18 @@ def test_agent_server_takes_only_policies_from_training():
             if module != "training.policies" and not module.startswith("training.policies."):
                 taken.append(f"{path.relative_to(ROOT)}:{line} imports {module}")
     assert not taken, "agent_server may import only training.policies from training:\n" + "\n".join(taken)
+
+
+def test_a_gail_config_and_its_reward_model_resolve_without_torch():
+    # The `playroom` parser may import training.rl.config: it and the discriminator's config stay torch-free.
+    code = (
+        "import sys\n"
+        "from training.rl.config import GailTrainConfig\n"
+        "config = GailTrainConfig.from_yaml('configs/train/bga_small.yaml').discriminator_config()\n"
+        "print('torch' in sys.modules, config.window)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split()[0] == "False"

@@ -19,7 +19,8 @@ from recordings.protocol import ProtocolError
 from training.agent.configuration import TINY
 from training.agent.modeling import Agent
 from training.agent.policy import Policy
-from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator, save_discriminator
+from training.rl.discriminator import Discriminator, save_discriminator
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
 
 SCALARS = ("grab_prob", "look_noop_prob", "key_noop_prob", "lang_noop_prob", "value")
 

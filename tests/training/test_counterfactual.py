@@ -13,7 +13,8 @@ from playroom_cli.main import main
 from recordings.reader import SessionReader
 from training.generate import GenerateConfig, generate, session_of
 from training.rl.counterfactual import solver_inputs
-from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator, save_discriminator
+from training.rl.discriminator import Discriminator, save_discriminator
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
 
 
 @pytest.fixture(scope="module")

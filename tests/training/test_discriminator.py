@@ -12,11 +12,9 @@ from training.agent.configuration import TINY
 from training.agent.modeling import Agent
 from training.rl.augment import AugmentConfig, augment
 from training.rl.discriminator import (
-    DISCRIMINATOR_PRESETS,
     DiscContext,
     DiscInputs,
     Discriminator,
-    DiscriminatorConfig,
     RewardModel,
     buffer_windows,
     discriminator_losses,
@@ -25,6 +23,7 @@ from training.rl.discriminator import (
     save_discriminator,
     step_inputs,
 )
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS, DiscriminatorConfig
 
 TINY_D = DiscriminatorConfig(
     **{**DISCRIMINATOR_PRESETS["tiny"].to_dict(), "image_height": 24, "image_width": 32}

@@ -19,7 +19,8 @@ from training.agent.heads import action_log_prob
 from training.agent.modeling import Agent
 from training.generate import GenerateConfig, generate, session_of
 from training.rl.config import GailTrainConfig
-from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
+from training.rl.discriminator import Discriminator
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
 from training.rl.interactive import (
     CONTEXT_KEYS,
     DISC_KEYS,

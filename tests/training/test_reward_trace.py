@@ -14,7 +14,8 @@ from recordings.unroll import load_trajectory
 from training.generate import GenerateConfig, generate, session_of
 from training.policies import load_reward_trace
 from training.rl.counterfactual import solver_inputs
-from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator, RewardModel, save_discriminator
+from training.rl.discriminator import Discriminator, RewardModel, save_discriminator
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
 
 
 @pytest.fixture(scope="module")

@@ -29,7 +29,8 @@ import torch
 from training.agent.bench import random_batch
 from training.agent.configuration import make_config
 from training.agent.modeling import Agent
-from training.rl.discriminator import DISCRIMINATOR_PRESETS, Discriminator
+from training.rl.discriminator import Discriminator
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
 from training.rl.interactive import (
     ActorConfig,
     DemoBatch,

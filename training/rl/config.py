@@ -8,7 +8,7 @@ the discriminator regularised); `dagger` adds scripted-expert labels on the agen
 
 By default a run is the paper's in four settings that are easy to get wrong (issue 29): V-trace ratios per
 policy head (`vtrace_ratios`), the discriminator's buffer e_{t-16} ... e_t carried across unroll starts
-(`training.rl.discriminator.DiscriminatorConfig.history`, `carry_history`), demonstrations strided by
+(`training.rl.discriminator_config.DiscriminatorConfig.history`, `carry_history`), demonstrations strided by
 skipping (`stride_mode`) and a 15 Hz agent (`action_repeat`). Each has a named alternative.
 
 No torch here: the `playroom` parser may import this module.
@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from training.config_overlay import resolve_config
+from training.rl.discriminator_config import DISCRIMINATOR_PRESETS, DiscriminatorConfig
 
 KIND = "gail"
 """The `kind:` of a GAIL config YAML."""
@@ -55,7 +56,7 @@ class GailTrainConfig:
     gives, which makes every early advantage large and positive. Beyond the paper (it trains from scratch);
     a resumed run keeps its checkpoint's value head."""
     discriminator: str = "small"
-    """Reward-model size: a key of `training.rl.discriminator.DISCRIMINATOR_PRESETS`."""
+    """Reward-model size: a key of `training.rl.discriminator_config.DISCRIMINATOR_PRESETS`."""
     discriminator_overrides: dict = field(default_factory=dict)
     """DiscriminatorConfig field overrides (e.g. lm_weight: 0, augment: false for BG)."""
     reward_init_from: str | None = None
@@ -216,10 +217,8 @@ class GailTrainConfig:
         """Online actors that run setter replay."""
         return round(self.online_actors * self.setter_replay)
 
-    def discriminator_config(self):
+    def discriminator_config(self) -> DiscriminatorConfig:
         """Returns the resolved `DiscriminatorConfig`."""
-        from training.rl.discriminator import DISCRIMINATOR_PRESETS, DiscriminatorConfig
-
         if self.discriminator not in DISCRIMINATOR_PRESETS:
             raise ValueError(
                 f"GailTrainConfig.discriminator: {self.discriminator!r}; allowed: {sorted(DISCRIMINATOR_PRESETS)}"
