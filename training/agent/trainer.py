@@ -25,7 +25,7 @@ import json
 import os
 import shutil
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
@@ -33,12 +33,12 @@ from safetensors.torch import load_file, save_file
 
 from recordings.reader import SessionReader
 from recordings.unroll import UnrollConfig
-from training.agent.configuration import AgentConfig, make_config
 from training.agent.data import UnrollDataset, collate, to_device
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent, AgentState
 from training.agent.policy import init_weights, load_agent, save_agent
 from training.config_overlay import resolve_config
+from training.run_config import RunConfig
 
 TRAIN_CONFIG = "train_config.json"
 MEMORY = "memory.safetensors"
@@ -46,44 +46,17 @@ MEMORY = "memory.safetensors"
 
 
 @dataclass(frozen=True)
-class TrainConfig:
-    """One BC training run."""
+class TrainConfig(RunConfig):
+    """One BC training run; the fields it shares with a GAIL run are `training.run_config.RunConfig`'s."""
 
-    data: tuple[str, ...]
-    """Recorded session directories to train on; a `playroom generate` output directory stands for all
-    its sessions."""
-    out: str
-    """Run directory (created; `resume` continues it)."""
-    preset: str = "small"
-    """Agent size: a key of `training.agent.configuration.PRESETS`."""
-    variant: str = "B.A"
-    """Paper agent: a key of `VARIANTS` (B, B.A, B-no-vis, B-no-lang)."""
-    agent: dict = field(default_factory=dict)
-    """AgentConfig field overrides on top of the preset and variant."""
     role: str = "solver"
     """Whose trajectories to imitate: "solver" or "setter"."""
-    steps: int = 1000
-    """Optimiser steps in total (a resumed run stops here too)."""
-    batch_size: int = 32
-    """Unrolls per batch (paper: 192)."""
-    unroll: int = 50
-    """Steps per unroll (paper: 50)."""
-    lr: float = 1e-4
-    """Adam learning rate (paper: 1e-4)."""
     beta1: float = 0.0
     """Adam beta1 (paper: 0)."""
     beta2: float = 0.999
     """Adam beta2 (paper: 0.999)."""
-    seed: int = 0
-    """Seeds the initial weights, the batch order and the Object-in-View pairs."""
-    checkpoint_every: int = 100
-    """Steps between checkpoints (the last step always writes one)."""
-    keep_checkpoints: int = 3
-    """Newest checkpoints kept; older ones are deleted (except `keep_every` milestones)."""
     keep_every: int = 0
     """Checkpoints at multiples of this step are never deleted (milestones to compare later); 0 for none."""
-    log_every: int = 10
-    """Steps between metrics lines."""
     validation_data: tuple[str, ...] = ()
     """Held-out session directories: BC validation losses (and setter metrics) every `eval_every` steps."""
     eval_every: int = 0
@@ -100,14 +73,6 @@ class TrainConfig:
     """Processes for the periodic probe run."""
     frames_on_disk: bool = False
     """Keep the training frames in `OUT/cache/frames.u8` (memory-mapped) instead of process memory."""
-    time_budget_s: float = 0.0
-    """Stop after the first step that ends this many seconds of training (0: run all `steps`), with a final
-    checkpoint: runs compared at equal wall-clock. Where it stops depends on the machine's speed. The seconds
-    count across resumes (each checkpoint records those trained to it), so a resumed run stops at the same
-    total; `--time-budget` raises it to continue a run that spent it."""
-    init_from: str | None = None
-    """A checkpoint directory (e.g. training/policies/default) whose weights start the run instead of a
-    random initialisation (fine-tuning); its AgentConfig must equal this run's. The optimiser starts fresh."""
     timeline: bool = True
     """Also log every metric to a Rerun timeline, `OUT/timeline/from_step_N.rrd` (open with `rerun`)."""
     unroll_cache: bool = False
@@ -126,29 +91,19 @@ class TrainConfig:
     memory it never saw in training. The stored states are kept in each checkpoint."""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "data", tuple(str(d) for d in self.data))
-        if not self.data:
-            raise ValueError("TrainConfig.data: empty; give at least one recorded session directory")
+        super().__post_init__()
         if self.role not in ("solver", "setter"):
             raise ValueError(f"TrainConfig.role: {self.role!r}; allowed: solver, setter")
         if isinstance(self.keep_every, bool) or not isinstance(self.keep_every, int) or self.keep_every < 0:
             raise ValueError(
                 f"TrainConfig.keep_every: {self.keep_every!r}; need an int >= 0 (0: no milestones)"
             )
-        for name in ("steps", "batch_size", "unroll", "checkpoint_every", "keep_checkpoints", "log_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"TrainConfig.{name}: {value!r}; need a positive integer")
         object.__setattr__(self, "validation_data", tuple(str(d) for d in self.validation_data))
         object.__setattr__(self, "eval_probe_kinds", tuple(self.eval_probe_kinds))
         for name in ("eval_every", "eval_probe_episodes", "eval_setter_episodes", "eval_setter_steps"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"TrainConfig.{name}: {value!r}; need an integer >= 0 (0 turns it off)")
-        if not self.time_budget_s >= 0:
-            raise ValueError(
-                f"TrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
-            )
         if not (self.device in ("auto", "cpu", "cuda") or self.device.startswith("cuda:")):
             raise ValueError(f"TrainConfig.device: {self.device!r}; allowed: auto, cpu, cuda, cuda:N")
         if self.eval_workers < 1:
@@ -156,10 +111,6 @@ class TrainConfig:
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
             raise ValueError("TrainConfig: need lr > 0 and betas in [0, 1) (paper: 1e-4, 0, 0.999)")
         self.agent_config()  # validates preset, variant and overrides
-
-    def agent_config(self) -> AgentConfig:
-        """Returns the resolved agent config."""
-        return make_config(self.preset, self.variant, **self.agent)
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:

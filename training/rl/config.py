@@ -21,6 +21,7 @@ from pathlib import Path
 
 from training.config_overlay import resolve_config
 from training.rl.discriminator_config import DISCRIMINATOR_PRESETS, DiscriminatorConfig
+from training.run_config import RunConfig
 
 KIND = "gail"
 """The `kind:` of a GAIL config YAML."""
@@ -33,23 +34,10 @@ or one for the whole action."""
 
 
 @dataclass(frozen=True)
-class GailTrainConfig:
-    """One interactive training run."""
+class GailTrainConfig(RunConfig):
+    """One interactive training run; the fields it shares with a BC run are `training.run_config.RunConfig`'s
+    (`batch_size` is its own: its default and meaning differ)."""
 
-    data: tuple[str, ...]
-    """Recorded session directories: the demonstrations (BC, the reward model's positives, setter replay)."""
-    out: str
-    """Run directory (created; `--resume` continues it)."""
-    preset: str = "small"
-    """Agent size: a key of `training.agent.configuration.PRESETS`."""
-    variant: str = "B.A"
-    """Agent losses: B (no auxiliary losses) or B.A (LM and OV), as in BC."""
-    agent: dict = field(default_factory=dict)
-    """AgentConfig field overrides."""
-    init_from: str | None = None
-    """A checkpoint directory (e.g. training/policies/default, a BC run's step) whose weights start the
-    agent (the paper trains from scratch; fine-tuning a BC policy is the CPU-sized comparison); its
-    AgentConfig must equal this run's. The optimisers and the reward model start fresh."""
     value_at_chance: bool = False
     """Start the agent's value head at the discounted return of a reward model at chance, ln 2 / (1 - gamma)
     (`training.rl.interactive.start_value_at_chance`), instead of the 0 a BC policy's untrained value head
@@ -73,14 +61,8 @@ class GailTrainConfig:
     dagger: bool = False
     """Online solvers' states get scripted-expert BC labels (DAgger; beyond the paper). The expert must
     understand the instruction, so pair it with setter replay."""
-    steps: int = 1000
-    """Agent-learner steps in total (the reward learner takes as many)."""
     batch_size: int = 8
     """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
-    unroll: int = 50
-    """T, agent steps per unroll (paper: 50)."""
-    lr: float = 1e-4
-    """Agent Adam learning rate (paper: 1e-4, BC and RL)."""
     betas: tuple[float, float] = (0.0, 0.999)
     """Agent Adam betas (paper: 0, 0.999)."""
     reward_lr: float = 1e-4
@@ -111,10 +93,6 @@ class GailTrainConfig:
     appendix "Reinforcement Learning": "The returns R_t for each policy head were computed independently
     using the respective off-policy corrections"); "joint", one ratio for the whole action (ours before
     issue 29: the product of every component's ratio, clipped far more often than either head's)."""
-    time_budget_s: float = 0.0
-    """Each learner stops after the first step that ends this many seconds of its training (0: run all
-    `steps`), with a final checkpoint: runs compared at equal wall-clock (actors' start-up not counted).
-    The seconds count across resumes, as for BC (`TrainConfig.time_budget_s`)."""
     online_actors: int = 2
     """Interactive plus setter-replay actors."""
     actor_envs: int = 1
@@ -134,27 +112,12 @@ class GailTrainConfig:
     actor_cpus: float = 0.25
     """CPUs Ray reserves per actor (fractions let a 2-core machine host every actor: all of them together
     must fit the CPUs Ray has, or the run stops at once with an error naming this field)."""
-    seed: int = 0
-    """Seeds the initial weights, the data order, rooms, prompts and sampling."""
-    checkpoint_every: int = 100
-    """Learner steps between checkpoints (the last step always writes one)."""
-    keep_checkpoints: int = 3
-    """Newest checkpoints kept per learner."""
-    log_every: int = 10
-    """Learner steps between metrics lines."""
 
     def __post_init__(self) -> None:
-        from training.agent.configuration import make_config
-
-        object.__setattr__(self, "data", tuple(str(d) for d in self.data))
+        super().__post_init__()
         object.__setattr__(self, "betas", tuple(float(b) for b in self.betas))
         object.__setattr__(self, "reward_betas", tuple(float(b) for b in self.reward_betas))
-        if not self.data:
-            raise ValueError("GailTrainConfig.data: empty; give at least one recorded session directory")
         for name in (
-            "steps",
-            "batch_size",
-            "unroll",
             "episode_steps",
             "online_actors",
             "actor_envs",
@@ -162,9 +125,6 @@ class GailTrainConfig:
             "probe_episodes",
             "queue_size",
             "action_repeat",
-            "checkpoint_every",
-            "keep_checkpoints",
-            "log_every",
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -199,17 +159,13 @@ class GailTrainConfig:
             raise ValueError(
                 "GailTrainConfig: bc, rl and dagger are all false; nothing would train the agent"
             )
-        if not self.time_budget_s >= 0:
-            raise ValueError(
-                f"GailTrainConfig.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)"
-            )
         if not self.stall_timeout_s >= 0:
             raise ValueError(
                 f"GailTrainConfig.stall_timeout_s: {self.stall_timeout_s!r}; need seconds >= 0 (0: no limit)"
             )
         if not self.actor_cpus >= 0:
             raise ValueError(f"GailTrainConfig.actor_cpus: {self.actor_cpus!r}; need >= 0")
-        make_config(self.preset, self.variant, **self.agent)
+        self.agent_config()  # validates preset, variant and overrides
         self.discriminator_config()
 
     @property
