@@ -19,6 +19,7 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
+from agent_server.access import SessionAccess
 from agent_server.config import ServerConfig
 from agent_server.next_room import NextRoom, room_for
 from agent_server.players import HUMAN, draw_prompt, make_player, player_info
@@ -61,6 +62,8 @@ class LiveSession:
         self._next_room = NextRoom()
         self._next_room.prepare(self._draw_seed())
         self.human_roles: set[str] = {"setter"}
+        self.access = SessionAccess()
+        """Its key, invite code and players (the server adds the opener); see `agent_server.access`."""
         self.clients: set[str] = set()
         self.orphaned_since: float | None = time.monotonic()
         self.paused = False

@@ -6,7 +6,9 @@ requests (so an unknown id of ours gets an error reply); each session's token `K
 hold `KEY_CLIENT_ALIVE` tokens: when a session's last one goes, it lives `grace_s` more, then is saved.
 
 Every request gets a `Reply`, an error one (`query.reply_err`) when it is malformed, too big, of the wrong
-version, for an unknown session or refused; the error is logged and nothing else is touched.
+version, for an unknown session or refused; the error is logged and nothing else is touched. Session
+requests are refused unless they carry the session's key (`JoinSession`: its invite code), see
+`agent_server.access`.
 """
 
 from __future__ import annotations
@@ -172,6 +174,7 @@ class AgentServer:
             record = self.config.record_dir
             writer = SessionWriter(Path(record) / session_id, session_id) if record else None
             session = LiveSession(session_id, self.config, self._publish, index, writer)
+            session.access.players.add(request.client_id)
             room = session.room_for(request.seed)
 
             def create() -> None:
@@ -225,6 +228,8 @@ class AgentServer:
         session = self.sessions.get(parts[3])
         if session is None:
             return
+        if parts[4] not in session.access.players:
+            return  # a stranger's token neither keeps someone else's session alive nor restarts its grace
         if sample.kind == zenoh.SampleKind.PUT:
             session.clients.add(parts[4])
             session.orphaned_since = None
@@ -275,7 +280,12 @@ class AgentServer:
                 session_id=session.session_id,
                 episode_id=session.episode_id,
                 step=0,
-                detail={"server_id": self.server_id, "grace_s": str(self.config.grace_s)},
+                detail={
+                    "server_id": self.server_id,
+                    "grace_s": str(self.config.grace_s),
+                    "session_key": session.access.key,
+                    "invite": session.access.invite,
+                },
             )
             self._reply(query, reply)
         except Exception as exc:  # every failure becomes an error reply; the server carries on
@@ -296,6 +306,7 @@ class AgentServer:
             session = self.sessions.get(session_id)
             if session is None:
                 raise KeyError(f"{name}.session_id: no session {session_id!r} on server {self.server_id}")
+            session.access.check(message)  # before anything is touched
             step, detail = self._handle(session, message)
             reply = live.Reply(
                 True, name, session_id=session_id, episode_id=session.episode_id, step=step, detail=detail
@@ -328,11 +339,13 @@ class AgentServer:
         if isinstance(m, live.DrawPrompt):
             return session.world.step_count, self.stepper.call(session.draw_prompt)
         if isinstance(m, live.JoinSession):
+            session.access.players.add(m.client_id)
             session.clients.add(m.client_id)
             session.orphaned_since = None
             if m.role:
                 self.stepper.call(lambda: session.human_roles.add(m.role) or {})
-            return session.world.step_count, {"human_roles": ",".join(sorted(session.human_roles))}
+            roles = ",".join(sorted(session.human_roles))
+            return session.world.step_count, {"human_roles": roles, "session_key": session.access.key}
         if isinstance(m, live.CloseSession):
             threading.Thread(target=self._close_session, args=(session.session_id,), daemon=True).start()
             return session.world.step_count, {"closing": "true"}
@@ -343,7 +356,7 @@ def _describe(exc: BaseException) -> str:
     text = str(exc) or type(exc).__name__
     if isinstance(exc, KeyError):
         text = str(exc.args[0]) if exc.args else text
-    if not isinstance(exc, ValueError | KeyError | TimeoutError):
+    if not isinstance(exc, ValueError | KeyError | TimeoutError | PermissionError):
         text = f"{type(exc).__name__}: {text}"
     return text[:1000]
 

@@ -49,6 +49,9 @@ def register_cli(sub, bench) -> None:
         "--server", default="", help="the server's id, behind a router with several (default: any)"
     )
     play.add_argument("--join", default="", help="join this session id in --role (two people, one room)")
+    play.add_argument(
+        "--invite", default="", help="with --join: the invite code the session's owner has (/invite)"
+    )
     play.add_argument("--script", default="", help="run timed lines from FILE ('SECONDS LINE'), then quit")
     play.add_argument("--record", default="out/sessions", help="the embedded server records here")
     play.add_argument("--zenoh-config", default="", help="Zenoh JSON5 config file (TLS, user/password)")
@@ -113,6 +116,7 @@ def _play(args: argparse.Namespace) -> int:
                 human_role=args.role,
                 seed=args.seed,
                 join=args.join,
+                invite=args.invite,
                 timeout=60.0,
                 config_file=args.zenoh_config,
                 server_id=args.server,

@@ -20,6 +20,7 @@ COMMANDS = {
     "/teleop": "/teleop [move] [steps]  drive your avatar (interactive: WASD, arrows, space; Esc leaves)",
     "/role": "/role solver|setter      play the other role from a new episode (the agent takes yours)",
     "/pause": "/pause                   pause or resume the simulation",
+    "/invite": "/invite                  the code (and command) that lets a second person join and play",
     "/help": "/help                    this list",
     "/quit": "/quit                    save the episode and leave",
 }
@@ -124,6 +125,9 @@ class Commands:
             self.out("paused" if self.paused else "resumed")
         elif name == "/teleop":
             self._teleop(args)
+        elif name == "/invite":
+            self.out(f"invite code {s.invite}: whoever has it can play in this session. To join:")
+            self.out(f"  {s.invite_command()}")
         else:
             self.out(f"unknown command {name}; /help lists them")
         return True

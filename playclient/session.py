@@ -5,12 +5,17 @@
         s.wait_for(lambda st: "lift" in st.heard.get("solver", ""), timeout=2)
         s.end(verdict=True)
 
+A second person joins with the owner's invite code (`s.invite`, which `/invite` shows in the terminal):
+`Session.connect(endpoint, join=s.session_id, invite=code, human_role="solver")`. The session's secret key,
+from the server's reply, rides on every request this class sends; requests without it are refused.
+
 Imports only `recordings` (and zenoh): no MuJoCo, no torch, no simulator.
 """
 
 from __future__ import annotations
 
 import collections
+import dataclasses
 import json
 import secrets
 import socket
@@ -53,11 +58,23 @@ class Session:
     """One attached client of a live session; see the module docstring."""
 
     def __init__(
-        self, z: zenoh.Session, server_id: str, reply: live.Reply, client_id: str, role: str
+        self,
+        z: zenoh.Session,
+        server_id: str,
+        reply: live.Reply,
+        client_id: str,
+        role: str,
+        endpoint: str = "",
+        invite: str = "",
     ) -> None:
         self._z, self.server_id, self.client_id, self.role = z, server_id, client_id, role
         self.session_id = reply.session_id
         self.episode_id = reply.episode_id
+        self.endpoint = endpoint
+        """The Zenoh endpoint this client connected to (for the join command `/invite` prints)."""
+        self.invite = reply.detail.get("invite", invite)
+        """The session's invite code: whoever has it may join and drive the session (`invite_command`)."""
+        self._session_key = reply.detail.get("session_key", "")
         self.latest: live.LiveStep | None = None
         self.frames_received = 0
         self.steps_missed = 0
@@ -104,23 +121,25 @@ class Session:
         seed: int | None = None,
         prompt: str = "",
         join: str = "",
+        invite: str = "",
         timeout: float = 15.0,
         config_file: str = "",
         server_id: str = "",
     ) -> Session:
         """Connects to `endpoint` (a server, or a Zenoh router many servers reach) and opens a session on
-        server `server_id` (default: the first that answers), or joins session `join` as `human_role`."""
+        server `server_id` (default: the first that answers), or joins session `join` as `human_role` with
+        its owner's `invite` code."""
         z = _open(endpoint, config_file, timeout)
         try:
             server_id = _find_server(z, timeout, server_id or (join.rsplit("-", 1)[0] if join else ""))
             client_id = "c" + secrets.token_hex(4)
             if join:
-                request = live.JoinSession(join, client_id, human_role)
+                request = live.JoinSession(join, client_id, human_role, invite)
                 reply = _request(z, live.KEY_CONTROL.format(session=join), request, timeout)
             else:
                 request = live.OpenSession(client_id, human_role, seed, prompt)
                 reply = _request(z, live.KEY_SERVER_CONTROL.format(server=server_id), request, timeout)
-            return cls(z, server_id, reply, client_id, human_role)
+            return cls(z, server_id, reply, client_id, human_role, endpoint, invite)
         except BaseException:
             z.close()
             raise
@@ -149,10 +168,21 @@ class Session:
 
     # ------------------------------------------------------------------------------- requests
     def request(self, message: live.LiveMessage, timeout: float = 10.0) -> live.Reply:
-        """Sends a session request and returns the server's reply; raises SessionError on refusal."""
+        """Sends a session request and returns the server's reply; raises SessionError on refusal.
+
+        A request on this session that carries no session key gets this session's key.
+        """
         if self.gone:
             raise ServerGone(self.gone)
+        if getattr(message, "session_key", None) == "" and message.session_id == self.session_id:
+            message = dataclasses.replace(message, session_key=self._session_key)
         return _request(self._z, live.KEY_CONTROL.format(session=self.session_id), message, timeout)
+
+    def invite_command(self) -> str:
+        """Returns the `playroom play` command line that joins this session as the other role."""
+        other = "solver" if self.role == "setter" else "setter"
+        connect = f"--connect {self.endpoint} " if self.endpoint else ""
+        return f"playroom play {connect}--join {self.session_id} --invite {self.invite} --role {other}"
 
     def send_raw(self, payload: bytes, timeout: float = 5.0, session_id: str = "") -> live.Reply:
         """Sends raw bytes as a request to this (or another) session, for fault tests; returns the reply."""

@@ -19,6 +19,10 @@ little-endian:
 
 No pickle: decoding builds only the dataclasses below from JSON scalars and byte blobs, checks every
 field's type and range, and raises `ProtocolError` naming the field and what is allowed.
+
+Who may drive a session: `OpenSession`'s reply gives the opener a secret `session_key` (in `Reply.detail`)
+and an `invite` code to pass on; every later request on the session carries the key (`session_key`), and
+`JoinSession` the invite, or the server refuses it (docs/networking.md, "Who may drive a session").
 """
 
 from __future__ import annotations
@@ -36,7 +40,8 @@ from recordings.framing import check as _check
 from recordings.framing import fail as _fail
 from recordings.protocol import MOVES, ROLES
 
-LIVE_VERSION = 1
+LIVE_VERSION = 2
+"""2: session requests carry `session_key`, `JoinSession` an `invite` (v1 had neither)."""
 MAGIC = b"PLRL"
 
 MAX_REQUEST_BYTES = 64 * 1024
@@ -47,6 +52,8 @@ MAX_TELEOP_STEPS = 90
 """A teleop action is held for at most this many steps (3 s at 30 Hz)."""
 MAX_INTERNAL_VALUES = 64
 """A policy internal that is a vector (a distribution over moves, ...) has at most this many values."""
+MAX_SECRET_CHARS = 64
+"""A session key or an invite code is at most this many ASCII letters, digits, '-' or '_'."""
 
 # Liveliness tokens (announcements): a server, each of its sessions, each client attached to a session.
 KEY_SERVER_ALIVE = "playroom/live/server/{server}"
@@ -72,6 +79,15 @@ def is_id(value: Any) -> bool:
     return (
         isinstance(value, str)
         and 0 < len(value) <= 64
+        and all(c.isascii() and (c.isalnum() or c in "-_") for c in value)
+    )
+
+
+def is_secret(value: Any) -> bool:
+    """Returns whether `value` can be a session key or an invite code (empty: none given)."""
+    return (
+        isinstance(value, str)
+        and len(value) <= MAX_SECRET_CHARS
         and all(c.isascii() and (c.isalnum() or c in "-_") for c in value)
     )
 
@@ -119,7 +135,11 @@ class ServerInfoRequest(_Message):
 
 @dataclass(frozen=True, eq=False)
 class OpenSession(_Message):
-    """Ask a server for a new session; the reply names it, and its first episode has started."""
+    """Ask a server for a new session; the reply names it, and its first episode has started.
+
+    The reply's `detail` holds the session's secret "session_key", which every later request on the session
+    must carry, and its "invite" code, which `JoinSession` needs (give it to the person who joins).
+    """
 
     client_id: str
     """The client's id; it holds the liveliness token `KEY_CLIENT_ALIVE` while attached."""
@@ -133,7 +153,10 @@ class OpenSession(_Message):
 
 @dataclass(frozen=True, eq=False)
 class JoinSession(_Message):
-    """Attach to an existing session (a second person takes the other role, or a client reconnects)."""
+    """Attach to an existing session (a second person takes the other role, or a client reconnects).
+
+    Needs the session's invite code; the reply's `detail` then holds the "session_key" for later requests.
+    """
 
     session_id: str
     """The session to join."""
@@ -141,6 +164,8 @@ class JoinSession(_Message):
     """The joining client's id."""
     role: str = ""
     """The role to play: "setter", "solver", or empty to watch."""
+    invite: str = ""
+    """The session's invite code, from its owner (`OpenSession`'s reply; `/invite` in the terminal)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,6 +184,8 @@ class NewEpisode(_Message):
     """A full RoomSpec as JSON (overrides `seed`); empty to generate the room from the seed."""
     human_role: str = ""
     """The role the human plays from now on; empty keeps the current one."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,6 +198,8 @@ class EndEpisode(_Message):
     """True: the solver succeeded ("/done"); False: it failed ("/fail"); None: no verdict (abort)."""
     success_step: int | None = None
     """The step the human marks as the moment of success; None for the current step on success."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,6 +210,8 @@ class Pause(_Message):
     """The session."""
     paused: bool
     """True to pause, False to resume."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,6 +224,8 @@ class Say(_Message):
     """The speaker's role ("setter" or "solver"); must be a human role of the session."""
     text: str
     """What was typed; the server normalises it (`normalise_text`)."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,8 +244,10 @@ class Teleop(_Message):
     """Toggle the grab on the first of the held steps."""
     steps: int = 1
     """How many steps the move and look are held, 1..`MAX_TELEOP_STEPS`."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
-    def __post_init__(self) -> None:
+    def _validate(self) -> None:
         _check_role("Teleop.role", self.role)
         _check(
             "Teleop.move",
@@ -240,6 +275,8 @@ class DrawPrompt(_Message):
 
     session_id: str
     """The session."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,6 +287,8 @@ class CloseSession(_Message):
     """The session."""
     client_id: str
     """The leaving client."""
+    session_key: str = ""
+    """The session's secret key from the `OpenSession` or `JoinSession` reply (`playclient.Session` adds it)."""
 
 
 # ---------------------------------------------------------------------------------------- replies
@@ -399,6 +438,10 @@ def _validate_common(message: Any) -> None:
     step = getattr(message, "success_step", None)
     if step is not None:
         _check(f"{name}.success_step", _is_int(step) and step >= 0, "None or an int >= 0", step)
+    for f in ("session_key", "invite"):
+        if hasattr(message, f) and not is_secret(getattr(message, f)):
+            # The value is not echoed: error replies are logged.
+            _fail(f"{name}.{f}", f"expected empty or 1-{MAX_SECRET_CHARS} ASCII letters, digits, '-' or '_'")
 
 
 def _internal(hint: Any, value: Any, path: str) -> Any:

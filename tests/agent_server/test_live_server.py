@@ -173,7 +173,8 @@ def test_a_vanished_client_leaves_a_grace_period_then_the_episode_is_saved(serve
 
 def test_a_second_person_joins_as_solver(server, session):
     _, endpoint, _ = server
-    with Session.connect(endpoint, join=session.session_id, human_role="solver", timeout=30) as other:
+    join = {"join": session.session_id, "invite": session.invite}
+    with Session.connect(endpoint, **join, human_role="solver", timeout=30) as other:
         other.wait_for(lambda s: s.human_roles == ("setter", "solver"), timeout=5)
         session.say("go to the door")
         reply = other.say("ok")

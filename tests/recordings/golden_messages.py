@@ -51,13 +51,13 @@ def live_messages() -> list:
     return [
         live.ServerInfoRequest("c-1"),
         live.OpenSession("c-1", human_role="solver", seed=7, prompt="Lift"),
-        live.JoinSession("s-1", "c-2", role="setter"),
+        live.JoinSession("s-1", "c-2", role="setter", invite="0f1e2d3c4b5a6978"),
         live.NewEpisode(
             "s-1", seed=2**62, prompt="", draw_prompt=True, roomspec_json="{}", human_role="setter"
         ),
-        live.EndEpisode("s-1", True, success_step=4),
+        live.EndEpisode("s-1", True, success_step=4, session_key="9a" * 16),
         live.Pause("s-1", False),
-        live.Say("s-1", "setter", "héllo wörld"),
+        live.Say("s-1", "setter", "héllo wörld", session_key="k_-1"),
         live.Teleop("s-1", "solver", move=8, look=(0.5, -0.25), grab=True, steps=90),
         live.DrawPrompt("s-1"),
         live.CloseSession("s-1", "c-1"),

@@ -14,15 +14,15 @@ from recordings.protocol import ProtocolError
 EXAMPLES = [
     live.ServerInfoRequest("c1"),
     live.OpenSession("c1", "solver", 7, "Ask the other player to lift something"),
-    live.JoinSession("s-001", "c2", "solver"),
+    live.JoinSession("s-001", "c2", "solver", "0123abcd"),
     live.NewEpisode("s-001", None, "", True, '{"seed": 1}', "setter"),
-    live.EndEpisode("s-001", True, 12),
+    live.EndEpisode("s-001", True, 12, "k-3f_9"),
     live.EndEpisode("s-001", None),
     live.Pause("s-001", True),
     live.Say("s-001", "setter", "lift the red duck 😀"),
     live.Teleop("s-001", "solver", 3, (0.5, -1.0), True, 6),
     live.DrawPrompt("s-001"),
-    live.CloseSession("s-001", "c1"),
+    live.CloseSession("s-001", "c1", "a" * live.MAX_SECRET_CHARS),
     live.Reply(False, "Say", "Say.role: no", "s-001", 2, 40, {"text": "hi"}),
     live.ServerInfo("srv", "scripted", 4, ("srv-001", "srv-002"), 1),
     live.LiveStep(
@@ -74,6 +74,10 @@ def test_every_kind_has_an_example():
         (lambda: live.Teleop("s1", "setter", steps=0), "Teleop.steps"),
         (lambda: live.OpenSession("c1", seed=-1), "OpenSession.seed"),
         (lambda: live.EndEpisode("s1", verdict="yes"), "EndEpisode.verdict"),
+        (lambda: live.Say("s1", "setter", "x", session_key="k" * 65), "Say.session_key"),
+        (lambda: live.Teleop("s1", "setter", session_key="ké"), "Teleop.session_key"),
+        (lambda: live.Teleop("s 1", "setter"), "Teleop.session_id"),
+        (lambda: live.JoinSession("s1", "c1", invite="a b"), "JoinSession.invite"),
         (lambda: live.LiveStep("s1", 0, 0, float("nan"), 0.0), "LiveStep.sim_time_s"),
     ],
 )
@@ -82,11 +86,17 @@ def test_bad_fields_name_themselves(make, field):
         make()
 
 
+def test_a_bad_secret_is_not_echoed_in_the_error():
+    with pytest.raises(ProtocolError) as caught:
+        live.Say("s1", "setter", "x", session_key="secret with spaces")
+    assert "secret" not in str(caught.value).replace("Say.session_key", "")
+
+
 def test_bad_bytes_are_refused_with_the_reason():
     good = live.encode(live.Pause("s1", True))
     with pytest.raises(ProtocolError, match="header.magic"):
         live.decode(b"PLRM" + good[4:])
-    with pytest.raises(ProtocolError, match="live version 1, got 9"):
+    with pytest.raises(ProtocolError, match=f"live version {live.LIVE_VERSION}, got 9"):
         live.decode(good[:4] + struct.pack("<H", 9) + good[6:])
     with pytest.raises(ProtocolError, match="header.kind"):
         live.decode(good[:6] + bytes([200]) + good[7:])
