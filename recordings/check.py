@@ -1,4 +1,10 @@
-"""The session checker and repairer behind `playroom recordings check` and `playroom recordings repair`."""
+"""The session checker and repairer behind `playroom recordings check` and `playroom recordings repair`.
+
+Episode ids are numbered in one of two ways, and the gap checks accept both: from 0 within each session
+(`playroom serve --record`), or across the sessions of one run (`playroom generate` writes episodes 0-24
+into session-0000, 25-49 into session-0001, ...). `check_session` finds the holes between a session's first
+and last id; `check_numbering` finds, over the sessions of one directory, the ids missing before them.
+"""
 
 from __future__ import annotations
 
@@ -59,14 +65,52 @@ def check_session(root: str | Path, decode_frames: bool = False) -> list[Problem
         directory = root / schema.episode_dir_name(episode_id)
         if not directory.exists():
             problems.append(Problem(directory, "listed in the index but the directory is missing"))
-    on_disk = {
-        int(d.name[len("episode-") :][:6])
-        for d in schema.episode_dirs(root) + schema.partial_episode_dirs(root)
-    }
-    missing = sorted(set(range(max(on_disk) + 1)) - on_disk) if on_disk else []
+    on_disk = episode_ids_on_disk(root)
+    # From the session's first id, not from 0: a run's later sessions start where the one before ended.
+    missing = sorted(set(range(min(on_disk), max(on_disk) + 1)) - on_disk) if on_disk else []
     if missing:
         problems.append(Problem(root, f"episode ids have gaps: {missing[:20]} are absent"))
     return problems
+
+
+def episode_ids_on_disk(root: Path) -> set[int]:
+    """Returns the ids of a session's episode directories, finished or partial."""
+    return {
+        int(d.name[len("episode-") :][:6])
+        for d in schema.episode_dirs(root) + schema.partial_episode_dirs(root)
+    }
+
+
+def check_numbering(sessions: dict[Path, set[int]]) -> list[Problem]:
+    """Returns the episodes missing before the sessions' first ids, given each session's ids on disk.
+
+    Sessions whose ids overlap are numbered each from 0, so each must start at 0; sessions whose ids are
+    disjoint are one run numbered across them (`playroom generate`), so together they must cover 0 to
+    their last id. One session alone is numbered either way: only `check_session`'s gaps apply.
+    """
+    sessions = {root: ids for root, ids in sessions.items() if ids}
+    if len(sessions) < 2:
+        return []
+    every = [i for ids in sessions.values() for i in ids]
+    if len(every) != len(set(every)):  # per-session numbering
+        return [
+            Problem(
+                root, f"episode ids start at {min(ids)}: episodes {list(range(min(ids)))[:20]} are absent"
+            )
+            for root, ids in sessions.items()
+            if min(ids) > 0
+        ]
+    missing = sorted(set(range(max(every) + 1)) - set(every))
+    if not missing:
+        return []
+    parent = next(iter(sessions)).parent
+    return [
+        Problem(
+            parent,
+            f"episode ids have gaps across its {len(sessions)} sessions (numbered across sessions, as "
+            f"`playroom generate` writes them): {missing[:20]} are absent",
+        )
+    ]
 
 
 @dataclass

@@ -113,7 +113,7 @@ def _no_dir(path: str) -> bool:
 def _check(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from recordings.check import check_session
+    from recordings.check import check_numbering, check_session, episode_ids_on_disk
     from recordings.reader import iter_sessions
 
     if _no_dir(args.dir):
@@ -131,6 +131,9 @@ def _check(args: argparse.Namespace) -> int:
         for problem in problems:
             print(problem, file=sys.stderr)
         print(f"{session.root}: {len(session.episode_dirs)} episodes, {len(problems)} problems")
+    for problem in check_numbering({s.root: episode_ids_on_disk(s.root) for s in sessions}):
+        bad += 1
+        print(problem, file=sys.stderr)
     return 1 if bad else 0
 
 

@@ -131,7 +131,7 @@ def register_cli(sub, bench) -> None:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from training.generate import GenerateConfig, generate
+    from training.generate import GenerateConfig, RunMismatch, generate
 
     try:
         config = GenerateConfig(
@@ -150,7 +150,11 @@ def _generate(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"playroom generate: {exc}", file=sys.stderr)
         return 2
-    results = generate(config)
+    try:
+        results = generate(config)
+    except RunMismatch as exc:
+        print(f"playroom generate: {exc}", file=sys.stderr)
+        return 2
     wins = sum(bool(r["success"]) for r in results)
     print(
         f"played {len(results)} episodes into {args.out} ({wins} judged successful); finished ones were skipped"

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from recordings.check import check_session, repair_session
+from recordings.check import check_numbering, check_session, episode_ids_on_disk, repair_session
 from recordings.codec import CodecConfig
 from recordings.reader import EpisodeReader, SessionReader
 from recordings.schema import FormatError
@@ -115,6 +115,49 @@ def test_gap_in_episode_ids_is_reported(session):
     (session / "episode-000001").rename(session / "elsewhere")
     messages = " ".join(p.message for p in check_session(session))
     assert "gaps: [1]" in messages and "listed in the index" in messages
+
+
+def _write_session(root, session_id, episode_ids):
+    with SessionWriter(root, session_id, CONFIG) as writer:
+        for e in episode_ids:
+            start, steps, end = synthetic_episode(session_id, e, 6, seed=e, nq=4, nv=3)
+            episode = writer.start_episode(start)
+            for step in steps:
+                episode.add_step(step)
+            episode.end(end)
+    return root
+
+
+def _numbering(*roots):
+    return check_numbering({root: episode_ids_on_disk(root) for root in roots})
+
+
+def test_a_run_numbered_across_sessions_passes_and_its_gaps_are_still_found(tmp_path):
+    # As `playroom generate` writes a run: the second session goes on where the first stopped.
+    first = _write_session(tmp_path / "session-0000", "session-0000", [0, 1, 2])
+    second = _write_session(tmp_path / "session-0001", "session-0001", [3, 4, 5])
+    assert check_session(first) == [] and check_session(second) == [] and _numbering(first, second) == []
+    # A hole inside a session.
+    (second / "episode-000004").rename(tmp_path / "elsewhere")
+    repair_session(second)  # the index forgets it too: only the numbering tells
+    assert [p.message for p in check_session(second)] == ["episode ids have gaps: [4] are absent"]
+    # A session's first episode: only the sessions together tell.
+    (second / "episode-000003").rename(tmp_path / "elsewhere-too")
+    repair_session(second)
+    assert check_session(second) == []
+    (problem,) = _numbering(first, second)
+    assert problem.path == tmp_path and "[3, 4] are absent" in problem.message
+
+
+def test_sessions_numbered_each_from_zero_must_each_start_at_zero(tmp_path):
+    a = _write_session(tmp_path / "a", "a", [0, 1])
+    b = _write_session(tmp_path / "b", "b", [0, 1, 2])
+    assert _numbering(a, b) == []
+    (b / "episode-000000").rename(tmp_path / "elsewhere")
+    repair_session(b)
+    (problem,) = _numbering(a, b)
+    assert problem.path == b and "start at 1" in problem.message and "[0]" in problem.message
+    assert _numbering(b) == []  # alone, a session may be a later part of a run
 
 
 def test_corrupt_index_is_reported_and_rebuilt(session):
