@@ -260,7 +260,10 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
 
         replays = replay_sources(config.replay)
     out = []
-    with SessionWriter(root, session_id, WriterConfig(codec=CodecConfig(config.codec))) as session:
+    # Chunks by steps alone (no wall-clock flush): the same seed writes the same frames whatever the load
+    # (a chunk cut early by a busy machine would be compressed, and so decoded, differently).
+    writer = WriterConfig(codec=CodecConfig(config.codec), max_chunk_s=float("inf"))
+    with SessionWriter(root, session_id, writer) as session:
         for i in todo:
             if config.episode_type == "human-demonstration":
                 out.append(
