@@ -22,14 +22,14 @@ import numpy as np
 from agent_server.access import SessionAccess
 from agent_server.config import ServerConfig
 from agent_server.next_room import NextRoom, room_for
-from agent_server.players import HUMAN, draw_prompt, make_player, player_info
+from agent_server.players import HUMAN, agent_prompt, draw_prompt, make_player, player_info
 from agent_server.recorder import Recorder
 from recordings import live, protocol
 from recordings.capture import start_message, step_message
 from recordings.writer import SessionWriter
 from sim.actions import NOOP, AvatarAction
 from sim.config import SimConfig
-from sim.phrasing import parse
+from sim.phrasing import fixed_wording, parse
 from sim.room_spec import ROLES, RoomSpec
 from sim.tasks import task_for
 from sim.world import Playroom
@@ -84,9 +84,11 @@ class LiveSession:
         self._internals: dict[str, float | tuple[float, ...]] = {}
         self._reward = _reward_trace(config.reward_model)
         self._task = None
+        self._task_text = ""
         self._task_state, self._task_reason, self._task_success = "", "", None
         self._prompt, self._modifier = "", ""
         self._started_at = time.monotonic()
+        self._paused_at = self._started_at
 
     # ------------------------------------------------------------------------------- lifecycle
     def start(self, room: RoomSpec | None, prompt: str, human_role: str) -> dict[str, str]:
@@ -130,6 +132,22 @@ class LiveSession:
             self._said[role].append(text)
             return self._next_action
 
+    def judging(self, role: str, text: str) -> dict[str, str]:
+        """Says what the task check will make of `text` said by `role` (on the stepper thread): {"judging":
+        its instruction} once the setter's line builds a check, {"not_judged": why not} otherwise."""
+        if role != "setter" or self._obs is None:
+            return {}
+        if self._task is not None:
+            return {"judging": f"still the first instruction: {self._task_text}"}
+        instruction = parse(text)
+        if instruction is None:
+            return {"not_judged": "no instruction the check can read: judged by you"}
+        try:
+            task_for(self.world.scene(self._obs), instruction, control_hz=self.config.control_hz)
+        except ValueError as exc:
+            return {"not_judged": f"{_without_kind(str(exc))}: judged by you"}
+        return {"judging": _wording(instruction)}
+
     def teleop(self, role: str, action: AvatarAction, steps: int) -> int:
         """Holds `action` (its grab only on the first step) for `steps` steps; returns the first step."""
         with self._lock:
@@ -139,7 +157,9 @@ class LiveSession:
     # ------------------------------------------------------------------------------- control jobs
     def new_episode(self, request: live.NewEpisode, room: RoomSpec | None = None) -> dict[str, str]:
         """Ends the current episode (abort) and starts another in `room` (from `room_for`; None: the next
-        drawn one), on the stepper thread."""
+        drawn one), on the stepper thread; a prompt an agent setter cannot play is refused first."""
+        if request.prompt and "setter" not in ({request.human_role} if request.human_role else self.human_roles):
+            agent_prompt(request.prompt)  # raises ValueError naming the prompts it can play
         self._end_episode(None, None, reason="abort")
         if request.human_role:
             self.human_roles = {request.human_role}
@@ -166,7 +186,11 @@ class LiveSession:
         return {"prompt": prompt, "modifier": modifier}
 
     def set_paused(self, paused: bool) -> dict[str, str]:
-        """Pauses or resumes stepping."""
+        """Pauses or resumes stepping; the episode's time limit does not count paused time."""
+        if paused and not self.paused:
+            self._paused_at = time.monotonic()
+        elif not paused and self.paused:
+            self._started_at += time.monotonic() - self._paused_at
         self.paused = paused
         return {"paused": str(paused).lower()}
 
@@ -197,10 +221,12 @@ class LiveSession:
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
         self._recorded, self._started_at, self._internals = 0, time.monotonic(), {}
+        self._paused_at = self._started_at  # a paused new episode's clock starts when it resumes
         if self._reward is not None:
             self._reward.reset()
         with self._lock:
-            self._said = {r: [] for r in ROLES}
+            # A person's line queued while the last episode ended goes to this one, not nowhere.
+            self._said = {r: self._said[r] if r in self.human_roles else [] for r in ROLES}
             self._teleop = {}
             self._next_action = 0
         start = start_message(
@@ -328,6 +354,7 @@ class LiveSession:
             self._task_state, self._task_reason = "", f"not checkable here: {exc}"
             return
         self._task_state, self._task_reason = "pending", "waiting for the instruction"
+        self._task_text = _wording(instruction)
 
     def _check_task(self, scene) -> None:
         if self._task is None or self._task_success is not None:
@@ -391,6 +418,20 @@ class LiveSession:
             internals=self._internals if not paused else {},
         )
         self._publish(live.KEY_VIEWER, live.encode(message))
+
+
+def _wording(instruction) -> str:
+    """Returns the instruction in the probes' fixed words, or as typed for kinds the probes never make."""
+    try:
+        return fixed_wording(instruction)
+    except ValueError:
+        return instruction.text
+
+
+def _without_kind(reason: str) -> str:
+    """Returns a task builder's reason without its "lift instruction: " prefix."""
+    head, sep, rest = reason.partition(" instruction: ")
+    return rest if sep and " " not in head else reason
 
 
 def _reward_trace(directory: str):

@@ -8,7 +8,7 @@ from recordings import protocol
 from recordings.capture import role_info
 from sim.config import SimConfig
 from sim.players import IdlePlayer, RandomPlayer
-from sim.prompts import MODIFIERS, PROMPTS, cue_from_text, sample_prompt
+from sim.prompts import MODIFIERS, PROMPTS, PromptChoice, cue_from_text, sample_prompt
 from sim.scripted import ScriptedSetter, ScriptedSolver
 
 
@@ -35,16 +35,28 @@ def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: Si
     if trained:
         from training.policies import load_policy, trained_prompts
 
-        text = prompt or sample_prompt(rng, True, trained_prompts(policy, "setter")).text
+        text = agent_prompt(prompt).text if prompt else sample_prompt(rng, True, trained_prompts(policy, "setter")).text
         setter = load_policy(policy, seed=int(rng.integers(2**31 - 1)), role="setter")
         setter.reset(prompt=text)
     else:
-        choice = (cue_from_text(prompt) if prompt else None) or sample_prompt(rng, judgeable_only=True)
+        choice = agent_prompt(prompt) if prompt else sample_prompt(rng, judgeable_only=True)
         setter = ScriptedSetter(rng, sim_config=sim_config)
         setter.reset(choice.prompt, choice.modifier)
         text = choice.text
     setter.prompt_text = text
     return setter
+
+
+def agent_prompt(prompt: str) -> PromptChoice:
+    """Returns the cue an agent setter plays for a requested prompt: its full text, or its name ("count",
+    "go"), with a modifier after it; ValueError names the allowed prompts for anything else."""
+    choice = cue_from_text(prompt)
+    if choice is None:
+        raise ValueError(
+            f"NewEpisode.prompt: {prompt!r} is not a prompt an agent setter can play; use a prompt's name or "
+            f"text, optionally followed by a modifier's: {', '.join(PROMPTS)}"
+        )
+    return choice
 
 
 def player_info(player: object, policy: str) -> protocol.RoleInfo:

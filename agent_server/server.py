@@ -28,6 +28,7 @@ from agent_server.stepper import Stepper
 from recordings import live, protocol
 from recordings.writer import SessionWriter
 from sim.actions import AvatarAction
+from sim.language import heard_as
 
 log = logging.getLogger("agent_server")
 
@@ -283,6 +284,7 @@ class AgentServer:
                 detail={
                     "server_id": self.server_id,
                     "grace_s": str(self.config.grace_s),
+                    "episode_limit_s": str(self.config.episode_limit_s),
                     "session_key": session.access.key,
                     "invite": session.access.invite,
                 },
@@ -325,7 +327,12 @@ class AgentServer:
             text = live.normalise_text(m.text)
             if not text:
                 raise ValueError("Say.text: nothing printable left after normalising; type some words")
-            return session.say(m.role, text), {"text": text}
+            try:
+                judged = self.stepper.call(lambda: session.judging(m.role, text), timeout_s=2.0)
+            except Exception:  # a preview only: the line is said whether or not it could be judged ahead
+                log.exception("session %s: could not preview the task check", session.session_id)
+                judged = {}
+            return session.say(m.role, text), {"text": text, "heard": heard_as(text), **judged}
         if isinstance(m, live.Teleop):
             action = AvatarAction(m.move, (float(m.look[0]), float(m.look[1])), m.grab)
             return session.teleop(m.role, action, m.steps), {}
@@ -345,7 +352,11 @@ class AgentServer:
             if m.role:
                 self.stepper.call(lambda: session.human_roles.add(m.role) or {})
             roles = ",".join(sorted(session.human_roles))
-            return session.world.step_count, {"human_roles": roles, "session_key": session.access.key}
+            return session.world.step_count, {
+                "human_roles": roles,
+                "session_key": session.access.key,
+                "episode_limit_s": str(self.config.episode_limit_s),
+            }
         if isinstance(m, live.CloseSession):
             threading.Thread(target=self._close_session, args=(session.session_id,), daemon=True).start()
             return session.world.step_count, {"closing": "true"}

@@ -27,6 +27,13 @@ def register_cli(sub, bench) -> None:
     play.add_argument("--web-port", type=int, default=9090, help="port of the local web viewer")
     play.add_argument("--grpc-port", type=int, default=9876, help="port of the viewer's data stream")
     play.add_argument(
+        "--frame-hz",
+        type=float,
+        default=None,
+        help="steps a second sent to the web viewer (default 1: what a software-rendered browser keeps up "
+        "with; raise it where the browser has a GPU)",
+    )
+    play.add_argument(
         "--policy",
         default="auto",
         help="the embedded server's policy: auto (the bundled policy, or scripted if none is bundled), "
@@ -57,6 +64,14 @@ def register_cli(sub, bench) -> None:
     play.add_argument("--zenoh-config", default="", help="Zenoh JSON5 config file (TLS, user/password)")
     play.add_argument("--stats", default="", help="write the client's frame, latency and CPU numbers to FILE")
     play.set_defaults(handler=_play)
+
+    b = bench.add_parser("viewer", help="the web viewer in headless Chromium: first frame and lag, as JSON")
+    b.add_argument("--json", action="store_true", help="print one JSON object only")
+    b.add_argument("--seconds", type=float, default=60.0, help="how long the page is watched")
+    b.add_argument("--open-after", type=float, default=20.0, help="seconds of play before the page opens")
+    b.add_argument("--policy", default="auto", help="the embedded server's policy (as `playroom play`)")
+    b.add_argument("--chromium", default="/usr/bin/chromium", help="the Chromium binary")
+    b.set_defaults(handler=_bench_viewer)
 
 
 def free_port() -> int:
@@ -108,6 +123,10 @@ def _play(args: argparse.Namespace) -> int:
         extra += ("--reward-model", args.reward_model) if args.reward_model else ()
         server, endpoint = start_server(args.policy, args.record, log_path, extra)
         print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)
+    if script is None:
+        client_log = Path("out") / "play-client.log"
+        library_logs_to(client_log)
+        print(f"library logs (Rerun, Zenoh): {client_log}", flush=True)
     session = None
     try:
         try:
@@ -155,12 +174,44 @@ def _play(args: argparse.Namespace) -> int:
             print(f"agent server stopped ({code}); recordings in {args.record}/", flush=True)
 
 
+def library_logs_to(path: Path) -> None:
+    """Sends what libraries log to `path`, so nothing writes over the prompt: Python's `logging`, and
+    whatever writes to file descriptor 2 (the Rust logs of Rerun and Zenoh, e.g. `WARN re_quota_channel`);
+    `sys.stderr` stays on the terminal, for our own messages."""
+    import logging
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    sys.stderr.flush()
+    terminal = os.dup(2)
+    log_fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    os.dup2(log_fd, 2)
+    os.close(log_fd)
+    sys.stderr = os.fdopen(terminal, "w", buffering=1, encoding=sys.stderr.encoding, errors="replace")
+    handler = logging.FileHandler(path, encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s %(message)s"))
+    logging.basicConfig(level=logging.INFO, handlers=[handler], force=True)
+
+
+def _bench_viewer(args: argparse.Namespace) -> int:
+    from playclient.viewer_bench import run_viewer_bench
+
+    try:
+        result = run_viewer_bench(
+            args.seconds, args.open_after, args.policy, args.chromium, log=None if args.json else print
+        )
+    except (FileNotFoundError, ImportError) as exc:
+        print(f"playroom bench viewer: {exc}", file=sys.stderr)
+        return 1
+    print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
+    return 0
+
+
 def _viewer(args: argparse.Namespace):
     if args.viewer == "none":
         return None
     from playclient.viewer import Viewer
 
-    viewer = Viewer(args.viewer, web_port=args.web_port, grpc_port=args.grpc_port)
+    viewer = Viewer(args.viewer, web_port=args.web_port, grpc_port=args.grpc_port, frame_hz=args.frame_hz)
     if viewer.url:
         print(f"Rerun web viewer: {viewer.url}", flush=True)
     return viewer

@@ -9,6 +9,7 @@ import collections
 import statistics
 import time
 
+from playclient import answers
 from playclient.session import Session, SessionError
 from recordings.protocol import MOVES
 
@@ -26,6 +27,10 @@ COMMANDS = {
 }
 
 
+TELEOP_KEYS = {"w": "forward", "a": "left", "s": "back", "d": "right"}
+"""The keys the interactive teleop uses (and `/help` shows), also accepted as moves in `/teleop KEY [STEPS]`."""
+
+
 class Commands:
     """Runs typed lines against a `Session` and keeps the status line's numbers."""
 
@@ -36,40 +41,67 @@ class Commands:
         self.instruction_steps: list[int] = []
         """For each said line: steps from the action carrying it to the step the other avatar heard it."""
         self._awaiting: list[tuple[str, int]] = []
+        self.instruction = ""
+        """The setter's latest line this episode (the status line shows it)."""
+        self._episode_began = time.monotonic()
+        self._paused_since: float | None = None
+        self._folder = answers.RepeatFolder()
         session.listeners.append(self._on_message)
 
     def _on_message(self, kind: str, message: object) -> None:
         if kind == "step":
-            self.received.append(time.monotonic())
+            if not message.paused:
+                self.received.append(time.monotonic())
             other = "solver" if self.session.role == "setter" else "setter"
             heard = message.heard.get(other, "")
             for text, step in list(self._awaiting):
                 if heard and text in heard:
                     self.instruction_steps.append(message.step - step)
                     self._awaiting.remove((text, step))
-        elif kind == "Utterance" and message.speaker != self.session.role:
-            self.out(f"[{message.speaker}] {message.text}")
-        elif kind == "TaskCheck":
-            self.out(f"[task] {message.state}")
+        elif kind == "Utterance":
+            if message.speaker == "setter":
+                self.instruction = message.text
+            if message.speaker != self.session.role:
+                for line in self._folder.add(message.speaker, message.text):
+                    self.out(line)
+        elif kind == "TaskCheck" and message.state in answers.TASK_LINES:
+            self.out(f"[task] {answers.TASK_LINES[message.state]}")
+        elif kind == "EpisodeStart":
+            self.instruction, self._episode_began = "", time.monotonic()
+            self._paused_since = time.monotonic() if self.paused else None
+            self.out(answers.episode_start_line(message, self.session.episode_limit_s))
         elif kind == "EpisodeEnd":
-            self.out(f"[episode {message.episode_id} saved: {message.reason}, {message.num_steps} steps]")
+            for line in self._folder.flush():
+                self.out(line)
+            self.out(answers.episode_end_line(message))
         elif kind == "gone":
             self.out(f"[{message}]")
 
+    def time_left_s(self) -> float | None:
+        """Returns the seconds before the episode times out (the server's clock stops while paused)."""
+        limit = self.session.episode_limit_s
+        if limit <= 0:
+            return None
+        now = time.monotonic()
+        paused = now - self._paused_since if self._paused_since is not None else 0.0
+        return max(0.0, limit - (now - self._episode_began - paused))
+
     def status(self) -> str:
-        """Returns the status line: session, episode, step, fps, latency, task."""
+        """Returns the status line: episode, time left, the instruction, task, fps (or PAUSED), you."""
         s, step = self.session, self.session.latest
         now = time.monotonic()
         recent = [t for t in self.received if now - t <= 1.0]
         fps = len(recent) / 1.0
         latency = statistics.median(list(s.latencies_ms)[-30:]) if s.latencies_ms else float("nan")
         task = (step.task_state or "-") if step else "-"
-        paused = " PAUSED" if step is not None and step.paused else ""
+        rate = "PAUSED" if step is not None and step.paused else f"{fps:.0f} fps  {latency:.0f} ms"
         if s.gone:
-            paused = "  SERVER GONE: /quit"
+            rate = "SERVER GONE: /quit"
+        left = self.time_left_s()
+        said = self.instruction if len(self.instruction) <= 40 else self.instruction[:39] + "…"
         return (
-            f"session {s.session_id}  episode {s.episode_id}  step {step.step if step else '-'}  "
-            f"{fps:.0f} fps  {latency:.1f} ms  you: {s.role}  task: {task}{paused}"
+            f"episode {s.episode_id}  {'' if left is None else f'{left:.0f} s left  '}"
+            f"instruction: {said or '-'}  task: {task}  {rate}  you: {s.role}  session {s.session_id}"
         )
 
     def run(self, line: str) -> bool:
@@ -88,8 +120,14 @@ class Commands:
     def _run(self, line: str) -> bool:
         s = self.session
         if not line.startswith("/"):
-            reply = s.say(line)
-            self._awaiting.append((reply.detail.get("text", line), reply.step))
+            text, note = answers.typed_text(line)
+            if not text:
+                self.out(f"not said: nothing left to say ({note or 'no words'})")
+                return True
+            reply = s.say(text)
+            self._awaiting.append((reply.detail.get("text", text), reply.step))
+            hearer = "solver" if s.role == "setter" else "setter"
+            self.out(answers.say_line(reply.detail, hearer, note))
             return True
         name, *args = line.split()
         if name == "/quit":
@@ -99,8 +137,7 @@ class Commands:
         elif name == "/new":
             seed = int(args[0]) if args and args[0].isdigit() else None
             prompt = " ".join(args[1:] if seed is not None else args)
-            r = s.new_episode(seed=seed, prompt=prompt)
-            self.out(f"episode {r.episode_id} in room {r.detail.get('room_seed')}")
+            s.new_episode(seed=seed, prompt=prompt)  # the EpisodeStart line says the room and the prompt
         elif name == "/prompt":
             r = s.draw_prompt()
             self.out(
@@ -109,10 +146,7 @@ class Commands:
             )
         elif name in ("/done", "/fail"):
             step = int(args[0]) if name == "/done" and args else None
-            r = s.end(verdict=name == "/done", success_step=step)
-            self.out(
-                f"episode {r.detail.get('ended_episode')} saved ({r.detail.get('reason')}); now episode {r.episode_id}"
-            )
+            s.end(verdict=name == "/done", success_step=step)  # the EpisodeEnd line says it was saved
         elif name == "/role":
             role = args[0] if args else ""
             if role not in ("solver", "setter"):
@@ -122,6 +156,11 @@ class Commands:
         elif name == "/pause":
             self.paused = not self.paused
             s.pause(self.paused)
+            if self.paused:
+                self._paused_since = time.monotonic()
+            elif self._paused_since is not None:
+                self._episode_began += time.monotonic() - self._paused_since
+                self._paused_since = None
             self.out("paused" if self.paused else "resumed")
         elif name == "/teleop":
             self._teleop(args)
@@ -136,13 +175,20 @@ class Commands:
         """`/teleop MOVE [STEPS]` or `/teleop grab` from a script (the terminal handles bare /teleop)."""
         if not args:
             raise ValueError("/teleop needs a move in a script: /teleop forward 15, /teleop grab")
-        if args[0] == "grab":
+        key = args[0].lower()
+        if key in ("grab", "space"):
             self.session.teleop(grab=True)
             return
-        if args[0] not in MOVES:
-            raise ValueError(f"/teleop: move {args[0]!r}; allowed: grab, {', '.join(MOVES)}")
+        move = TELEOP_KEYS.get(key, key)
+        if move not in MOVES:
+            raise ValueError(
+                f"/teleop: move {args[0]!r}; allowed: {', '.join(TELEOP_KEYS)} (WASD), grab or space, "
+                f"{', '.join(MOVES)}"
+            )
+        if len(args) > 1 and not args[1].isdigit():
+            raise ValueError(f"/teleop: steps {args[1]!r}; need a whole number, e.g. /teleop w 30")
         steps = int(args[1]) if len(args) > 1 else 15
-        self.session.teleop(move=MOVES.index(args[0]), steps=steps)
+        self.session.teleop(move=MOVES.index(move), steps=steps)
 
 
 def parse_script(text: str) -> list[tuple[float, str]]:

@@ -74,6 +74,8 @@ class Session:
         """The Zenoh endpoint this client connected to (for the join command `/invite` prints)."""
         self.invite = reply.detail.get("invite", invite)
         """The session's invite code: whoever has it may join and drive the session (`invite_command`)."""
+        self.episode_limit_s = float(reply.detail.get("episode_limit_s", 0.0))
+        """Seconds before an unended episode times out (0: the server did not say)."""
         self._session_key = reply.detail.get("session_key", "")
         self.latest: live.LiveStep | None = None
         self.frames_received = 0

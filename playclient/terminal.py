@@ -14,11 +14,10 @@ from prompt_toolkit.layout.containers import Window
 from prompt_toolkit.layout.controls import FormattedTextControl
 from prompt_toolkit.patch_stdout import patch_stdout
 
-from playclient.commands import COMMANDS, Commands
+from playclient.commands import COMMANDS, TELEOP_KEYS, Commands
 
 TELEOP_HOLD_STEPS = 6
 """A key press holds its move for 0.2 s at 30 Hz; key repeat keeps a held key moving smoothly."""
-_KEYS_MOVE = {"w": "forward", "s": "back", "a": "left", "d": "right"}
 _KEYS_LOOK = {"left": (-0.6, 0.0), "right": (0.6, 0.0), "up": (0.0, 0.5), "down": (0.0, -0.5)}
 
 
@@ -58,7 +57,7 @@ def teleop(commands: Commands) -> None:
     from recordings.protocol import MOVES
 
     session, bindings = commands.session, KeyBindings()
-    for key, move in _KEYS_MOVE.items():
+    for key, move in TELEOP_KEYS.items():
 
         @bindings.add(key)
         def _(event, move=move):

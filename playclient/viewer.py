@@ -1,20 +1,69 @@
 """The Rerun viewer of a live session: a web viewer served locally (or the desktop viewer), and its layout.
 
-Entities: `solver`, `setter`, `overhead` (JPEG frames, logged as they arrive without decoding),
-`chat` (utterances), `actions/<role>/{move,look_x,look_y,grab}` and `noop/<role>` (1 when the avatar did
-nothing that step) as time series, `task` (the task check as text), and a neural policy's internals
-(`LiveStep.internals`): every scalar as a time series under `policy/<name>` (no-op probabilities, grab
-probability, value), every vector as a bar chart under `policy_bars/<name>` (the move probabilities), and
-the hosted reward model's per-step reward ("reward", `playroom serve --reward-model`) as its own time series
-`reward`, all on the `step` timeline.
+Entities: `solver`, `setter`, `overhead` (frames: JPEG, or decoded RGB in the web viewer), `chat`
+(utterances), `task` (the task check as text); in the desktop viewer and .rrd files also
+`actions/<role>/{move,look_x,look_y,grab}` and `noop/<role>` (1 when the avatar did nothing that step) as
+time series, and a neural policy's internals (`LiveStep.internals`): every scalar as a time series under
+`policy/<name>` (no-op probabilities, grab probability, value), every vector as a bar chart under
+`policy_bars/<name>` (the move probabilities), and the hosted reward model's per-step reward ("reward",
+`playroom serve --reward-model`) as its own time series `reward`, all on the `step` timeline.
+
+`Viewer` is a session listener that never makes the session wait: it keeps the newest step and a bounded
+queue of chat and episode messages, and its own thread logs them to Rerun (a blocked gRPC stream or a slow
+browser blocks that thread only; steps are skipped, session messages never). The web viewer gets the
+newest step `WEB_FRAME_HZ` times a second, decoded, without the time series, and its gRPC server keeps only
+the last `SERVER_MEMORY_LIMIT`, newest first, for a page that opens late: on a software-rendered page (no
+GPU in the browser) three 320x240 JPEG streams at 30 Hz and 20 plots were decoded and drawn slower than
+they came, so it fell ever further behind and stopped answering; `playroom bench viewer` measures it.
 """
 
 from __future__ import annotations
+
+import collections
+import threading
+import time
 
 import rerun as rr
 import rerun.blueprint as rrb
 
 from recordings import live, protocol
+
+WEB_FRAME_HZ = 1.0
+"""Steps a second sent to the web viewer by default (the newest step each time; the steps between are not
+logged; `playroom play --frame-hz` changes it): of 1, 2, 4, 5 and 10, `playroom bench viewer`
+(docs/benchmarks.md) measured only 1 keeping up in headless Chromium on 2 loaded cores. The desktop viewer
+gets every step."""
+SIDE_VIEWS_EVERY = 3
+"""In the web viewer the setter and overhead views go with every third logged step (the solver's with
+every one)."""
+SERVER_MEMORY_LIMIT = "8MiB"
+"""Data the web viewer's gRPC server keeps for a viewer that connects late or reconnects (oldest dropped
+first): seconds of the session at the rates above, so a new page starts near the present."""
+EVENT_QUEUE = 512
+"""Chat, task and episode messages waiting for the viewer's thread; beyond this the oldest are dropped."""
+
+
+def web_blueprint() -> rrb.Blueprint:
+    """Returns the web viewer's layout: the solver's view large, setter view, overhead map, chat and task.
+
+    No time series: with them (20 plotted entities a step) a software-rendered page fell minutes behind
+    even at 2 steps a second; the desktop viewer (`--viewer native`) has them.
+    """
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(origin="solver", name="solver (agent)"),
+            rrb.Vertical(
+                rrb.Spatial2DView(origin="setter", name="setter (you)"),
+                rrb.Spatial2DView(origin="overhead", name="overhead map"),
+            ),
+            rrb.Vertical(
+                rrb.TextLogView(origin="chat", name="chat"),
+                rrb.TextLogView(origin="task", name="task state"),
+            ),
+            column_shares=[3, 2, 2],
+        ),
+        collapse_panels=True,
+    )
 
 
 def blueprint() -> rrb.Blueprint:
@@ -42,46 +91,133 @@ def blueprint() -> rrb.Blueprint:
 
 
 class Viewer:
-    """Logs a session's messages to Rerun; `mode` is "web" (prints a URL), "native", "file" (an .rrd at
-    `path`, for tests and later viewing) or "none". In "web" mode a `path` also saves the stream the web
-    viewer is served to that .rrd (its text logs are drawn on a canvas; tests read them back from here)."""
+    """Logs a session's messages to Rerun from its own thread; `mode` is "web" (prints a URL), "native",
+    "file" (an .rrd at `path`, for tests and later viewing: every step, none dropped while the thread keeps
+    up) or "none". In "web" mode a `path` also saves the stream the web viewer is served to that .rrd (its
+    text logs are drawn on a canvas; tests read them back from here)."""
 
-    def __init__(self, mode: str, web_port: int = 9090, grpc_port: int = 9876, path: str = "") -> None:
+    def __init__(
+        self,
+        mode: str,
+        web_port: int = 9090,
+        grpc_port: int = 9876,
+        path: str = "",
+        frame_hz: float | None = None,
+    ) -> None:
         self.mode, self.url = mode, ""
+        self.frame_hz = frame_hz if frame_hz is not None else (WEB_FRAME_HZ if mode == "web" else 0.0)
+        """Steps logged per second at most (0: every step)."""
+        self.raw_frames = self.light = mode == "web"
+        """(light) Whether only frames, chat and task are logged (the web viewer, `web_blueprint`)."""
+        """Whether frames are logged decoded (RGB): the web viewer's JPEG decoding under software rendering
+        shows a loading spinner for as long as new images keep coming, even at 2 a second."""
+        self.steps_logged = 0
+        self.steps_skipped = 0
+        """Steps replaced by a newer one before the viewer's thread logged them."""
+        self.events_dropped = 0
         self._task = ("", "")
         self._last_step: tuple[str, int, int] | None = None
+        self._cond = threading.Condition()
+        self._step: live.LiveStep | None = None
+        self._events: collections.deque[object] = collections.deque()
+        self._closing = False
+        self._thread: threading.Thread | None = None
         if mode == "none":
             return
         rr.init("playroom_live", spawn=False)
+        layout = web_blueprint() if self.light else blueprint()
         if mode == "native":
             rr.spawn(port=grpc_port, default_blueprint=blueprint())
         elif mode == "file":
             rr.save(path, default_blueprint=blueprint())
         else:
+            limit = SERVER_MEMORY_LIMIT
             if path:
                 # The gRPC server lives with the recording that starts it: give it one of its own, and send
                 # the session's stream both to it (as a client) and to the file.
                 self._server = rr.RecordingStream("playroom_live_server")
-                server_url = rr.serve_grpc(grpc_port=grpc_port, recording=self._server)
-                rr.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=blueprint())
+                server_url = rr.serve_grpc(
+                    grpc_port=grpc_port, recording=self._server, server_memory_limit=limit, newest_first=True
+                )
+                rr.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=layout)
             else:
-                server_url = rr.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint())
+                server_url = rr.serve_grpc(
+                    grpc_port=grpc_port,
+                    default_blueprint=layout,
+                    server_memory_limit=limit,
+                    newest_first=True,
+                )
             rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server_url)
             self.url = f"http://127.0.0.1:{web_port}/?url={server_url}"
-        rr.send_blueprint(blueprint())
+        rr.send_blueprint(layout)
+        self._thread = threading.Thread(target=self._run, name="viewer", daemon=True)
+        self._thread.start()
 
     def close(self) -> None:
-        """Flushes what was logged (the "file" mode's .rrd is complete after this)."""
-        if self.mode != "none":
-            rr.disconnect()
-
-    def __call__(self, kind: str, message: object) -> None:
-        """Logs one message from `Session.listeners`."""
+        """Logs what is queued and flushes it (the "file" mode's .rrd is complete after this)."""
         if self.mode == "none":
             return
-        if isinstance(message, live.LiveStep):
-            self._log_step(message)
-        elif isinstance(message, protocol.Utterance):
+        with self._cond:
+            self._closing = True
+            self._cond.notify_all()
+        if self._thread is not None:
+            self._thread.join(timeout=30.0)
+        rr.disconnect()
+
+    def stats(self) -> dict[str, int | float]:
+        """Returns how many steps were logged and skipped, and chat/episode messages dropped."""
+        return {
+            "frame_hz": self.frame_hz,
+            "steps_logged": self.steps_logged,
+            "steps_skipped": self.steps_skipped,
+            "events_dropped": self.events_dropped,
+        }
+
+    def __call__(self, kind: str, message: object) -> None:
+        """Takes one message from `Session.listeners` (on the session's receiving thread); never waits."""
+        if self.mode == "none" or self._thread is None:
+            return
+        with self._cond:
+            if isinstance(message, live.LiveStep):
+                if self._step is not None:
+                    self.steps_skipped += 1
+                self._step = message
+            elif isinstance(message, protocol.Utterance | protocol.EpisodeStart | protocol.EpisodeEnd):
+                if len(self._events) >= EVENT_QUEUE:
+                    self._events.popleft()
+                    self.events_dropped += 1
+                self._events.append(message)
+            else:
+                return
+            self._cond.notify()
+
+    def _run(self) -> None:
+        next_at = 0.0
+        while True:
+            with self._cond:
+                while not self._closing and not self._events and (
+                    self._step is None or time.monotonic() < next_at
+                ):
+                    self._cond.wait(None if self._step is None else max(0.0, next_at - time.monotonic()))
+                events, self._events = list(self._events), collections.deque()
+                step = None
+                if self._step is not None and (self._closing or time.monotonic() >= next_at):
+                    step, self._step = self._step, None
+                closing = self._closing
+            try:
+                for message in events:
+                    self._log_event(message)
+                if step is not None:
+                    self._log_step(step)
+                    self.steps_logged += 1
+                    next_at = time.monotonic() + (1.0 / self.frame_hz if self.frame_hz > 0 else 0.0)
+            except Exception:  # a viewer's failure must not end the session: stop logging, keep playing
+                return
+            if closing:
+                return
+
+    def _log_event(self, message: object) -> None:
+        if isinstance(message, protocol.Utterance):
             rr.set_time("step", sequence=message.step)
             rr.log("chat", rr.TextLog(f"{message.speaker}: {message.text}", level="INFO"))
         elif isinstance(message, protocol.EpisodeStart):
@@ -106,8 +242,18 @@ class Viewer:
             return
         self._last_step = key
         rr.set_time("step", sequence=step.step)
+        side = self.frame_hz <= 0 or self.steps_logged % SIDE_VIEWS_EVERY == 0
         for view, jpeg in step.frames.items():
-            rr.log(view, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+            if view != "solver" and not side:
+                continue
+            rgb = _decoded(jpeg) if self.raw_frames else None
+            if rgb is not None:
+                rr.log(view, rr.Image(rgb))
+            else:
+                rr.log(view, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+        self._log_task(step)
+        if self.light:
+            return
         for role, move in step.move.items():
             look = step.look.get(role, (0.0, 0.0))
             grab = step.grab.get(role, False)
@@ -124,7 +270,18 @@ class Viewer:
                 rr.log("reward", rr.Scalars(float(value)))
             else:
                 rr.log(f"policy/{name}", rr.Scalars(float(value)))
+
+    def _log_task(self, step: live.LiveStep) -> None:
         task = (step.task_state, step.task_reason)
         if task != self._task:
             self._task = task
             rr.log("task", rr.TextLog(f"{step.task_state or 'no task'}: {step.task_reason}", level="INFO"))
+
+
+def _decoded(jpeg: bytes):
+    """Returns a JPEG frame as RGB (H, W, 3) uint8, or None if it does not decode."""
+    import cv2
+    import numpy as np
+
+    bgr = cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
+    return None if bgr is None else np.ascontiguousarray(bgr[:, :, ::-1])

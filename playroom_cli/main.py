@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 # Packages whose `cli.register_cli` adds subcommands, in the order they appear in `--help`.
@@ -43,11 +44,38 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     handler = getattr(args, "handler", None)
     if handler is None:
-        # `playroom` or `playroom bench` alone: show what can be run.
-        target = parser if args.command in (None, "bench") and args.command is None else None
-        (target or parser).print_help()
+        # `playroom` alone, or a command with subcommands alone (`playroom rate`): show what can be run.
+        (_command_parser(parser, args.command) or parser).print_help()
         return 0 if args.command is None else 2
-    return int(handler(args) or 0)
+    try:
+        return int(handler(args) or 0)
+    except USER_ERRORS as exc:
+        # A mistake on the command line (a missing file, a bad value) ends with its one-line reason.
+        if os.environ.get("PLAYROOM_TRACEBACK"):
+            raise
+        print(f"playroom {args.command}: {_reason(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+USER_ERRORS = (FileNotFoundError, NotADirectoryError, IsADirectoryError, PermissionError, ValueError)
+"""What a command's handler raises for bad input (the message names what and how to fix it): printed as
+one line, not a traceback; `PLAYROOM_TRACEBACK=1` shows the traceback."""
+
+
+def _reason(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc) or type(exc).__name__
+
+
+def _command_parser(parser: argparse.ArgumentParser, command: str | None) -> argparse.ArgumentParser | None:
+    """Returns the parser of a top-level command (None for none)."""
+    for action in parser._subparsers._group_actions if parser._subparsers else ():
+        if isinstance(action, argparse._SubParsersAction) and command in action.choices:
+            return action.choices[command]
+    return None
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 
 def register_cli(sub: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
@@ -165,12 +166,21 @@ def _repair(args: argparse.Namespace) -> int:
 
 
 def _export_rrd(args: argparse.Namespace) -> int:
+    from recordings import schema
     from recordings.export_rrd import export_rrd
-    from recordings.reader import SessionReader
+    from recordings.reader import SessionReader, iter_sessions
     from recordings.schema import FormatError
 
     if _no_dir(args.dir):
         return 2
+    root = Path(args.dir)
+    if not (root / schema.SESSION_INDEX).exists() and not schema.episode_dirs(root):
+        sessions = [str(s.root) for s in iter_sessions(root)]
+        if sessions:
+            listed = ", ".join(sessions[:3]) + (f" and {len(sessions) - 3} more" if len(sessions) > 3 else "")
+            count = f"{len(sessions)} session{'s' * (len(sessions) != 1)}"
+            print(f"{args.dir}: a folder of {count}; export one of them: {listed}", file=sys.stderr)
+            return 2
     try:
         episode = SessionReader(args.dir).episode(args.episode)
     except (KeyError, FormatError) as exc:

@@ -100,12 +100,23 @@ def _check_role(path: str, value: Any) -> None:
     _check(path, value in ROLES, f"one of {ROLES}", value)
 
 
+DROPPED_SYMBOLS = ("So", "Sk")
+"""Unicode categories `normalise_text` drops besides control characters: emoji and other pictographs, and
+the modifiers (skin tones) that go with them; no policy's vocabulary has them, and a trailing emoji would
+otherwise leave an unknown word that keeps the instruction from being read."""
+
+
 def normalise_text(text: str, max_chars: int = MAX_TEXT_CHARS) -> str:
-    """Returns `text` as one printable line: NFC, control characters dropped, spaces collapsed, cut short."""
+    """Returns `text` as one printable line: NFC, control characters and emoji (`DROPPED_SYMBOLS`) dropped,
+    spaces collapsed, cut short."""
     if not isinstance(text, str):
         raise ProtocolError(f"text: expected a string, got {type(text).__name__}")
     text = unicodedata.normalize("NFC", text[: max_chars * 4])
-    kept = [" " if c.isspace() else c for c in text if c.isspace() or unicodedata.category(c)[0] != "C"]
+    kept = [
+        " " if c.isspace() else c
+        for c in text
+        if c.isspace() or unicodedata.category(c)[0] != "C" and unicodedata.category(c) not in DROPPED_SYMBOLS
+    ]
     return " ".join("".join(kept).split())[:max_chars].strip()
 
 

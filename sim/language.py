@@ -149,6 +149,22 @@ def normalise(text: str, max_words: int = MAX_WORDS) -> list[str]:
     return words[:max_words]
 
 
+def heard_as(text: str, max_words: int = MAX_TOKENS) -> str:
+    """Returns the words of `normalise(text)` that a policy reads (the first `max_words`), an unknown word
+    shown as `<unk:typed>` so a person sees which word was not understood; never raises."""
+    if not isinstance(text, str):
+        return ""
+    out: list[str] = []
+    for raw in text.lower().split():
+        word = strip_punctuation(raw)
+        if not word:
+            continue
+        out.extend(w if w != UNK else f"{UNK[:-1]}:{word}>" for w in correct_word(word))
+        if len(out) >= max_words:
+            break
+    return " ".join(out[:max_words])
+
+
 def word_id(word: str) -> int:
     """Returns the id of a vocabulary word, or UNK_ID."""
     return _WORD_IDS.get(word, UNK_ID)

@@ -106,22 +106,23 @@ def cue(prompt: str, modifier: str | None = None) -> PromptChoice:
 
 def cue_from_text(text: str) -> PromptChoice | None:
     """Returns the cue whose prompt (and modifier) a text spells, as `cue(...).text` or a viewer's
-    "PROMPT / MODIFIER" shows it (case, punctuation and spacing aside); None for any other text."""
+    "PROMPT / MODIFIER" shows it, or by their names ("count", "lift refer to objects by colour"); case,
+    punctuation and spacing aside. None for any other text."""
 
     def norm(t: str) -> str:
         return " ".join("".join(c if c.isalnum() else " " for c in t.lower()).split())
 
     said = norm(text)
     for prompt, prompt_text in PROMPTS.items():
-        head = norm(prompt_text)
-        if said != head and not said.startswith(head + " "):
-            continue
-        rest = said[len(head) :].strip()
-        if not rest:
-            return cue(prompt)
-        for modifier, modifier_text in MODIFIERS.items():
-            if rest == norm(modifier_text):
-                return cue(prompt, modifier)
+        for head in (norm(prompt_text), norm(prompt)):
+            if said != head and not said.startswith(head + " "):
+                continue
+            rest = said[len(head) :].strip()
+            if not rest:
+                return cue(prompt)
+            for modifier, modifier_text in MODIFIERS.items():
+                if rest in (norm(modifier_text), norm(modifier)):
+                    return cue(prompt, modifier)
     return None
 
 

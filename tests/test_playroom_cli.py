@@ -63,3 +63,17 @@ def test_building_the_parser_imports_no_heavy_library():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == ""  # `playroom play` must start fast and light
+
+
+def test_a_command_with_subcommands_alone_prints_its_subcommands(capsys):
+    assert main(["rate"]) == 2
+    out = capsys.readouterr().out
+    assert out.startswith("usage: playroom rate") and "serve" in out and "agreement" in out
+
+
+def test_a_cli_mistake_ends_with_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("PLAYROOM_TRACEBACK", raising=False)
+    assert main(["train", "missing.yaml"]) == 2
+    err = capsys.readouterr().err
+    assert err == "playroom train: missing.yaml: no such config file\n", err

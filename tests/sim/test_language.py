@@ -94,3 +94,9 @@ def test_odd_characters_never_raise(pieces):
 def test_huge_inputs_never_raise():
     for text in ("a" * 10_000, "😀" * 10_000, "\x00\x01\x02" * 3000, ". " * 5000):
         assert language.encode(text).shape == (16,)
+
+
+def test_heard_as_marks_the_words_a_policy_does_not_know():
+    assert language.heard_as("Lift the red duck!") == "lift the red duck"
+    assert language.heard_as("lift the " + "q" * 60) == "lift the <unk:" + "q" * 60 + ">"
+    assert language.heard_as(" ".join(["duck"] * 40)).split() == ["duck"] * language.MAX_TOKENS

@@ -69,3 +69,11 @@ def test_sampling_a_subset_of_prompts():
         prompts.sample_prompt(rng, prompts=("arrange",))
     with pytest.raises(ValueError, match="rng"):
         prompts.sample_prompt(0)
+
+
+def test_a_cue_is_also_read_from_its_names():
+    assert prompts.cue_from_text("count") == prompts.cue("count")
+    assert prompts.cue_from_text("Go.") == prompts.cue("go")
+    lift = prompts.cue("lift", "refer to objects by colour")
+    assert prompts.cue_from_text("lift refer to objects by colour") == lift
+    assert prompts.cue_from_text("juggle") is None
