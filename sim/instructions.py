@@ -24,11 +24,25 @@ INSTRUCTION_KINDS = (
     "touch",
     "row",
     "position_yourself",
+    # The paper's remaining language games (appendix "Language Games"); freestyle has no program judge.
+    "push",
+    "arrange",
+    "say_what_you_see",
+    "describe_location",
+    "two_in_a_row",
+    "freestyle",
 )
 """Every kind of instruction the scripted players and tasks understand."""
 
-QUESTION_KINDS = frozenset({"colour", "existence", "count"})
+QUESTION_KINDS = frozenset({"colour", "existence", "count", "say_what_you_see", "describe_location"})
 """Kinds answered in words: the episode ends on the solver's first utterance."""
+ARRANGEMENTS = ("line", "cluster", "circle", "side_by_side")
+"""Shapes "arrange" asks for (the prompt's "simple arrangement"; which shapes is ours)."""
+ARRANGEMENT_MEMBERS = {"line": (3, 4), "cluster": (3, 4), "circle": (4, 5), "side_by_side": (2, 2)}
+"""Arrangement -> (fewest, most) objects it takes: a circle of three is any triangle (ours)."""
+STEP_KINDS = ("go", "lift", "position", "put_on", "bring", "position_yourself")
+"""Kinds the scripted setter chains in "do two things in a row" (the judge takes any judged kind; touch is
+left out because the scripted solver misses it 1 time in 5, ours)."""
 
 REF_CATEGORIES = ("object", "furniture", "landmark")
 RELATIONS = ("near", "in_front_of", "behind", "left_of", "right_of")
@@ -78,7 +92,11 @@ class Instruction:
     relation: str | None = None
     """For position_yourself: one of RELATIONS, relative to the setter."""
     members: tuple[Ref, ...] = ()
-    """For row: the objects to line up (3 or more)."""
+    """For row: the objects to line up (3 or more); for arrange: the group (see ARRANGEMENT_MEMBERS)."""
+    arrangement: str | None = None
+    """For arrange: one of ARRANGEMENTS."""
+    steps: tuple[Instruction, ...] = ()
+    """For two_in_a_row: the two instructions, in the order they are to be done."""
     text: str = ""
     """The words the setter said (empty for a structure not yet rendered)."""
 
@@ -87,6 +105,17 @@ class Instruction:
             raise ValueError(f"Instruction.kind: {self.kind!r}; allowed: {INSTRUCTION_KINDS}")
         if self.relation is not None and self.relation not in RELATIONS:
             raise ValueError(f"Instruction.relation: {self.relation!r}; allowed: {RELATIONS}")
+        if self.arrangement is not None and self.arrangement not in ARRANGEMENTS:
+            raise ValueError(f"Instruction.arrangement: {self.arrangement!r}; allowed: {ARRANGEMENTS}")
+        if self.kind == "two_in_a_row":
+            if len(self.steps) != 2 or not all(isinstance(s, Instruction) for s in self.steps):
+                raise ValueError(f"Instruction.steps: {self.steps!r}; two_in_a_row needs two Instructions")
+            if any(s.kind in ("two_in_a_row", "freestyle") for s in self.steps):
+                raise ValueError(
+                    "Instruction.steps: each step is one judged game (not two_in_a_row or freestyle)"
+                )
+        elif self.steps:
+            raise ValueError(f"Instruction.steps: only two_in_a_row takes steps, not {self.kind!r}")
 
     @property
     def is_question(self) -> bool:

@@ -37,7 +37,7 @@ import numpy as np
 from sim import language
 from sim.answer_words import ANSWER_KINDS, answer_text, parse_answer
 from sim.catalogue import CONTAINERS
-from sim.instructions import Instruction, Ref
+from sim.instructions import ARRANGEMENT_MEMBERS, Instruction, Ref
 from sim.lexicon import (
     COLOUR_WORDS,
     DETERMINERS,
@@ -51,7 +51,13 @@ from sim.lexicon import (
     name_options,
     shape_words,
 )
-from sim.templates import MODIFIER_TEMPLATES, PARSE_ONLY_TEMPLATES, TEMPLATES
+from sim.templates import (
+    ARRANGEMENT_PHRASES,
+    MODIFIER_TEMPLATES,
+    PAIR_CONNECTORS,
+    PARSE_ONLY_TEMPLATES,
+    TEMPLATES,
+)
 
 FORBIDDEN_BY_MODIFIER = {"not bed, door, or window": frozenset({"bed", "door", "window"})}
 """Words a modifier forbids the setter to use (paper, table "Modifiers used in language games")."""
@@ -63,6 +69,10 @@ _FILLER_SUFFIXES = (("please",), ("now",), ("for", "me"))
 _RENDER_TRIES = 12
 PARSE_MAX_WORDS = 40
 """Texts longer than this many words are not instructions `parse` reads (it returns None)."""
+_WORDED_QUESTIONS = ("colour", "existence", "count")
+"""The question kinds whose rendering predates the other games (their draws are kept as they were)."""
+_SPOKEN_KINDS = ("say_what_you_see", "describe_location")
+_NO_TARGET_KINDS = ("row", "arrange", "position_yourself", "say_what_you_see", "two_in_a_row")
 
 
 # ---------------------------------------------------------------------------------------------- rendering
@@ -98,10 +108,23 @@ def _check_slots(i: Instruction) -> None:
     if i.kind == "row":
         if len(i.members) < 3:
             raise ValueError(f"Instruction.members: {len(i.members)} refs; a row needs 3 or more")
+    elif i.kind == "arrange":
+        if i.arrangement not in ARRANGEMENT_MEMBERS:
+            raise ValueError(
+                f"Instruction.arrangement: {i.arrangement!r}; allowed: {tuple(ARRANGEMENT_MEMBERS)}"
+            )
+        lo, hi = ARRANGEMENT_MEMBERS[i.arrangement]
+        if not lo <= len(i.members) <= hi:
+            raise ValueError(
+                f"Instruction.members: {len(i.members)} refs; a {i.arrangement} takes {lo} to {hi}"
+            )
     elif i.kind == "position_yourself":
         if i.relation is None:
             raise ValueError("Instruction.relation: None; position_yourself needs one of RELATIONS")
-    elif i.target is None:
+    elif i.kind == "two_in_a_row":
+        for step in i.steps:
+            _check_slots(step)
+    elif i.target is None and i.kind not in _NO_TARGET_KINDS:
         raise ValueError(f"Instruction.target: None; kind {i.kind!r} needs a target Ref")
     if needs_reference and i.reference is None:
         raise ValueError(f"Instruction.reference: None; kind {i.kind!r} needs a reference Ref")
@@ -111,14 +134,21 @@ def _choice(rng: np.random.Generator, options):
     return options[int(rng.integers(len(options)))]
 
 
-def _render_once(i: Instruction, rng: np.random.Generator, modifier: str | None) -> str:
+def _render_once(i: Instruction, rng: np.random.Generator, modifier: str | None, fillers: bool = True) -> str:
+    if i.kind == "two_in_a_row":
+        before, between = _choice(rng, PAIR_CONNECTORS)
+        first, second = (_render_once(step, rng, modifier, fillers=False).rstrip("?") for step in i.steps)
+        return before + first + between + second
     templates = TEMPLATES[i.kind]
     if i.kind == "put_on" and i.reference is not None and i.reference.type not in CONTAINERS:
         templates = tuple(t for t in templates if t not in _CONTAINER_TEMPLATES)
+    if i.kind == "push":  # name the other object only when the instruction does
+        templates = tuple(t for t in templates if ("{Y}" in t) == (i.reference is not None))
     templates = MODIFIER_TEMPLATES.get((i.kind, modifier or ""), templates)
     template = _choice(rng, templates)
     plural = i.kind == "count" or "are there any" in template
     article = {"go": "the", "colour": "the", "touch": "the", "put_on": "the", "put_under": "the"}.get(i.kind)
+    article = "the" if i.kind in ("push", "describe_location") else article
     article = "a" if i.kind == "existence" else article
     slots = {}
     if i.target is not None and "{X}" in template:
@@ -131,13 +161,19 @@ def _render_once(i: Instruction, rng: np.random.Generator, modifier: str | None)
         slots["L"] = ", ".join(parts[:-1]) + " and " + parts[-1]
     if "{P}" in template:
         slots["P"] = _choice(rng, POSITION_PHRASES[i.relation])
+    if "{A}" in template:
+        slots["A"] = _choice(rng, ARRANGEMENT_PHRASES[i.arrangement])
     text = template.format(**slots)
-    if i.kind not in ("colour", "existence", "count") and rng.random() < 0.15:
+    if i.kind in _SPOKEN_KINDS:  # questions too: no fillers; a question mark where the words ask one
+        text = re.sub(r"\s+", " ", text).strip()
+        return text + ("?" if text.startswith(("what", "where", "can")) else "")
+    talk = i.kind not in _WORDED_QUESTIONS and fillers and not template.startswith("can you")
+    if talk and rng.random() < 0.15:
         text = _choice(rng, ("please ", "can you ", "now ")) + text
-    elif i.kind not in ("colour", "existence", "count") and rng.random() < 0.1:
+    elif talk and rng.random() < 0.1:
         text = text + " please"
     text = re.sub(r"\s+", " ", text).strip()
-    return text + ("?" if i.kind in ("colour", "existence", "count") else "")
+    return text + ("?" if i.kind in _WORDED_QUESTIONS else "")
 
 
 def _render_ref(
@@ -255,8 +291,8 @@ def _compiled() -> tuple[tuple[str, tuple[str, ...], str], ...]:
         for kind, templates in table.items():
             for template in templates:
                 items: list[str] = []
-                for piece in re.split(r"(\{[XYLP]\})", template):
-                    if re.fullmatch(r"\{[XYLP]\}", piece):
+                for piece in re.split(r"(\{[XYLPA]\})", template):
+                    if re.fullmatch(r"\{[XYLPA]\}", piece):
                         items.append(piece)
                     else:
                         items.extend(language.normalise(piece))
@@ -279,9 +315,37 @@ def _parse(text: str) -> tuple[Instruction, str] | None:
         stripped = _strip_fillers(list(words))
         if found is None and stripped != words:
             found = _parse_words(tuple(stripped), text)
+        if found is None:
+            found = _parse_pair(tuple(stripped), text)
         return found
     except RecursionError:  # pragma: no cover - bounded by PARSE_MAX_WORDS and the anchor depth
         return None
+
+
+_PAIR_OPENINGS = tuple(
+    sorted({tuple(language.normalise(a)) for a, _ in PAIR_CONNECTORS}, key=len, reverse=True)
+)
+_PAIR_SPLITS = tuple(
+    sorted({tuple(language.normalise(b)) for _, b in PAIR_CONNECTORS}, key=len, reverse=True)
+)
+
+
+def _parse_pair(words: tuple[str, ...], text: str) -> tuple[Instruction, str] | None:
+    """Returns "do X then Y" as a two_in_a_row instruction when both parts parse as single games."""
+    for opening in _PAIR_OPENINGS:
+        if words[: len(opening)] != opening:
+            continue
+        body = words[len(opening) :]
+        for split in _PAIR_SPLITS:
+            for k in range(1, len(body) - len(split)):
+                if body[k : k + len(split)] != split:
+                    continue
+                parts = (body[:k], body[k + len(split) :])
+                found = [_parse_words(tuple(_strip_fillers(list(p))), " ".join(p)) for p in parts]
+                if all(f is not None and f[0].kind not in ("two_in_a_row", "freestyle") for f in found):
+                    steps = tuple(f[0] for f in found)
+                    return Instruction("two_in_a_row", steps=steps, text=text), "{first} then {second}"
+    return None
 
 
 def _strip_fillers(words: list[str]) -> list[str]:
@@ -339,25 +403,41 @@ def _match(items, k, words, i, slots, first_len=None):
                 slots[item] = relation
                 yield from _match(items, k + 1, words, i + len(phrase), slots, first_len)
         slots.pop(item, None)
+    elif item == "{A}":
+        for arrangement, phrase in ARRANGEMENT_PHRASE_WORDS:
+            if words[i : i + len(phrase)] == phrase:
+                slots[item] = arrangement
+                yield from _match(items, k + 1, words, i + len(phrase), slots, first_len)
+        slots.pop(item, None)
     elif i < len(words) and words[i] == item:
         yield from _match(items, k + 1, words, i + 1, slots, first_len)
 
 
 def _build(kind: str, slots: dict, text: str) -> Instruction | None:
     target, reference = slots.get("{X}"), slots.get("{Y}")
-    if kind in ("lift", "bring", "position", "put_on", "put_under", "touch", "row"):
-        for ref in (target, *slots.get("{L}", ())):
+    movers = ("lift", "bring", "position", "put_on", "put_under", "touch", "row", "push", "arrange")
+    if kind in movers + ("describe_location", "freestyle"):
+        for ref in (target, *slots.get("{L}", ()), *((reference,) if kind == "push" else ())):
             if ref is not None and ref.category != "object":
-                return None  # only small objects move
+                return None  # only small objects move (and are asked about where they are)
     if kind == "row":
+        if len(slots["{L}"]) < 3:
+            return None
         return Instruction(kind, members=tuple(slots["{L}"]), text=text)
+    if kind == "arrange":
+        lo, hi = ARRANGEMENT_MEMBERS[slots["{A}"]]
+        if not lo <= len(slots["{L}"]) <= hi:
+            return None
+        return Instruction(kind, members=tuple(slots["{L}"]), arrangement=slots["{A}"], text=text)
+    if kind == "push" and reference == Ref("object"):
+        reference = None  # "with something", "another toy": any other object
     if kind == "position_yourself":
         return Instruction(kind, relation=slots["{P}"], text=text)
     return Instruction(kind, target=target, reference=reference, text=text)
 
 
 def _noun_phrase_lists(words, i):
-    """Yields (refs, end) for "NP, NP and NP" lists of three or more noun phrases."""
+    """Yields (refs, end) for "NP and NP" and "NP, NP and NP" lists of two or more noun phrases."""
 
     def rest(j, acc):
         for ref, k in _noun_phrases(words, j):
@@ -366,12 +446,11 @@ def _noun_phrase_lists(words, i):
             yield from rest(k, acc + [ref])
             if k < len(words) and words[k] == "and":
                 for last, m in _noun_phrases(words, k + 1):
-                    if len(acc) + 2 >= 3:
-                        yield acc + [ref, last], m
+                    yield acc + [ref, last], m
 
     seen = set()
     for refs, end in rest(i, []):
-        if len(refs) >= 3 and (tuple(refs), end) not in seen:
+        if len(refs) >= 2 and (tuple(refs), end) not in seen:
             seen.add((tuple(refs), end))
             yield refs, end
 
@@ -379,6 +458,11 @@ def _noun_phrase_lists(words, i):
 POSITION_PHRASE_WORDS: tuple[tuple[str, tuple[str, ...]], ...] = tuple(
     (relation, tuple(language.normalise(p)))
     for relation, phrases in POSITION_PHRASES.items()
+    for p in phrases
+)
+ARRANGEMENT_PHRASE_WORDS: tuple[tuple[str, tuple[str, ...]], ...] = tuple(
+    (arrangement, tuple(language.normalise(p)))
+    for arrangement, phrases in ARRANGEMENT_PHRASES.items()
     for p in phrases
 )
 _RELATION_WORDS = tuple(

@@ -5,12 +5,13 @@ something") and, in a subset of episodes, a modifier ("Try to refer to objects b
 of human demonstration episodes recorded for each combination of prompt and modifier" gives how often each
 combination was played, which we use as sampling weights. The 18 prompts are the 17 of its table "Prompts
 used in language games" and "do two things in a row", which only the episode table lists (its full text is
-ours); the main text speaks of 24 base prompts, which the appendix does not list.
+ours: `prompts.tsv` says so in its `text_from` column); the main text speaks of 24 base prompts, which the
+appendix does not list.
 
-Those weights give the paper's distribution only over all 49 combinations (`judgeable_only=False`, as for
-a human setter). By default `sample_prompt` draws among the 12 prompts a program can judge, so it draws
-the paper's per-combination counts renormalised over those 12, which hold 79% of the table's episodes:
-not the distribution the paper's setters saw.
+Every prompt but "freestyle activity" is judged by a program (`sim.tasks`); freestyle is rated by people
+(`JUDGED_BY`, the `judged_by` column). By default `sample_prompt` draws among all 49 combinations, the
+paper's distribution; `judgeable_only=True` renormalises the counts over the 17 prompts a program judges
+(98% of the table's episodes), and `prompts` restricts the draw further.
 """
 
 from __future__ import annotations
@@ -26,8 +27,12 @@ def _rows(name: str) -> list[list[str]]:
     return [line.split("\t") for line in text.split("\n")[1:] if line]
 
 
-PROMPTS: dict[str, str] = {name: text for name, text in _rows("prompts.tsv")}
+PROMPTS: dict[str, str] = {name: text for name, text, _, _ in _rows("prompts.tsv")}
 """Prompt name -> full text the setter reads (18): the paper's table order, then "do two things in a row"."""
+TEXT_FROM: dict[str, str] = {name: source for name, _, source, _ in _rows("prompts.tsv")}
+"""Prompt name -> "paper" or "ours": whose words the full text is (ours only for "do two things in a row")."""
+JUDGED_BY: dict[str, str] = {name: judge for name, _, _, judge in _rows("prompts.tsv")}
+"""Prompt name -> "program" (a `sim.tasks` check) or "people" (freestyle: raters judge it)."""
 MODIFIERS: dict[str, str] = {name: text for name, text in _rows("modifiers.tsv")}
 """Modifier name -> full text (10)."""
 EPISODES: tuple[tuple[str, str | None, int], ...] = tuple(
@@ -43,22 +48,24 @@ PROMPT_KINDS: dict[str, str | None] = {
     "position yourself": "position_yourself",
     "bring me": "bring",
     "touch": "touch",
-    "push object": None,
+    "push object": "push",
     "make a row": "row",
-    "arrange": None,
+    "arrange": "arrange",
     "put on top": "put_on",
     "put underneath": "put_under",
-    "freestyle activity": None,
-    "say what you see": None,
+    "freestyle activity": "freestyle",
+    "say what you see": "say_what_you_see",
     "question about colour": "colour",
     "question about existence": "existence",
-    "describe location": None,
+    "describe location": "describe_location",
     "count": "count",
-    "do two things in a row": None,
+    "do two things in a row": "two_in_a_row",
 }
-"""Prompt -> the `Instruction` kind a program can judge, or None where none can (yet)."""
+"""Prompt -> the `Instruction` kind the scripted players play it as (each prompt its own kind)."""
 
-assert set(PROMPT_KINDS) == set(PROMPTS) and len(PROMPTS) == 18 and len(MODIFIERS) == 10
+assert set(PROMPT_KINDS) == set(PROMPTS) == set(TEXT_FROM) == set(JUDGED_BY)
+assert len(PROMPTS) == 18 and len(MODIFIERS) == 10 and len(set(PROMPT_KINDS.values())) == 18
+assert set(TEXT_FROM.values()) <= {"paper", "ours"} and set(JUDGED_BY.values()) <= {"program", "people"}
 assert all(p in PROMPTS and (m is None or m in MODIFIERS) for p, m, _ in EPISODES)
 
 
@@ -80,16 +87,16 @@ class PromptChoice:
             raise ValueError(f"PromptChoice.modifier: {self.modifier!r}; allowed: None or {list(MODIFIERS)}")
 
     @property
-    def kind(self) -> str | None:
-        """Returns the Instruction kind of the prompt, or None if no program judges it."""
+    def kind(self) -> str:
+        """Returns the Instruction kind of the prompt."""
         return PROMPT_KINDS[self.prompt]
 
 
 def judgeable(prompt: str) -> bool:
-    """Returns whether a program can judge episodes of a prompt."""
+    """Returns whether a program can judge episodes of a prompt (all but freestyle)."""
     if prompt not in PROMPTS:
         raise ValueError(f"prompt: {prompt!r}; allowed: {list(PROMPTS)}")
-    return PROMPT_KINDS[prompt] is not None
+    return JUDGED_BY[prompt] == "program"
 
 
 def cue(prompt: str, modifier: str | None = None) -> PromptChoice:
@@ -128,15 +135,15 @@ def cue_from_text(text: str) -> PromptChoice | None:
 
 def combinations(judgeable_only: bool = False) -> tuple[tuple[str, str | None, int], ...]:
     """Returns the (prompt, modifier, episodes) combinations, optionally only the judgeable ones."""
-    return tuple(c for c in EPISODES if not judgeable_only or PROMPT_KINDS[c[0]] is not None)
+    return tuple(c for c in EPISODES if not judgeable_only or judgeable(c[0]))
 
 
 def sample_prompt(
-    rng: np.random.Generator, judgeable_only: bool = True, prompts: tuple[str, ...] | None = None
+    rng: np.random.Generator, judgeable_only: bool = False, prompts: tuple[str, ...] | None = None
 ) -> PromptChoice:
     """Returns a cue drawn with the paper's per-combination episode counts as weights, renormalised over what
-    is allowed: by default the 12 judgeable prompts (79% of the paper's episodes), so the paper's distribution
-    only with `judgeable_only=False` and no `prompts`."""
+    is allowed: by default all 18 prompts (the paper's distribution); `judgeable_only` leaves freestyle out,
+    `prompts` keeps only those named (the draw among them does not depend on the other prompts)."""
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"rng: {type(rng).__name__}; expected a numpy.random.Generator")
     if prompts is not None:
@@ -153,4 +160,4 @@ def sample_prompt(
 
 def judgeable_prompts() -> tuple[str, ...]:
     """Returns the prompts a program can judge, in table order."""
-    return tuple(p for p, kind in PROMPT_KINDS.items() if kind is not None)
+    return tuple(p for p in PROMPTS if judgeable(p))

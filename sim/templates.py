@@ -1,9 +1,10 @@
 """The setter's sentence templates per instruction kind, shared by `sim.phrasing.render` and `parse`.
 
-Slots: {X} the target, {Y} the reference, {L} the row members, {P} a position phrase ("behind me"). The first
-template of each probe kind (go, lift, position, colour, existence, count) is the probe task's own phrasing
-(paper, appendix "Scripted Probe Tasks"); the other kinds' templates and the rest are ours, variations in
-the spirit of the human instructions. Parse reads the render templates first, then the parse-only ones
+Slots: {X} the target, {Y} the reference, {L} the row or group members, {P} a position phrase ("behind me"),
+{A} an arrangement phrase ("in a circle"). The first template of each probe kind (go, lift, position, colour,
+existence, count) is the probe task's own phrasing (paper, appendix "Scripted Probe Tasks"); the other kinds'
+templates and the rest are ours, variations in the spirit of the human instructions. "Do two things in a
+row" joins two rendered instructions with a connector (`PAIR_CONNECTORS`). Parse reads the render templates first, then the parse-only ones
 (phrasings humans use that we do not render). Every template word must be a vocabulary word (tests check
 this).
 """
@@ -119,7 +120,64 @@ TEMPLATES: dict[str, tuple[str, ...]] = {
         "what is the number of {X} in the room",
         "count how many {X} are in the room",
     ),
+    # Push object: with {Y} when the setter names the other object, without it when any will do.
+    "push": (
+        "push {X} with {Y}",
+        "push {X} using {Y}",
+        "use {Y} to push {X}",
+        "push {X} around with {Y}",
+        "take {Y} and push {X} with it",
+        "push {X} around",
+        "use another toy to push {X}",
+        "give {X} a push",
+        "push {X} along the floor",
+    ),
+    "arrange": (
+        "arrange {L} {A}",
+        "move {L} {A}",
+        "can you arrange {L} {A}",
+        "set up {L} {A}",
+        "put {L} {A}",
+    ),
+    "say_what_you_see": (
+        "what do you see",
+        "tell me what you see",
+        "what are you looking at",
+        "what can you see right now",
+        "say what you see",
+        "tell me what you are looking at",
+        "what do you notice",
+    ),
+    "describe_location": (
+        "where is {X}",
+        "tell me where {X} is",
+        "can you tell me where {X} is",
+        "describe where {X} is",
+        "where can i find {X}",
+    ),
+    "freestyle": (
+        "play with {X}",
+        "do something with {X}",
+        "show me what you can do with {X}",
+        "pick up {X} and walk around with it",
+        "do whatever you like with {X}",
+    ),
 }
+ARRANGEMENT_PHRASES: dict[str, tuple[str, ...]] = {
+    "line": ("in a line", "so they make a line", "along a line"),
+    "cluster": ("together", "in a group", "close together", "all together in a group"),
+    "circle": ("in a circle", "in a circle shape", "round in a circle"),
+    "side_by_side": ("side by side", "next to each other", "beside each other"),
+}
+"""Arrangement -> words for the {A} slot (ours; "in a row" and "in a straight line" stay with make a row)."""
+PAIR_CONNECTORS: tuple[tuple[str, str], ...] = (
+    ("", " and then "),
+    ("first ", " and then "),
+    ("", " then "),
+    ("first ", " then "),
+    ("", " and after that "),
+)
+"""(before the first part, between the parts) of "do two things in a row" (ours)."""
 PARSE_ONLY_TEMPLATES: dict[str, tuple[str, ...]] = {
     "go": ("go {X}", "walk {X}", "stand near {X}", "go close to {X}", "go next to {X}", "get close to {X}"),
     "lift": ("hold up {X}", "pick {X}", "grab {X}", "elevate {X}", "carry {X}"),
@@ -136,6 +194,9 @@ PARSE_ONLY_TEMPLATES: dict[str, tuple[str, ...]] = {
     "count": ("count {X}", "how many {X} can you count", "how many {X}"),
     "existence": ("is there {X}", "are there {X}", "do you see {X} in the room"),
     "colour": ("color of {X}", "what color {X}"),
+    "describe_location": ("where {X}", "where is {X} now", "where is {X} in the room"),
+    "say_what_you_see": ("what you see", "what do you see now", "what can you see"),
+    "push": ("push {X}", "push {X} with something", "push {X} with another object"),
 }
 MODIFIER_TEMPLATES: dict[tuple[str, str], tuple[str, ...]] = {
     ("go", "use proximity words"): ("go near {X}", "go close to {X}", "go next to {X}", "stand near {X}"),

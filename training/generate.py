@@ -4,15 +4,12 @@ The paper trained on human-human language games; here scripted experts stand in 
 of a run with seed `S` is a pure function of (S, i): its prompt, room, and both players' noise come from
 `np.random.SeedSequence([S, i])`. Episodes are grouped into sessions of `SESSION_EPISODES`
 (`DIR/session-0000/`, ...) so that workers never share a session writer; re-running skips every finished
-episode, so an interrupted run resumes where it stopped. `DIR/generate.json` records the run's seed, prompts
-and episode type, and a run with other ones is refused there rather than mixed in (`check_resume`).
+episode, so an interrupted run resumes where it stopped.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import shlex
 import shutil
 import time
 from collections.abc import Sequence
@@ -23,14 +20,8 @@ import numpy as np
 
 SESSION_EPISODES = 25
 """Episodes per session directory (fixed, so resuming with another worker count finds the same layout)."""
-RUN_MANIFEST = "generate.json"
-"""The file beside a run's sessions that records what decides its episodes (`run_options`)."""
-RUN_FORMAT = "playroom-generate-run"
-RUN_FORMAT_VERSION = 1
-
-
-class RunMismatch(ValueError):
-    """A run was asked to resume a directory written with another seed, prompt set or episode type."""
+ROOM_DRAWS = 20
+"""Rooms drawn for an episode before its prompt is refused as one no room holds."""
 
 
 @dataclass(frozen=True)
@@ -44,7 +35,8 @@ class GenerateConfig:
     seed: int = 0
     """Run seed; episode i uses SeedSequence([seed, i])."""
     prompts: tuple[str, ...] | None = None
-    """Restrict to these prompts (sampled with the paper's weights among them); None = every judgeable prompt."""
+    """Restrict to these prompts (sampled with the paper's weights among them); None = all 18, the paper's
+    distribution (freestyle episodes carry no verdict: people rate them)."""
     workers: int = 1
     """Processes; each takes whole sessions."""
     max_seconds: float = 120.0
@@ -85,86 +77,11 @@ class GenerateConfig:
         if not 0.0 <= self.linger_s <= self.max_seconds:
             raise ValueError(f"GenerateConfig.linger_s: {self.linger_s}; need seconds in [0, max_seconds]")
         if self.prompts is not None:
-            from sim.prompts import PROMPTS, judgeable
+            from sim.prompts import PROMPTS
 
             for p in self.prompts:
                 if p not in PROMPTS:
                     raise ValueError(f"--prompts: {p!r} is not a prompt; allowed: {list(PROMPTS)}")
-                if not judgeable(p):
-                    raise ValueError(
-                        f"--prompts: {p!r} cannot be judged by a program yet; pick a judgeable prompt"
-                    )
-
-
-def run_options(config: GenerateConfig) -> dict:
-    """Returns the options that decide which episodes a run plays (beside the episode index), by flag name:
-    a resume must repeat them, or its episodes would not be the ones the directory holds."""
-    return {
-        "seed": config.seed,
-        "prompts": sorted(config.prompts) if config.prompts is not None else None,
-        "type": config.episode_type,
-    }
-
-
-def check_resume(config: GenerateConfig) -> None:
-    """Records `run_options` in `config.out`, or raises RunMismatch naming the option (and the value the
-    directory was written with) when it already holds a run with others.
-
-    A directory written before `RUN_MANIFEST` existed is checked against its episodes' headers (the run
-    seed and the episode type; its prompt set is not recorded there) and then gets the manifest.
-    """
-    out = Path(config.out)
-    path = out / RUN_MANIFEST
-    want = run_options(config)
-    if path.exists():
-        try:
-            manifest = json.loads(path.read_text(encoding="utf-8"))
-            recorded, where = {k: manifest[k] for k in want}, str(path)
-            if manifest.get("format") != RUN_FORMAT:
-                raise ValueError(f"format {manifest.get('format')!r}")
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise RunMismatch(
-                f"{path}: not a readable run manifest ({exc}); write the run to another --out"
-            ) from None
-    else:
-        recorded, where = _options_from_episodes(out), "its episodes' headers"
-    for name, value in recorded.items():
-        if value != want[name]:
-            raise RunMismatch(
-                f"--{name} {_flag(name, want[name])}: {out} holds a run generated with --{name} "
-                f"{_flag(name, value)} ({where}); resume it with the same --{name}, or write to another --out"
-            )
-    if not path.exists():
-        from recordings import schema
-
-        out.mkdir(parents=True, exist_ok=True)
-        manifest = {"format": RUN_FORMAT, "format_version": RUN_FORMAT_VERSION, **want}
-        schema.write_atomic(path, schema.dump_json(manifest))
-
-
-def _options_from_episodes(out: Path) -> dict:
-    """Returns the seed and type a pre-manifest run recorded in its first finished episode, {} if none."""
-    from recordings import schema
-    from recordings.reader import EpisodeReader
-    from training.annotation import episode_type
-
-    if not out.is_dir():
-        return {}
-    for session in sorted(out.glob("session-*")):
-        for directory in schema.episode_dirs(session):
-            try:
-                start = EpisodeReader(directory).start
-            except schema.FormatError:
-                continue  # `playroom recordings check` names it; another episode tells the run's options
-            return {"seed": start.seeds.get("run"), "type": episode_type(start)}
-    return {}
-
-
-def _flag(name: str, value) -> str:
-    """Returns an option's value as it is typed on the command line."""
-    if name == "prompts":
-        return shlex.join(value) if value is not None else "(none given)"
-    return str(value)
 
 
 def session_of(episode_id: int) -> str:
@@ -188,17 +105,27 @@ def play_language_game(
     """Plays one scripted language game (recording it into `session` if given), going on `linger_s` after
     the setter's verdict; returns a summary."""
     from recordings.capture import role_info, start_message
-    from sim.prompts import sample_prompt
+    from sim.prompts import judgeable, sample_prompt
+    from sim.room_scene import scene_of_room
     from sim.sampling import sample_room
     from sim.scripted import ScriptedSetter, ScriptedSolver
+    from sim.scripted.choosing import feasible
     from training.annotation import mark
     from training.rollout import run_episode
 
     seq = np.random.SeedSequence([seed, episode_id])
     prompt_rng, room_rng, setter_rng, solver_rng = (np.random.default_rng(s) for s in seq.spawn(4))
-    choice = sample_prompt(prompt_rng, judgeable_only=True, prompts=prompts)
-    room_seed = int(room_rng.integers(2**31 - 1))
-    observations = world.reset(sample_room(room_seed))
+    choice = sample_prompt(prompt_rng, prompts=prompts)
+    for _ in range(ROOM_DRAWS):  # a room that holds no such game (no three objects to arrange) is drawn again
+        room_seed = int(room_rng.integers(2**31 - 1))
+        room = sample_room(room_seed)
+        if feasible(choice.prompt, scene_of_room(room), choice.modifier):
+            break
+    else:
+        raise ValueError(
+            f"episode {episode_id}: no room of {ROOM_DRAWS} draws holds a {choice.prompt!r} game"
+        )
+    observations = world.reset(room)
     setter, solver = ScriptedSetter(setter_rng), ScriptedSolver(solver_rng)
     setter.reset(choice.prompt, choice.modifier or None)
     solver.reset()
@@ -224,7 +151,9 @@ def play_language_game(
     max_steps = int(max_seconds * world.config.control_hz)
     linger = round(linger_s * world.config.control_hz)
     players = {"setter": setter, "solver": solver}
-    outcome = run_episode(world, players, max_steps, judge, episode, episode_id, observations, linger)
+    # Freestyle has no program judge (people rate it): it plays the paper's full 2 minutes, verdict None.
+    judged = judge if judgeable(choice.prompt) else None
+    outcome = run_episode(world, players, max_steps, judged, episode, episode_id, observations, linger)
     if episode is not None:
         episode.end(outcome.end_message(episode_id, verdict=outcome.success))  # the scripted setter judged
     return {
@@ -260,10 +189,7 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
 
         replays = replay_sources(config.replay)
     out = []
-    # Chunks by steps alone (no wall-clock flush): the same seed writes the same frames whatever the load
-    # (a chunk cut early by a busy machine would be compressed, and so decoded, differently).
-    writer = WriterConfig(codec=CodecConfig(config.codec), max_chunk_s=float("inf"))
-    with SessionWriter(root, session_id, writer) as session:
+    with SessionWriter(root, session_id, WriterConfig(codec=CodecConfig(config.codec))) as session:
         for i in todo:
             if config.episode_type == "human-demonstration":
                 out.append(
@@ -294,18 +220,13 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
 
 
 def generate(config: GenerateConfig, progress: bool = True) -> list[dict]:
-    """Plays and records every unfinished episode of the run; returns summaries of those played now.
-
-    Raises RunMismatch, before playing anything, when `config.out` holds a run with another seed, prompt
-    set or episode type (`check_resume`).
-    """
+    """Plays and records every unfinished episode of the run; returns summaries of those played now."""
     from tqdm import tqdm
 
     shards: dict[str, list[int]] = {}
     for i in range(config.episodes):
         shards.setdefault(session_of(i), []).append(i)
     Path(config.out).mkdir(parents=True, exist_ok=True)
-    check_resume(config)
     remaining = sum(
         len([i for i in ids if i not in finished_episodes(Path(config.out) / sid)])
         for sid, ids in shards.items()

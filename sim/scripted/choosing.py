@@ -1,42 +1,32 @@
 """What a scripted setter asks for: an `Instruction` grounded in things it has actually seen.
 
-Prompts map to instruction kinds (`PROMPT_KINDS`); the paper's prompts that no program can judge map to
-the nearest judged kind ("push object" -> touch, "arrange" -> row, "say what you see" -> colour,
-"describe location" -> go; "freestyle activity" and "do two things in a row" draw any kind). References
-name the type, and the colour when the modifier asks for colours or the type alone would be ambiguous.
+Each prompt is played as itself: it maps to one instruction kind (`sim.prompts.PROMPT_KINDS`), and `choose`
+returns None when what was seen holds no such game (the setter then looks further; it never asks for another
+game instead). References name the type, and the colour when the modifier asks for colours or the type
+alone would be ambiguous.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sim.catalogue import FURNITURE, OBJECT_COLOURS, SMALL_OBJECTS
-from sim.instructions import RELATIONS, Instruction, Ref
+from sim.instructions import ARRANGEMENT_MEMBERS, ARRANGEMENTS, RELATIONS, STEP_KINDS, Instruction, Ref
+from sim.prompts import PROMPT_KINDS
 from sim.relations import NEAR_M, distance_to, entity, matches, rests_on
 from sim.scene import SceneState
+from sim.scripted.placing import floor_free
+from sim.tasks.arrangements import shape_fit
+from sim.tasks.descriptions import true_relation
 
-PROMPT_KINDS = {
-    "go": "go",
-    "lift": "lift",
-    "position object": "position",
-    "position yourself": "position_yourself",
-    "bring me": "bring",
-    "touch": "touch",
-    "push object": "touch",
-    "make a row": "row",
-    "arrange": "row",
-    "put on top": "put_on",
-    "put underneath": "put_under",
-    "freestyle activity": None,
-    "say what you see": "colour",
-    "question about colour": "colour",
-    "question about existence": "existence",
-    "describe location": "go",
-    "count": "count",
-    "do two things in a row": None,
-}
-"""Instruction kind per prompt (None: any kind)."""
-ANY_KINDS = ("go", "lift", "position", "bring", "put_on", "touch", "colour", "existence", "count")
+LEGACY_FALLBACK_KINDS = ("go", "lift", "position", "bring", "put_on", "touch", "colour", "existence", "count")
+"""The order the setter once shuffled to play another game in a prompt's place. It no longer substitutes,
+but still draws that shuffle so that episodes of the earlier games replay identically (same seed, same
+words): training recipes depend on those episodes."""
+FLOOR_Z_M = 0.05
+"""Push object: an X whose bottom is at most this high stands on the floor (what the solver can push)."""
 UNDER_FURNITURE = {"dining table": 0.5}
 """Furniture with open space below its top, and the tallest object that fits under it (metres). Chairs and
 beds are left out: the solver gets objects under them about half the time (the legs and the low frame
@@ -44,11 +34,43 @@ catch them)."""
 FORBIDDEN_BY_MODIFIER = {"not bed, door, or window": frozenset({"bed", "door", "window"})}
 
 
-def kind_of(prompt_or_kind: str) -> str | None:
-    """Returns the instruction kind a prompt asks for (a kind passes through; None: any kind)."""
+STAND_M = 1.2
+"""Where the solver stands for "stand behind me" and the like (`ScriptedSolver`), for `_standable`."""
+
+
+def _standable(scene: SceneState, relation: str | None) -> bool:
+    """Returns whether the floor 1.2 m from the setter in a direction of its own frame is free to stand on."""
+    setter = scene.avatars["setter"]
+    if relation in (None, "near"):
+        return True
+    angle = (
+        setter.yaw_rad
+        + {"in_front_of": 0.0, "left_of": math.pi / 2, "behind": math.pi, "right_of": -math.pi / 2}[relation]
+    )
+    x, y = setter.pos_m[0] + STAND_M * math.cos(angle), setter.pos_m[1] + STAND_M * math.sin(angle)
+    return floor_free(scene, x, y, 0.45)
+
+
+def kind_of(prompt_or_kind: str) -> str:
+    """Returns the instruction kind a prompt asks for (a kind passes through)."""
     if prompt_or_kind in PROMPT_KINDS:
         return PROMPT_KINDS[prompt_or_kind]
     return prompt_or_kind
+
+
+def everything(scene: SceneState) -> dict[str, set[int]]:
+    """Returns a `seen` that holds the whole room (to ask whether a room can host a game at all)."""
+    return {
+        "object": set(range(len(scene.objects))),
+        "furniture": set(range(len(scene.furniture))),
+        "landmark": set(range(len(scene.landmarks))),
+    }
+
+
+def feasible(prompt_or_kind: str, scene: SceneState, modifier: str | None = None) -> bool:
+    """Returns whether a room can host a game of a prompt at all (as if the setter had seen all of it)."""
+    kind = kind_of(prompt_or_kind)
+    return choose(kind, scene, everything(scene), modifier, np.random.default_rng(0)) is not None
 
 
 def choose(
@@ -158,4 +180,64 @@ def choose(
         if category == "object" and by_colour:
             return Instruction("count", target=Ref("object", None, e.colour))
         return Instruction("count", target=Ref(category, e.type))
-    raise ValueError(f"choose kind: {kind!r}; allowed: {sorted(set(PROMPT_KINDS.values()) - {None})}")
+    if kind in ("push", "arrange", "say_what_you_see", "describe_location", "two_in_a_row", "freestyle"):
+        return _choose_more(kind, scene, seen, modifier, rng, objects, ref)
+    raise ValueError(f"choose kind: {kind!r}; allowed: {sorted(set(PROMPT_KINDS.values()))}")
+
+
+def _choose_more(kind, scene, seen, modifier, rng, objects, ref) -> Instruction | None:
+    """Returns an instruction of one of the games added after the first twelve (their draws are their own,
+    so the older games' episodes stay as they were)."""
+    if kind == "say_what_you_see":
+        return Instruction("say_what_you_see")
+    if kind == "freestyle":
+        if not objects:
+            return None
+        return Instruction("freestyle", target=ref(objects[int(rng.integers(len(objects)))], "object"))
+    if kind == "push":
+        floor = [o for o in objects if o.aabb_min_m[2] <= FLOOR_Z_M]
+        if not floor or len(scene.objects) < 2:
+            return None
+        x = floor[int(rng.integers(len(floor)))]
+        tools = [o for o in objects if o.index != x.index]
+        if tools and rng.random() < 0.5:
+            y = tools[int(rng.integers(len(tools)))]
+            return Instruction("push", target=ref(x, "object"), reference=ref(y, "object"))
+        return Instruction("push", target=ref(x, "object"))
+    if kind == "arrange":
+        shapes = [a for a in ARRANGEMENTS if ARRANGEMENT_MEMBERS[a][0] <= len(objects)]
+        if not shapes:
+            return None
+        shape = shapes[int(rng.integers(len(shapes)))]
+        lo, hi = ARRANGEMENT_MEMBERS[shape]
+        n = int(rng.integers(lo, min(hi, len(objects)) + 1))
+        for _ in range(10):  # a group already in the shape asks for nothing
+            chosen = [objects[i] for i in rng.choice(len(objects), size=n, replace=False)]
+            if not shape_fit(shape, chosen)[0]:
+                members = tuple(Ref("object", o.type, o.colour) for o in chosen)
+                return Instruction("arrange", members=members, arrangement=shape)
+        return None
+    if kind == "describe_location":
+        located = [o for o in objects if true_relation(scene, o.key) is not None]
+        if not located:
+            return None
+        o = located[int(rng.integers(len(located)))]
+        others = {e.colour for e in scene.objects if e.type == o.type and e.colour != o.colour}
+        if modifier == "use negation words" and others:
+            return Instruction(
+                "describe_location", target=Ref("object", o.type, not_colour=sorted(others)[0])
+            )
+        return Instruction("describe_location", target=ref(o, "object"))
+    if kind == "two_in_a_row":
+        order = [STEP_KINDS[i] for i in rng.permutation(len(STEP_KINDS))]
+        steps: list[Instruction] = []
+        for step_kind in order:
+            if steps and step_kind in ("lift", steps[0].kind):
+                continue  # lift second would lose at once to what the first part left in hand (Lift's rule)
+            step = choose(step_kind, scene, seen, modifier, rng)
+            if step is not None and (step.kind != "position_yourself" or _standable(scene, step.relation)):
+                steps.append(step)
+            if len(steps) == 2:
+                return Instruction("two_in_a_row", steps=tuple(steps))
+        return None
+    raise ValueError(f"choose kind: {kind!r}")

@@ -162,3 +162,18 @@ def touch_targets(scene: SceneState, key: str, held: SceneObject) -> list[Target
 
 def _half_height(o: SceneObject) -> float:
     return (o.aabb_max_m[2] - o.aabb_min_m[2]) / 2
+
+
+def push_targets(scene: SceneState, key: str, held: SceneObject, directions) -> list[Target]:
+    """Returns, per push direction, the point on an object's near side (opposite the direction) at a height
+    the held object can press against, facing back toward where the pusher stands."""
+    e = entity(scene, key)
+    lo, hi = footprint(e)
+    cx, cy = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2
+    z = max(e.centre_m[2], _half_height(held) + 0.02)
+    out = []
+    for dx, dy in directions:
+        u = (-dx, -dy)
+        t = max(0.0, _exit(lo, hi, u) - 0.04)
+        out.append(((cx + u[0] * t, cy + u[1] * t, z), u))
+    return out

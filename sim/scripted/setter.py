@@ -4,7 +4,10 @@ Like a person given a prompt card ("Ask the other player to lift something"), it
 on the spot, maybe walks a little), remembering only what came into view (`visible`,
 `visible_furniture`, and wall landmarks inside its field of view); then it chooses an instruction
 grounded in those things (`sim.scripted.choosing`), says it in words (`sim.phrasing.render`), turns to
-watch the solver, and gives a verdict from the task judge of what it asked (`sim.tasks.task_for`).
+watch the solver, and gives a verdict from the task judge of what it asked (`sim.tasks.task_for`; none for
+freestyle, which people rate). It plays the prompt it was given: when nothing it has seen fits that game it
+looks around again, then draws on the whole room, and refuses by name (`NoGameError`) only when the room
+holds no such game at all (`choosing.feasible` says so before an episode starts).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from sim.actions import NOOP, AvatarAction
 from sim.config import SimConfig
 from sim.instructions import INSTRUCTION_KINDS, Instruction
 from sim.mjcf import CAMERA_FOVY_DEG
+from sim.relations import entity, matches
 from sim.scene import SceneState
 from sim.scripted import bindings, choosing, skills
 from sim.scripted.config import SetterConfig
@@ -26,6 +30,12 @@ from sim.scripted.skills import Body
 
 LANDMARK_SIGHT_M = 12.0
 """Farthest a landmark can be noticed."""
+LOOK_AGAIN = 5
+"""More looks around (a turn, maybe a walk) before the setter draws on the whole room for its game."""
+
+
+class NoGameError(ValueError):
+    """The room holds no game of the setter's prompt (e.g. "arrange" with one object): draw another room."""
 
 
 class ScriptedSetter:
@@ -56,7 +66,7 @@ class ScriptedSetter:
         Pass `instruction` to say that instead of choosing one (probe tasks fix the instruction).
         """
         kind = choosing.kind_of(prompt)
-        if kind is not None and kind not in INSTRUCTION_KINDS:
+        if kind not in INSTRUCTION_KINDS:
             raise ValueError(
                 f"ScriptedSetter.reset prompt: {prompt!r}; allowed: {sorted(choosing.PROMPT_KINDS)} or {INSTRUCTION_KINDS}"
             )
@@ -119,27 +129,58 @@ class ScriptedSetter:
         if rng.random() < cfg.walk_probability:
             yield from self._wander()
         yield from skills.scan(body, steps - half, rate)
-        instruction = self.instruction or self._choose()
+        instruction = self.instruction or (yield from self._choose(rate))
         lo, hi = cfg.speak_delay_steps
         yield from skills.wait(body, int(rng.integers(lo, hi + 1)))
         self.instruction = instruction
         self.text = bindings.render(instruction, rng, self.modifier)
         # Said in this step's action: the transcript shows it one step later (`sim.tasks.base`).
-        self.task = bindings.task_for(body.scene, instruction, delay_steps=body.scene.step)
+        if instruction.kind != "freestyle":  # people rate freestyle: no program judges it
+            self.task = bindings.task_for(body.scene, instruction, delay_steps=body.scene.step)
         yield AvatarAction(say=self.text)
+        steps = instruction.steps or (instruction,)
+        # "Stand behind me" is asked in the setter's own frame: it holds its heading while the solver moves.
+        still = any(s.kind == "position_yourself" and s.relation != "near" for s in steps)
         while True:
-            yield from self._watch()
+            yield from (skills.wait(body, 30) if still else self._watch())
 
-    def _choose(self) -> Instruction:
-        rng, scene = self.rng, self._body.scene
-        kinds = [self.kind] if self.kind is not None else []
-        others = list(choosing.ANY_KINDS)
-        rng.shuffle(others)
-        for kind in kinds + others + ["position_yourself"]:
-            instruction = choosing.choose(kind, scene, self.seen, self.modifier, rng)
+    def _choose(self, rate: float):
+        """Returns an instruction of the prompt's own game (a generator: it may look around again first)."""
+        rng = self.rng
+        rng.shuffle(list(choosing.LEGACY_FALLBACK_KINDS))  # see LEGACY_FALLBACK_KINDS: kept for replay
+        for _ in range(LOOK_AGAIN):
+            instruction = choosing.choose(self.kind, self._body.scene, self.seen, self.modifier, rng)
             if instruction is not None:
                 return instruction
-        raise RuntimeError("ScriptedSetter: no instruction possible (position_yourself always is)")
+            yield from self._wander()
+            yield from skills.scan(self._body, 60, rate)
+        scene = self._body.scene
+        instruction = choosing.choose(self.kind, scene, choosing.everything(scene), self.modifier, rng)
+        if instruction is None:
+            raise NoGameError(
+                f"ScriptedSetter: this room holds no {self.prompt!r} game (modifier {self.modifier!r}); "
+                "draw another room (sim.scripted.choosing.feasible checks one before an episode)"
+            )
+        # Drawn on the whole room: walk up to what it names but has not seen, and look at it, first.
+        for key in self._unseen(instruction):
+            e = entity(self._body.scene, key)
+            x, y = (e.centre_m if hasattr(e, "centre_m") else e.pos_m)[:2]
+            yield from skills.navigate(self._body, Goal.point(x, y, 2.0), max_steps=300)
+            point = e.centre_m if hasattr(e, "centre_m") else (x, y, 0.5)
+            yield from skills.look_at(self._body, point, 20)
+        return instruction
+
+    def _unseen(self, instruction: Instruction) -> list[str]:
+        """Returns, per reference no seen thing matches, the key of one thing that it names."""
+        scene, out = self._body.scene, []
+        for step in instruction.steps or (instruction,):
+            for ref in (step.target, step.reference, *step.members):
+                if ref is None or ref.category == "landmark":
+                    continue
+                keys = matches(ref, scene)
+                if keys and not any(int(k.split(":")[1]) in self.seen[ref.category] for k in keys):
+                    out.append(keys[0])
+        return out
 
     def _wander(self):
         body = self._body

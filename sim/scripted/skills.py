@@ -151,13 +151,15 @@ def grab(body: Body, index: int, max_steps: int = 90) -> Skill:
     return body.obs.held == index
 
 
-def fetch(body: Body, index: int, attempts: int = 4) -> Skill:
-    """Walks to an object and grabs it; returns whether it is held."""
+def fetch(body: Body, index: int, attempts: int = 4, radius_m: float = 0.8) -> Skill:
+    """Walks to an object and grabs it from about `radius_m` away on the first try (the hold distance is
+    the grab distance: a far grab holds it far out, low enough to reach the floor); returns whether it is
+    held."""
     for attempt in range(attempts):
         if body.obs.held == index:
             break
         o = body.scene.objects[index]
-        radius = 0.8 if attempt == 0 else float(body.rng.uniform(0.45, 1.1))
+        radius = radius_m if attempt == 0 else float(body.rng.uniform(0.45, 1.1))
         yield from navigate(body, Goal.point(o.centre_m[0], o.centre_m[1], radius), ignore={index})
         if (yield from grab(body, index)):
             break
@@ -264,6 +266,40 @@ def touch(body: Body, index: int, key: str, stands, max_steps: int = 240) -> Ski
         heading = math.atan2(target[1] - pose.pos_m[1], target[0] - pose.pos_m[0])
         look = (body.motor.turn(pose.yaw_rad, heading), body.motor.pitch(pose.pitch_rad, pitch))
         yield AvatarAction(move=FORWARD if abs(wrap(heading - pose.yaw_rad)) < 0.2 else 0, look=look)
+    return False
+
+
+def push(
+    body: Body, index: int, other: int, stands, start_xy, distance_m: float, max_steps: int = 300
+) -> Skill:
+    """Shoves object `other` with the held object until, on one step, its centre is `distance_m` or more
+    from `start_xy` and the held object touches it (what `sim.tasks.Push` judges).
+
+    `stands` as for `place` (the first target is on `other`'s near side); the pusher then walks at the
+    object's current centre, so a shove that sends it sliding or turns it aside is followed up. Returns
+    whether it got there.
+    """
+    if not stands or body.obs.held != index:
+        return False
+    target, _, approach = stands[0]
+    reach = hold_reach_m(body.hold_m)
+    pitch = pitch_for_height(target[2], reach, body.motor.pitch_limit_rad * 0.95)
+    yield from navigate(body, Goal.point(*approach, 0.15), pitch_to=CARRY_PITCH_RAD, ignore={index, other})
+    yield from face(body, target, pitch_rad=pitch)
+    for t in range(max_steps):
+        if body.obs.held != index:
+            return False
+        o, mine = body.scene.objects[other], body.scene.objects[index]
+        touching = body.scene.touching(f"object:{index}", f"object:{other}")
+        if touching and math.dist(o.centre_m[:2], start_xy) >= distance_m:
+            return True
+        pose = body.obs.pose
+        heading = math.atan2(o.centre_m[1] - pose.pos_m[1], o.centre_m[0] - pose.pos_m[0])
+        look = (body.motor.turn(pose.yaw_rad, heading), body.motor.pitch(pose.pitch_rad, pitch))
+        # Close to it, pulse the key (a step in three): a shove at walking speed sends a light object flying.
+        close = math.dist(o.centre_m[:2], mine.centre_m[:2]) < 0.5
+        go = abs(wrap(heading - pose.yaw_rad)) < 0.25 and (not close or t % 3 == 0)
+        yield AvatarAction(move=FORWARD if go else 0, look=look)
     return False
 
 

@@ -18,7 +18,7 @@ from sim.config import SimConfig
 from sim.instructions import Instruction, Ref
 from sim.relations import distance_to, entity, is_under, matches, rests_on, rests_on_object
 from sim.scene import SceneFurniture, SceneState
-from sim.scripted import bindings, placing, skills
+from sim.scripted import bindings, placing, skills, spots, talk
 from sim.scripted.config import SolverConfig
 from sim.scripted.motor import Motor, wrap
 from sim.scripted.navigation import Goal
@@ -32,6 +32,13 @@ AIMED_RAD = 0.15
 """A colour question is answered with the thing this close to the middle of the view (radians)."""
 COLOUR_LOOK_M = 1.2
 """How close a colour question's asker walks to a thing it cannot see from where it stands."""
+PUSH_GOAL_M = 0.4
+"""How far from where it stood the solver pushes an object, touching it with what it holds at the end (the
+task asks for 0.3 m)."""
+PUSH_GRAB_M = 1.35
+"""How far from the tool the solver stands to grab it for a push."""
+SPOT_OK_M = 0.08
+"""An arranged object this far from its spot is set down again (up to two more passes)."""
 
 
 class ScriptedSolver:
@@ -150,6 +157,10 @@ class ScriptedSolver:
             "touch": self._touch,
             "row": self._row,
             "position_yourself": self._position_yourself,
+            "push": self._push,
+            "arrange": self._arrange,
+            "two_in_a_row": self._two_in_a_row,
+            "freestyle": self._freestyle,
         }
         done = yield from plans[ins.kind](ins)
         if not done:  # nothing matched, or every try failed: look around, as a puzzled person would
@@ -309,6 +320,121 @@ class ScriptedSolver:
             )
         return True
 
+    def _push(self, ins: Instruction):
+        body = self._body
+        xs = self._keys(ins.target)
+        if not xs:
+            return False
+        x = int(xs[0].split(":")[1])
+        start = _xy(body.scene.objects[x])
+        if ins.reference is not None:
+            tools = [k for k in self._keys(ins.reference) if k not in xs]
+        else:  # any other object will do: the nearest one standing free
+            tools = [k for k in self._keys(Ref("object")) if k not in xs]
+        for attempt in range(self.config.max_attempts if tools else 0):
+            tool = int(tools[attempt % 2 % len(tools)].split(":")[1])
+            # Grabbed from afar, the tool is held far out, low enough to press an object on the floor.
+            if not (yield from skills.fetch(body, tool, radius_m=PUSH_GRAB_M)):
+                continue
+            scene = body.scene
+            directions = spots.push_directions(scene, scene.objects[x], body.pos)
+            targets = placing.push_targets(scene, f"object:{x}", scene.objects[tool], directions)
+            stands = placing.stand_points(
+                body.grid(), scene, self.role, targets, body.hold_m, self.motor.pitch_limit_rad
+            )
+            if (yield from skills.push(body, tool, x, stands, start, PUSH_GOAL_M)):
+                yield from skills.wait(body, 15)
+                return True
+        return False
+
+    def _arrange(self, ins: Instruction):
+        body = self._body
+        chosen: list[int] = []
+        for ref in ins.members:
+            keys = [k for k in self._keys(ref) if int(k.split(":")[1]) not in chosen]
+            if not keys:
+                return False
+            chosen.append(int(keys[0].split(":")[1]))
+        objects = [body.scene.objects[i] for i in chosen]
+        places = spots.shape_spots(body.scene, body.pos, ins.arrangement, objects, self.rng)
+        if places is None:
+            return False
+
+        def at(s: SceneState, i: int, x: float, y: float) -> bool:
+            return math.hypot(s.objects[i].centre_m[0] - x, s.objects[i].centre_m[1] - y) < SPOT_OK_M / 2
+
+        def clear_of_others(s: SceneState, h, x: float, y: float):
+            # Stand and approach away from the other spots: reaching over them knocks what is set down.
+            others = [p for p in places if p != (x, y)]
+            return [
+                (point, u)
+                for point, u in placing.floor_targets(s, x, y, h)
+                if all(
+                    math.dist((x + u[0] * d, y + u[1] * d), p) > 0.45
+                    for d in (0.3, 0.7, 1.1, 1.5)
+                    for p in others
+                )
+            ]
+
+        for _ in range(3):  # set each down, then again any that a later one knocked away
+            for index, (x, y) in zip(chosen, places, strict=True):
+                if math.dist(_xy(body.scene.objects[index]), (x, y)) < SPOT_OK_M:
+                    continue
+                yield from self._carry_and_place(
+                    [f"object:{index}"],
+                    lambda s, i, x=x, y=y: at(s, i, x, y),
+                    lambda s, h, x=x, y=y: clear_of_others(s, h, x, y) or placing.floor_targets(s, x, y, h),
+                    0.06,
+                )
+        return True
+
+    def _two_in_a_row(self, ins: Instruction):
+        done = True
+        for (
+            step
+        ) in ins.steps:  # on to the second even when the first fell short of the plan: the judge decides
+            if step.is_question:
+                yield from self._answer(step)
+                continue
+            done = (yield from self._play_step(step)) and done
+        return done
+
+    def _play_step(self, ins: Instruction):
+        plans = {
+            "go": self._go,
+            "lift": self._lift,
+            "position": self._position,
+            "put_on": self._put_on,
+            "put_under": self._put_under,
+            "bring": self._bring,
+            "touch": self._touch,
+            "row": self._row,
+            "position_yourself": self._position_yourself,
+            "push": self._push,
+            "arrange": self._arrange,
+        }
+        return (yield from plans[ins.kind](ins))
+
+    def _freestyle(self, ins: Instruction):
+        """Plays with the X as a person might: picks it up, walks about with it, holds it up, puts it down."""
+        body = self._body
+        keys = self._keys(ins.target)
+        if not keys or not (yield from skills.fetch(body, int(keys[0].split(":")[1]))):
+            return False
+        index = int(keys[0].split(":")[1])
+        x, y = body.pos
+        grid = body.grid()
+        for _ in range(20):
+            a, r = self.rng.uniform(-math.pi, math.pi), self.rng.uniform(1.0, 2.5)
+            gx, gy = x + r * math.cos(a), y + r * math.sin(a)
+            if grid.free(gx, gy):
+                yield from skills.navigate(body, Goal.point(gx, gy, 0.3), pitch_to=None, ignore={index})
+                break
+        yield from skills.lift(body, index)
+        yield from skills.wait(body, 30)
+        yield from skills.drop(body)
+        return True
+
     def _position_yourself(self, ins: Instruction):
         body = self._body
         if ins.reference is not None:
@@ -335,6 +461,12 @@ class ScriptedSolver:
     def _answer(self, ins: Instruction):
         body, cfg = self._body, self.config
         keys = self._keys(ins.target) if ins.target is not None and ins.target.category != "landmark" else []
+        if ins.kind == "say_what_you_see":
+            yield from self._say_what_you_see()
+            return
+        if ins.kind == "describe_location":
+            yield from self._describe_location(keys)
+            return
         if ins.kind == "colour":
             lo, hi = cfg.answer_delay_steps
             steps = int(self.rng.integers(lo, hi + 1))
@@ -361,6 +493,46 @@ class ScriptedSolver:
                 value = True
             text = bindings.answer_text(ins.kind, value, self.rng)
         yield AvatarAction(say=text)
+
+    def _say_what_you_see(self):
+        """Looks at the nearest thing in view (turning until something is), then names what it sees."""
+        body, cfg = self._body, self.config
+        for _ in range(120):
+            if body.obs.visible or body.obs.visible_furniture:
+                break
+            yield AvatarAction(look=(0.5, body.motor.pitch(body.obs.pose.pitch_rad, math.radians(-10))))
+        lo, hi = cfg.answer_delay_steps
+        if body.obs.visible:
+            cam = body.obs.pose.camera_pos_m
+            nearest = min(body.obs.visible, key=lambda i: math.dist(cam, body.scene.objects[i].centre_m))
+            yield from skills.look_at(
+                body, body.scene.objects[nearest].centre_m, int(self.rng.integers(lo, hi + 1))
+            )
+        # Name only what is in view now and was a step ago: the judge reads the view the words are said in.
+        before = (set(body.obs.visible), set(body.obs.visible_furniture))
+        yield AvatarAction()
+        visible = tuple(i for i in body.obs.visible if i in before[0])
+        furniture = tuple(i for i in body.obs.visible_furniture if i in before[1])
+        text = talk.seen_answer(body.scene, visible, furniture, self.rng) or "i cant see anything"
+        yield AvatarAction(say=text)
+
+    def _describe_location(self, keys: list[str]):
+        """Looks at the X (walking up when it is hidden), then says one thing true of where it is."""
+        body, cfg = self._body, self.config
+        lo, hi = cfg.answer_delay_steps
+        text = None
+        if keys:
+            key = keys[0]
+            e = entity(body.scene, key)
+            yield from skills.look_at(body, _point3(e), int(self.rng.integers(lo, hi + 1)))
+            yield from self._look_until_seen(key)
+            if not self._in_view(key):
+                yield from skills.navigate(body, Goal.point(*_xy(e), COLOUR_LOOK_M))
+                yield from self._look_until_seen(key)
+            text = talk.location_answer(body.scene, key, self.rng)
+        else:
+            yield from skills.scan(body, int(self.rng.integers(lo, hi + 1)), 0.5)
+        yield AvatarAction(say=text or "i dont know where it is")
 
     def _look_until_seen(self, key: str, max_steps: int = 60):
         """Turns the view toward an entity until it is in view near the middle (or `max_steps` pass)."""

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-from sim.instructions import Instruction, Ref
+from sim.instructions import ARRANGEMENT_MEMBERS, Instruction, Ref
 from sim.relations import entity, matches
 from sim.room_scene import scene_of_room
 from sim.room_spec import RoomSpec
 from sim.scene import SceneState
+from sim.tasks.arrangements import Arrange
 from sim.tasks.base import CONTROL_HZ, GO_TIME_LIMIT_S, TIME_LIMIT_S, Task
-from sim.tasks.games import Bring, PositionYourself, PutOn, PutUnder, Row, Touch
+from sim.tasks.descriptions import DescribeLocation, SayWhatYouSee
+from sim.tasks.games import Bring, PositionYourself, Push, PutOn, PutUnder, Row, Touch
 from sim.tasks.probes import Colour, Count, Existence, Go, Lift, Position
+from sim.tasks.sequence import TwoInARow
 
 TIME_LIMITS_S = {"go": GO_TIME_LIMIT_S}
 """Time limit per instruction kind; every other kind gets `TIME_LIMIT_S` (2 min)."""
@@ -107,6 +110,47 @@ def task_for(
             )
         refs = _resolve(scene, ref, kind, "reference", any_cat)
         return Touch(targets=targets, references=refs, **common)
+    if kind == "push":
+        targets = _resolve(scene, x, kind, "target", obj)
+        ref = instruction.reference
+        tools = () if ref is None else _resolve(scene, ref, kind, "reference", obj)
+        if tools and set(tools) <= set(targets):
+            raise ValueError(f"push instruction: the Y ({describe(ref)}) must be another object than the X")
+        starts = tuple((entity(scene, k).centre_m[0], entity(scene, k).centre_m[1]) for k in targets)
+        return Push(targets=targets, starts_m=starts, tools=tools, **common)
+    if kind == "arrange":
+        if instruction.arrangement not in ARRANGEMENT_MEMBERS:
+            raise ValueError(
+                f"arrange instruction: arrangement {instruction.arrangement!r}; allowed: {tuple(ARRANGEMENT_MEMBERS)}"
+            )
+        lo, hi = ARRANGEMENT_MEMBERS[instruction.arrangement]
+        if not lo <= len(instruction.members) <= hi:
+            raise ValueError(
+                f"arrange instruction: {len(instruction.members)} members for a {instruction.arrangement}; "
+                f"need {lo} to {hi}"
+            )
+        members = tuple(
+            _resolve(scene, m, kind, f"member {i}", obj) for i, m in enumerate(instruction.members)
+        )
+        if len(set().union(*members)) < len(members):
+            raise ValueError(
+                f"arrange instruction: {len(members)} members but fewer distinct objects match them"
+            )
+        return Arrange(members=members, arrangement=instruction.arrangement, **common)
+    if kind == "say_what_you_see":
+        return SayWhatYouSee(**common)
+    if kind == "describe_location":
+        return DescribeLocation(targets=_resolve(scene, x, kind, "target", obj), **common)
+    if kind == "two_in_a_row":
+        first, second = (
+            task_for(scene, step, delay_steps=delay_steps, control_hz=control_hz)
+            for step in instruction.steps
+        )
+        return TwoInARow(first=first, second=second, **common)
+    if kind == "freestyle":
+        raise ValueError(
+            "freestyle instruction: no program judges a freestyle activity; people rate it (sim.prompts.JUDGED_BY)"
+        )
     if kind == "row":
         if len(instruction.members) < 3:
             raise ValueError(f"row instruction: {len(instruction.members)} members; need 3 or more")

@@ -15,12 +15,14 @@ import numpy as np
 
 from sim.relations import NEAR_M, entity, is_near, is_under, rests_on, rests_on_object
 from sim.scene import SceneFurniture, SceneObject, SceneState
-from sim.tasks.base import Task, Verdict, pending, won
+from sim.tasks.base import Task, Verdict, lost, pending, won
 
 ROW_MAX_OFFSET_M = 0.15
 """Make a row: no member's centre further than this from the best-fit line through them."""
 ROW_MIN_SPREAD_M = 0.5
 """Make a row: the members must span at least this along the line (a heap is not a row)."""
+PUSH_MIN_DISTANCE_M = 0.3
+"""Push object: how far (floor plane, its centre) X must be from where it stood when asked (ours)."""
 RELATIVE_MAX_M = 2.0
 """Position yourself in front of / behind / left / right of the setter: at most this far from it."""
 RELATIVE_HALF_ANGLE_RAD = math.pi / 4
@@ -108,6 +110,49 @@ class Touch(Task):
             if scene.touching(key, y):
                 return won(f"held {key} touches {y}")
         return pending(f"held {key} touches no Y")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Push(Task):
+    """Push the X (with the Y): an X at least 0.3 m (floor plane) from where it stood at the instruction and,
+    at that step, touching an object the solver holds: the prompt's "using another object" (any held object,
+    or a Y when one is named). We judge the contact with the held object, not with the solver's body: a
+    body push or a kick is not the game. Holding an X at any step loses, so call `check` on every step."""
+
+    targets: tuple[str, ...]
+    """Keys of the objects that count as X."""
+    starts_m: tuple[tuple[float, float], ...]
+    """Where each X's centre stood on the floor plane when asked, in `targets` order."""
+    tools: tuple[str, ...] = ()
+    """Keys of the objects that count as Y; empty: any object other than an X."""
+    min_distance_m: float = PUSH_MIN_DISTANCE_M
+    """How far an X must have moved."""
+
+    name: ClassVar[str] = "push"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.targets or len(self.starts_m) != len(self.targets):
+            raise ValueError(
+                f"Push.starts_m: {len(self.starts_m)} starts for {len(self.targets)} targets; need one per X"
+            )
+
+    def _judge(self, scene: SceneState) -> Verdict:
+        held = scene.avatars["solver"].held
+        tool = f"object:{held}"
+        if tool in self.targets:
+            return lost(f"solver picked up {tool}: an X is pushed, not carried")
+        moved = [
+            (math.hypot(entity(scene, k).centre_m[0] - x, entity(scene, k).centre_m[1] - y), k)
+            for k, (x, y) in zip(self.targets, self.starts_m, strict=True)
+        ]
+        best = max(moved)
+        if held < 0 or (self.tools and tool not in self.tools):
+            return pending(f"solver holds no {'Y' if self.tools else 'object'} (X moved {best[0]:.2f} m)")
+        for d, key in moved:
+            if d >= self.min_distance_m and scene.touching(key, tool):
+                return won(f"{key} pushed {d:.2f} m with {tool}")
+        return pending(f"{best[1]} moved {best[0]:.2f} m")
 
 
 def row_fit(points: np.ndarray) -> tuple[float, float]:

@@ -9,10 +9,29 @@ from hypothesis import strategies as st
 
 from sim import language, lexicon, phrasing
 from sim.catalogue import FURNITURE, OBJECT_COLOURS, SMALL_OBJECTS
-from sim.instructions import ANCHOR_RELATIONS, INSTRUCTION_KINDS, RELATIONS, Instruction, Ref
+from sim.instructions import (
+    ANCHOR_RELATIONS,
+    ARRANGEMENT_MEMBERS,
+    ARRANGEMENTS,
+    INSTRUCTION_KINDS,
+    RELATIONS,
+    STEP_KINDS,
+    Instruction,
+    Ref,
+)
 from sim.prompts import MODIFIERS
 
-MOVABLE_KINDS = ("lift", "position", "put_on", "put_under", "touch", "bring")
+MOVABLE_KINDS = (
+    "lift",
+    "position",
+    "put_on",
+    "put_under",
+    "touch",
+    "bring",
+    "push",
+    "describe_location",
+    "freestyle",
+)
 
 
 def _ref(rng: np.random.Generator, category: str | None = None, depth: int = 0) -> Ref:
@@ -41,6 +60,21 @@ def random_instruction(rng: np.random.Generator, kind: str) -> Instruction:
         )
     if kind == "position_yourself":
         return Instruction(kind, relation=str(rng.choice(RELATIONS)))
+    if kind == "arrange":
+        shape = str(rng.choice(ARRANGEMENTS))
+        lo, hi = ARRANGEMENT_MEMBERS[shape]
+        members = tuple(_ref(rng, "object", 1) for _ in range(int(rng.integers(lo, hi + 1))))
+        return Instruction(kind, members=members, arrangement=shape)
+    if kind == "say_what_you_see":
+        return Instruction(kind)
+    if kind == "two_in_a_row":
+        first, second = (str(k) for k in rng.choice(STEP_KINDS, size=2, replace=False))
+        return Instruction(kind, steps=(random_instruction(rng, first), random_instruction(rng, second)))
+    if kind == "push":
+        target = _ref(rng, "object", 1)
+        return Instruction(
+            kind, target=target, reference=_ref(rng, "object", 1) if rng.random() < 0.5 else None
+        )
     target = _ref(rng, "object" if kind in MOVABLE_KINDS or rng.random() < 0.5 else None)
     if kind in ("position", "put_on", "put_under", "touch"):
         category = "object" if kind == "touch" else str(rng.choice(["object", "furniture"]))
@@ -52,12 +86,12 @@ def random_instruction(rng: np.random.Generator, kind: str) -> Instruction:
 
 def same(a: Instruction | None, b: Instruction) -> bool:
     """Returns whether a parse means the same as an instruction (text aside)."""
-    return a is not None and (a.kind, a.target, a.reference, a.relation, a.members) == (
-        b.kind,
-        b.target,
-        b.reference,
-        b.relation,
-        b.members,
+    return (
+        a is not None
+        and (a.kind, a.target, a.reference, a.relation, a.members, a.arrangement)
+        == (b.kind, b.target, b.reference, b.relation, b.members, b.arrangement)
+        and len(a.steps) == len(b.steps)
+        and all(same(x, y) for x, y in zip(a.steps, b.steps, strict=True))
     )
 
 
@@ -117,10 +151,12 @@ def test_simple_instructions_fit_in_16_tokens():
     for kind in INSTRUCTION_KINDS:
         for _ in range(50):
             i = random_instruction(rng, kind)
-            if any(r is not None and r.anchor is not None for r in (i.target, i.reference, *i.members)):
+            parts = i.steps or (i,)
+            refs = [r for p in parts for r in (p.target, p.reference, *p.members)]
+            if any(r is not None and r.anchor is not None for r in refs):
                 continue  # anchors of anchors can run past 16 tokens; render then picks its shortest phrasing
-            if len(i.members) > 3:
-                continue
+            if len(i.members) > 3 or kind == "two_in_a_row":
+                continue  # two instructions can run past 16 tokens; render then picks its shortest phrasing
             text = phrasing.render(i, rng)
             assert len(language.normalise(text)) <= 16, text
 

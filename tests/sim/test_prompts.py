@@ -19,12 +19,18 @@ def test_tables_match_the_paper():
     assert ("lift", None, 49263) in prompts.EPISODES
 
 
-def test_judgeable_prompts_map_onto_instruction_kinds():
-    kinds = {k for k in prompts.PROMPT_KINDS.values() if k is not None}
-    assert kinds == set(INSTRUCTION_KINDS)
-    assert prompts.judgeable("lift") and not prompts.judgeable("arrange")
+def test_every_prompt_is_its_own_instruction_kind_and_all_but_freestyle_are_judged():
+    assert set(prompts.PROMPT_KINDS.values()) == set(INSTRUCTION_KINDS)
+    assert len(set(prompts.PROMPT_KINDS.values())) == 18
+    assert prompts.judgeable("lift") and prompts.judgeable("arrange")
+    assert [p for p in prompts.PROMPTS if not prompts.judgeable(p)] == ["freestyle activity"]
+    assert prompts.JUDGED_BY["freestyle activity"] == "people"
     with pytest.raises(ValueError, match="prompt"):
         prompts.judgeable("dance")
+
+
+def test_only_the_text_of_two_things_in_a_row_is_ours():
+    assert [p for p, source in prompts.TEXT_FROM.items() if source == "ours"] == ["do two things in a row"]
 
 
 def test_cue_text():
@@ -52,21 +58,24 @@ def test_sampling_is_seeded_and_follows_the_weights():
     draws = [prompts.sample_prompt(np.random.default_rng(1)) for _ in range(2)]
     assert draws[0] == draws[1]
     rng = np.random.default_rng(0)
-    sample = [prompts.sample_prompt(rng) for _ in range(4000)]
+    sample = [prompts.sample_prompt(rng, judgeable_only=True) for _ in range(4000)]
     assert all(prompts.judgeable(c.prompt) for c in sample)
     pool = prompts.combinations(judgeable_only=True)
     total = sum(c for _, _, c in pool)
     lift_alone = sum(c.prompt == "lift" and c.modifier is None for c in sample) / len(sample)
     assert abs(lift_alone - 49263 / total) < 0.02
-    everything = {(c.prompt, c.modifier) for c in (prompts.sample_prompt(rng, False) for _ in range(4000))}
-    assert ("arrange", None) in everything
+    everything = [prompts.sample_prompt(rng) for _ in range(4000)]  # the default: all 18, the paper's weights
+    assert {c.prompt for c in everything} == set(prompts.PROMPTS)
+    freestyle = sum(c.prompt == "freestyle activity" for c in everything) / len(everything)
+    assert abs(freestyle - 14582 / 589_629) < 0.01
 
 
 def test_sampling_a_subset_of_prompts():
     rng = np.random.default_rng(0)
     assert {prompts.sample_prompt(rng, prompts=("count",)).prompt for _ in range(50)} == {"count"}
+    assert prompts.sample_prompt(rng, prompts=("arrange",)).prompt == "arrange"
     with pytest.raises(ValueError, match="prompts"):
-        prompts.sample_prompt(rng, prompts=("arrange",))
+        prompts.sample_prompt(rng, judgeable_only=True, prompts=("freestyle activity",))
     with pytest.raises(ValueError, match="rng"):
         prompts.sample_prompt(0)
 

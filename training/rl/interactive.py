@@ -1,9 +1,9 @@
 """Interactive training: the agent as setter and solver in one room, setter replay, and the two learner steps.
 
 Paper, section "Interactive Training" and appendices "GAIL and Interactive Training" / "Distributed Training
-Infrastructure". One model is instantiated twice in a room: as the setter (with a prompt drawn among the 12
-judgeable ones, weighted by the paper's per-combination episode counts: `sim.prompts.sample_prompt`) and as
-the solver. With setter replay the room and the setter's actions come step by step from a recorded
+Infrastructure". One model is instantiated twice in a room: as the setter (with a prompt drawn among all 18,
+weighted by the paper's per-combination episode counts: `sim.prompts.sample_prompt`; `ActorConfig.setter_prompts`
+restricts them) and as the solver. With setter replay the room and the setter's actions come step by step from a recorded
 demonstration instead. Only the solver's trajectory is kept: the reward model scores it (reward
 r_t = -ln(1 - D_t) of observation t) and the agent learns from it by V-trace, each policy head with its
 own importance ratios (`POLICY_HEADS`, `LearnerConfig.vtrace_ratios`).
@@ -122,12 +122,22 @@ class ActorConfig:
     """Observation steps each agent step's action is held for (solver and agent setter): 2 is the paper's
     15 Hz (appendix "GAIL Data Processing"); 1 acts every step. `unroll` counts agent steps,
     `episode_steps` observation steps."""
+    setter_prompts: tuple[str, ...] | None = None
+    """Prompts the agent setter draws among (the paper's weights among them); None: all 18 (`sim.prompts`)."""
 
     def __post_init__(self) -> None:
         for name in ("unroll", "episode_steps", "envs", "action_repeat"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"ActorConfig.{name}: {value!r}; need a positive integer")
+        if self.setter_prompts is not None:
+            from sim.prompts import PROMPTS
+
+            unknown = [p for p in self.setter_prompts if p not in PROMPTS]
+            if unknown or not self.setter_prompts:
+                raise ValueError(
+                    f"ActorConfig.setter_prompts: {self.setter_prompts!r}; need some of {list(PROMPTS)} or None"
+                )
 
 
 class SetterReplay:
@@ -211,7 +221,8 @@ class _Room:
             self.limit = min(len(self.setter), self.config.episode_steps)
         else:
             self.observations = self.world.reset(sample_room(seed))
-            self.setter_policy.reset(prompt=sample_prompt(self.rng).text, seed=seed)
+            choice = sample_prompt(self.rng, prompts=self.config.setter_prompts)
+            self.setter_policy.reset(prompt=choice.text, seed=seed)
             self.setter = self.setter_policy
             self.limit = self.config.episode_steps
         self.solver.reset(seed=seed + 1)
