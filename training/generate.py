@@ -4,12 +4,15 @@ The paper trained on human-human language games; here scripted experts stand in 
 of a run with seed `S` is a pure function of (S, i): its prompt, room, and both players' noise come from
 `np.random.SeedSequence([S, i])`. Episodes are grouped into sessions of `SESSION_EPISODES`
 (`DIR/session-0000/`, ...) so that workers never share a session writer; re-running skips every finished
-episode, so an interrupted run resumes where it stopped.
+episode, so an interrupted run resumes where it stopped. `DIR/generate.json` records the run's seed, prompts
+and episode type, and a run with other ones is refused there rather than mixed in (`check_resume`).
 """
 
 from __future__ import annotations
 
+import json
 import os
+import shlex
 import shutil
 import time
 from collections.abc import Sequence
@@ -22,6 +25,14 @@ SESSION_EPISODES = 25
 """Episodes per session directory (fixed, so resuming with another worker count finds the same layout)."""
 ROOM_DRAWS = 20
 """Rooms drawn for an episode before its prompt is refused as one no room holds."""
+RUN_MANIFEST = "generate.json"
+"""The file beside a run's sessions that records what decides its episodes (`run_options`)."""
+RUN_FORMAT = "playroom-generate-run"
+RUN_FORMAT_VERSION = 1
+
+
+class RunMismatch(ValueError):
+    """A run was asked to resume a directory written with another seed, prompt set or episode type."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +93,77 @@ class GenerateConfig:
             for p in self.prompts:
                 if p not in PROMPTS:
                     raise ValueError(f"--prompts: {p!r} is not a prompt; allowed: {list(PROMPTS)}")
+
+
+def run_options(config: GenerateConfig) -> dict:
+    """Returns the options that decide which episodes a run plays (beside the episode index), by flag name:
+    a resume must repeat them, or its episodes would not be the ones the directory holds."""
+    return {
+        "seed": config.seed,
+        "prompts": sorted(config.prompts) if config.prompts is not None else None,
+        "type": config.episode_type,
+    }
+
+
+def check_resume(config: GenerateConfig) -> None:
+    """Records `run_options` in `config.out`, or raises RunMismatch naming the option (and the value the
+    directory was written with) when it already holds a run with others.
+
+    A directory written before `RUN_MANIFEST` existed is checked against its episodes' headers (the run
+    seed and the episode type; its prompt set is not recorded there) and then gets the manifest.
+    """
+    out = Path(config.out)
+    path = out / RUN_MANIFEST
+    want = run_options(config)
+    if path.exists():
+        try:
+            manifest = json.loads(path.read_text(encoding="utf-8"))
+            recorded, where = {k: manifest[k] for k in want}, str(path)
+            if manifest.get("format") != RUN_FORMAT:
+                raise ValueError(f"format {manifest.get('format')!r}")
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise RunMismatch(
+                f"{path}: not a readable run manifest ({exc}); write the run to another --out"
+            ) from None
+    else:
+        recorded, where = _options_from_episodes(out), "its episodes' headers"
+    for name, value in recorded.items():
+        if value != want[name]:
+            raise RunMismatch(
+                f"--{name} {_flag(name, want[name])}: {out} holds a run generated with --{name} "
+                f"{_flag(name, value)} ({where}); resume it with the same --{name}, or write to another --out"
+            )
+    if not path.exists():
+        from recordings import schema
+
+        out.mkdir(parents=True, exist_ok=True)
+        manifest = {"format": RUN_FORMAT, "format_version": RUN_FORMAT_VERSION, **want}
+        schema.write_atomic(path, schema.dump_json(manifest))
+
+
+def _options_from_episodes(out: Path) -> dict:
+    """Returns the seed and type a pre-manifest run recorded in its first finished episode, {} if none."""
+    from recordings import schema
+    from recordings.reader import EpisodeReader
+    from training.annotation import episode_type
+
+    if not out.is_dir():
+        return {}
+    for session in sorted(out.glob("session-*")):
+        for directory in schema.episode_dirs(session):
+            try:
+                start = EpisodeReader(directory).start
+            except schema.FormatError:
+                continue  # `playroom recordings check` names it; another episode tells the run's options
+            return {"seed": start.seeds.get("run"), "type": episode_type(start)}
+    return {}
+
+
+def _flag(name: str, value) -> str:
+    """Returns an option's value as it is typed on the command line."""
+    if name == "prompts":
+        return shlex.join(value) if value is not None else "(none given)"
+    return str(value)
 
 
 def session_of(episode_id: int) -> str:
@@ -189,7 +271,10 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
 
         replays = replay_sources(config.replay)
     out = []
-    with SessionWriter(root, session_id, WriterConfig(codec=CodecConfig(config.codec))) as session:
+    # Chunks by steps alone (no wall-clock flush): the same seed writes the same frames whatever the load
+    # (a chunk cut early by a busy machine would be compressed, and so decoded, differently).
+    writer = WriterConfig(codec=CodecConfig(config.codec), max_chunk_s=float("inf"))
+    with SessionWriter(root, session_id, writer) as session:
         for i in todo:
             if config.episode_type == "human-demonstration":
                 out.append(
@@ -220,13 +305,18 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
 
 
 def generate(config: GenerateConfig, progress: bool = True) -> list[dict]:
-    """Plays and records every unfinished episode of the run; returns summaries of those played now."""
+    """Plays and records every unfinished episode of the run; returns summaries of those played now.
+
+    Raises RunMismatch, before playing anything, when `config.out` holds a run with another seed, prompt
+    set or episode type (`check_resume`).
+    """
     from tqdm import tqdm
 
     shards: dict[str, list[int]] = {}
     for i in range(config.episodes):
         shards.setdefault(session_of(i), []).append(i)
     Path(config.out).mkdir(parents=True, exist_ok=True)
+    check_resume(config)
     remaining = sum(
         len([i for i in ids if i not in finished_episodes(Path(config.out) / sid)])
         for sid, ids in shards.items()

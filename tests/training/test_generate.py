@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 
+from playroom_cli.main import main
 from recordings.reader import SessionReader
-from training.generate import GenerateConfig, finished_episodes, generate, session_of
+from training import generate as generate_module
+from training.generate import (
+    RUN_MANIFEST,
+    GenerateConfig,
+    RunMismatch,
+    finished_episodes,
+    generate,
+    session_of,
+)
 
 
 def _tables(root):
@@ -55,3 +66,60 @@ def test_every_prompt_may_be_generated(tmp_path):
     from sim.prompts import PROMPTS
 
     assert GenerateConfig(out=str(tmp_path), episodes=1, prompts=tuple(PROMPTS)).prompts == tuple(PROMPTS)
+
+
+def test_resuming_with_another_seed_or_prompt_set_is_refused_by_name(tmp_path, capsys):
+    def config(**kwargs):
+        options = {
+            "out": str(tmp_path),
+            "episodes": 2,
+            "seed": 3,
+            "prompts": ("go", "lift"),
+            "max_seconds": 10,
+        }
+        return GenerateConfig(**(options | kwargs))
+
+    generate(config(episodes=1), progress=False)
+    before = sorted(p.name for p in (tmp_path / session_of(0)).iterdir())
+    refusals = {
+        "seed": (config(seed=4), "--seed 4: .* --seed 3 "),
+        "prompts": (config(prompts=("go",)), "--prompts go: .* --prompts go lift "),
+        "no prompts": (config(prompts=None), r"--prompts \(none given\): .* --prompts go"),
+    }
+    for other, message in refusals.values():
+        with pytest.raises(RunMismatch, match=message):
+            generate(other, progress=False)
+    assert sorted(p.name for p in (tmp_path / session_of(0)).iterdir()) == before  # nothing played
+    # The command says so in one line and exits 2.
+    argv = ["generate", "--out", str(tmp_path), "--episodes", "2", "--seed", "4", "--prompts", "go", "lift"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--seed 4" in err and "--seed 3" in err and RUN_MANIFEST in err
+    # The same options in another order resume the run.
+    assert [r["episode_id"] for r in generate(config(prompts=("lift", "go")), progress=False)] == [1]
+
+
+def test_a_run_written_before_the_manifest_is_checked_against_its_episodes(tmp_path):
+    generate(GenerateConfig(out=str(tmp_path), episodes=1, seed=3, prompts=("go",), max_seconds=10), False)
+    (tmp_path / RUN_MANIFEST).unlink()
+    with pytest.raises(RunMismatch, match="--seed 4: .* --seed 3 \\(its episodes' headers\\)"):
+        generate(GenerateConfig(out=str(tmp_path), episodes=2, seed=4, prompts=("go",)), progress=False)
+    assert not (tmp_path / RUN_MANIFEST).exists()
+    assert generate(GenerateConfig(out=str(tmp_path), episodes=1, seed=3, prompts=("go",)), False) == []
+    assert (tmp_path / RUN_MANIFEST).exists()
+
+
+def test_recordings_check_accepts_a_run_of_several_sessions_and_finds_a_lost_episode(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.setattr(generate_module, "SESSION_EPISODES", 2)  # 3 episodes: 0-1 and 2, as 0-24 and 25-49
+    generate(GenerateConfig(out=str(tmp_path), episodes=3, seed=1, prompts=("go",), max_seconds=10), False)
+    assert [s.name for s in sorted(tmp_path.glob("session-*"))] == ["session-0000", "session-0001"]
+    assert main(["recordings", "check", str(tmp_path)]) == 0, capsys.readouterr().err
+    capsys.readouterr()
+    # Episode 1 lost with its index entry (as after `recordings repair`): only the numbering tells.
+    shutil.rmtree(tmp_path / "session-0000" / "episode-000001")
+    assert main(["recordings", "repair", str(tmp_path / "session-0000")]) == 0
+    capsys.readouterr()
+    assert main(["recordings", "check", str(tmp_path)]) == 1
+    assert "[1] are absent" in capsys.readouterr().err
