@@ -44,12 +44,6 @@ def _psnr_db(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return 10 * np.log10(255.0**2 / np.maximum(mse, 1e-10))
 
 
-def _busy_wait(seconds: float) -> None:
-    end = time.perf_counter() + seconds
-    while time.perf_counter() < end:
-        pass
-
-
 def run_benchmark(config: BenchConfig) -> dict:
     """Returns the benchmark results as a JSON-ready dict."""
     episodes = [

@@ -1,9 +1,10 @@
-"""Camera frame codecs: H.264 (visually lossless, the default) and PNG (lossless), one chunk at a time.
+"""Camera frame codecs: PNG (lossless, the default) and H.264 (visually lossless), one chunk at a time.
 
 Each chunk of an episode is coded independently (one H.264 group of pictures per chunk, no B-frames, one
 packet per frame), so a chunk file alone decodes, a crash loses only the chunk being written, and random
-access to a frame decodes at most one chunk. Chosen by `playroom bench recordings`: on 96x72 room frames
-H.264 at CRF 10 in 4:4:4 stores about 1-1.5 KB per frame at 42-45 dB PSNR, PNG about 10 KB losslessly.
+access to a frame decodes at most one chunk. Chosen by `playroom bench recordings` on the simulator's
+renders: PNG about 0.75 KB per 96x72 frame losslessly, H.264 at CRF 10 in 4:4:4 about 0.5 KB; on the
+procedural frames of `recordings.synthetic` PNG is ~11 KB and H.264 wins (docs/benchmarks.md).
 """
 
 from __future__ import annotations

@@ -65,8 +65,6 @@ KEY_CONTROL = "playroom/{session}/control"
 # Publications: one `LiveStep` per simulation step (and a few per second while paused).
 KEY_VIEWER = "playroom/{session}/viewer"
 
-VERDICTS = (True, False, None)
-
 
 class Internal:
     """Wire type of one policy internal: a finite float (a probability, a value, a reward) or a tuple of at

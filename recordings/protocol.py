@@ -55,18 +55,13 @@ MOVES = (
 END_REASONS = ("success", "failure", "timeout", "abort", "crashed")
 
 # Zenoh key expressions; fill `{session}` with the session id. The server publishes episode starts and
-# ends, utterances and task checks on theirs, for clients; a client's actions and words travel the other
-# way as requests on `recordings.live.KEY_CONTROL` (`Teleop`, `Say`), not on these keys. Nothing publishes
-# on `KEY_STEP`, `KEY_ACTION` or `KEY_RATING` now (the recorder is in the server), and `KEY_ALL`, which
-# subscribes to everything of one session, has no user in this repo.
+# ends, utterances and task checks on them, for clients (the recorder is in the server, so steps are not
+# published); a client's actions and words travel the other way as requests on
+# `recordings.live.KEY_CONTROL` (`Teleop`, `Say`), and viewers get `recordings.live.KEY_VIEWER`.
 KEY_EPISODE_START = "playroom/{session}/episode/start"
-KEY_STEP = "playroom/{session}/step"
-KEY_ACTION = "playroom/{session}/action/{role}"
 KEY_UTTERANCE = "playroom/{session}/utterance"
 KEY_TASK_CHECK = "playroom/{session}/task_check"
 KEY_EPISODE_END = "playroom/{session}/episode/end"
-KEY_RATING = "playroom/{session}/rating"
-KEY_ALL = "playroom/{session}/**"
 
 
 def _array(path: str, value: Any, dtype: str, shape: tuple[int | None, ...]) -> np.ndarray:

@@ -36,7 +36,6 @@ CAMERA_FOVY_DEG = 60.0
 AVATAR_MASS_KG = 60.0
 WALL_THICKNESS_M = 0.1
 FLOOR_RGB = (0.74, 0.68, 0.60)
-_F = "{!r}"
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,6 @@ NEAR_M = 1.0
 REST_TOLERANCE_M = 0.05
 """How far above a surface an object's bottom may be and still rest on it."""
 
-Entity = SceneObject | SceneFurniture
-
 
 def entity(scene: SceneState, key: str):
     """Returns the object, furniture, landmark or avatar a key names ("object:3", "door:1", "setter")."""

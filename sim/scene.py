@@ -9,10 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
-ENTITY_KINDS = ("object", "furniture", "landmark", "avatar", "floor", "wall")
-
 
 @dataclass(frozen=True)
 class SceneObject:
@@ -148,8 +144,3 @@ class SceneState:
     def utterances(self, role: str) -> tuple[str, ...]:
         """Returns everything `role` has said, in order."""
         return tuple(text for _, who, text in self.transcript if who == role)
-
-
-def aabb_of(corners: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Returns (min, max) corners of points (N, 3) as tuples."""
-    return tuple(corners.min(axis=0).tolist()), tuple(corners.max(axis=0).tolist())

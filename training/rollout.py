@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from recordings import protocol
 from recordings.capture import step_message
-from sim.actions import NOOP, AvatarAction
+from sim.actions import AvatarAction
 from sim.players import Player
 from sim.room_spec import ROLES
 from sim.scene import SceneState
@@ -163,8 +163,3 @@ def run_episode(
     """
     run = EpisodeRun(world, max_steps, judge, episode, episode_id, observations, linger_steps)
     return run.play(players)
-
-
-def noop_actions() -> dict[str, AvatarAction]:
-    """Returns a no-op action for every role."""
-    return {role: NOOP for role in ROLES}

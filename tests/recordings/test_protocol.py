@@ -217,8 +217,8 @@ def test_wrong_field_type_on_the_wire_is_refused():
 
 
 def test_key_expressions_are_filled_per_session():
-    assert p.KEY_STEP.format(session="s1") == "playroom/s1/step"
-    assert p.KEY_ACTION.format(session="s1", role="solver") == "playroom/s1/action/solver"
+    assert p.KEY_EPISODE_START.format(session="s1") == "playroom/s1/episode/start"
+    assert p.KEY_UTTERANCE.format(session="s1") == "playroom/s1/utterance"
 
 
 def test_deeply_nested_json_is_a_protocol_error_not_a_crash():

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -370,11 +369,3 @@ def score(directory: str | Path, examples: Examples) -> dict:
         "expected_calibration_error": expected_calibration_error(bins),
         "probability": probability.tolist(),
     } | ({"members": members} if members else {})
-
-
-def train_and_score(config: TrainEvalModelConfig, held_out: Sequence[str], progress: bool = True) -> dict:
-    """Trains on `config.data` and scores on held-out example paths; returns both summaries."""
-    from training.evaluation.data import load_examples
-
-    summary = train(config, progress=progress)
-    return {"train": summary, "held_out": score(config.out, load_examples(held_out))}
