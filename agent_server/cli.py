@@ -62,6 +62,13 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         default=120.0,
         help="seconds before an unended episode times out (paper: 120)",
     )
+    parser.add_argument(
+        "--setter-hold",
+        type=float,
+        default=30.0,
+        help="seconds an agent setter's further lines are held back after one it said, unless the solver "
+        "speaks (0: none; docs/networking.md)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="base seed of rooms and policies")
     parser.add_argument("--server-id", default="", help="id in keys and session ids (default: random)")
     parser.add_argument("--log-level", default="INFO")
@@ -88,6 +95,7 @@ def config_from_args(args: argparse.Namespace):
         viewer_size=(w, h),
         grace_s=args.grace,
         episode_limit_s=args.episode_limit,
+        setter_hold_s=args.setter_hold,
         seed=args.seed,
         server_id=args.server_id,
     )

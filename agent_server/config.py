@@ -65,6 +65,11 @@ class ServerConfig:
     episode_limit_s: float = 120.0
     """An episode nobody ends is saved with reason "timeout" after this long, and the next one starts
     (paper: language-game episodes last up to 2 minutes)."""
+    setter_hold_s: float = 30.0
+    """After an agent setter's first line in an episode, its further lines are held back (not said, not
+    recorded) until this many seconds of play have passed since its last spoken line, or the solver has
+    spoken since: a trained setter otherwise gives a new instruction every few seconds. 0 holds nothing
+    back."""
     seed: int = 0
     """Base seed: session k draws its room and policy seeds from `(seed, k)`; every seed is recorded."""
     server_id: str = ""
@@ -126,6 +131,10 @@ class ServerConfig:
             raise ValueError(f"ServerConfig.jpeg_quality: {self.jpeg_quality!r}; need 1..100")
         if not self.grace_s >= 0 or not self.episode_limit_s > 0:
             raise ValueError("ServerConfig.grace_s must be >= 0 and episode_limit_s > 0 (seconds)")
+        if not (isinstance(self.setter_hold_s, int | float) and 0 <= self.setter_hold_s <= 3600):
+            raise ValueError(
+                f"ServerConfig.setter_hold_s: {self.setter_hold_s!r}; need seconds in 0..3600 (0 holds nothing back)"
+            )
         if self.server_id and not (
             len(self.server_id) <= 24 and all(c.isascii() and c.isalnum() for c in self.server_id)
         ):

@@ -87,6 +87,11 @@ class LiveSession:
         self._task_text = ""
         self._task_state, self._task_reason, self._task_success = "", "", None
         self._prompt, self._modifier = "", ""
+        self._setter_said_step: int | None = None
+        """The step of the agent setter's last spoken line this episode (None before its first)."""
+        self._solver_spoke = False
+        """Whether the solver has spoken since that line (which lets the setter's next line through)."""
+        self._setter_held = 0
         self._started_at = time.monotonic()
         self._paused_at = self._started_at
 
@@ -220,6 +225,7 @@ class LiveSession:
             prompt, modifier = self._players["setter"].prompt_text, ""
         self._prompt, self._modifier = prompt, modifier
         self._task, self._task_state, self._task_reason, self._task_success = None, "", "", None
+        self._setter_said_step, self._solver_spoke, self._setter_held = None, False, 0
         self._recorded, self._started_at, self._internals = 0, time.monotonic(), {}
         self._paused_at = self._started_at  # a paused new episode's clock starts when it resumes
         if self._reward is not None:
@@ -260,11 +266,12 @@ class LiveSession:
         self._obs = None
         self._publish(protocol.KEY_EPISODE_END, protocol.encode(end))
         log.info(
-            "session %s: episode %d ended (%s) after %d steps",
+            "session %s: episode %d ended (%s) after %d steps; %d agent-setter lines held back",
             self.session_id,
             end.episode_id,
             end.reason,
             self._recorded,
+            self._setter_held,
         )
         return {"ended_episode": str(end.episode_id), "reason": end.reason, "saved": path}
 
@@ -314,6 +321,8 @@ class LiveSession:
                 actions[role] = self._human_action(role)
             else:
                 actions[role] = AvatarAction.parse(self._players[role].act(obs[role], scene))
+        if "setter" not in self.human_roles:
+            actions["setter"] = self._bounded_setter(actions["setter"], actions["solver"].say)
         self._internals = _internals_of(self._players.get("solver"))
         if self._reward is not None:
             solver = obs["solver"]
@@ -341,6 +350,25 @@ class LiveSession:
         if time.monotonic() - self._started_at > self.config.episode_limit_s:
             self._end_episode(None, None, reason="timeout")
             self._start_episode(None, "", "")
+
+    def _bounded_setter(self, action: AvatarAction, solver_said: str) -> AvatarAction:
+        """Returns the agent setter's action, its line dropped if it comes within `setter_hold_s` of the
+        last one it said and the solver has not spoken since (`ServerConfig.setter_hold_s`).
+
+        A held-back line is never said: the solver does not hear it and the recording does not hold it (it
+        records what was said). Dropped rather than queued: a setter that keeps talking would only build up a
+        backlog of stale instructions."""
+        self._solver_spoke = self._solver_spoke or bool(solver_said)
+        if not action.say:
+            return action
+        step, last = self.world.step_count, self._setter_said_step
+        hold_steps = round(self.config.setter_hold_s * self.config.control_hz)
+        if last is None or self._solver_spoke or step - last >= hold_steps:
+            self._setter_said_step, self._solver_spoke = step, False
+            return action
+        self._setter_held += 1
+        log.debug("session %s: agent setter's line held back: %r", self.session_id, action.say)
+        return AvatarAction(action.move, action.look, action.grab)
 
     def _set_task(self, scene, text: str) -> None:
         instruction = parse(text)
