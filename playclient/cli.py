@@ -9,12 +9,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
-import socket
-import subprocess
 import sys
 import time
 from pathlib import Path
+
+from playclient.embedded_server import start_server, stop_server
 
 
 def register_cli(sub, bench) -> None:
@@ -72,37 +71,6 @@ def register_cli(sub, bench) -> None:
     b.add_argument("--policy", default="auto", help="the embedded server's policy (as `playroom play`)")
     b.add_argument("--chromium", default="/usr/bin/chromium", help="the Chromium binary")
     b.set_defaults(handler=_bench_viewer)
-
-
-def free_port() -> int:
-    """Returns a TCP port on loopback that was free a moment ago."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def start_server(
-    policy: str, record: str, log_path: Path, extra: tuple[str, ...] = ()
-) -> tuple[subprocess.Popen, str]:
-    """Starts `playroom serve` on a free loopback port; returns the process and its endpoint."""
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    log_path.parent.mkdir(parents=True, exist_ok=True)
-    command = [sys.executable, "-m", "playroom_cli.main", "serve", "--listen", endpoint, "--policy", policy]
-    command += ["--record", record, "--max-sessions", "2", *extra]
-    with open(log_path, "ab") as log:
-        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-    return process, endpoint
-
-
-def stop_server(process: subprocess.Popen, timeout_s: float = 20.0) -> int:
-    """Stops the embedded server (SIGTERM, so it saves the open episode); returns its exit status."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGTERM)
-        try:
-            return process.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            process.kill()
-    return process.wait()
 
 
 def _play(args: argparse.Namespace) -> int:

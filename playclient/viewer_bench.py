@@ -143,7 +143,7 @@ def run_viewer_bench(
     import rerun
     from playwright.sync_api import sync_playwright
 
-    from playclient.cli import free_port, start_server, stop_server
+    from playclient.embedded_server import free_port, start_server, stop_server
     from playclient.session import Session
     from playclient.viewer import Viewer
 

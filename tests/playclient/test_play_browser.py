@@ -15,7 +15,7 @@ sys.path.append(str(Path(__file__).parents[1]))
 from browser_testlib import headless_page  # noqa: E402
 from play_pty import PlayInPty  # noqa: E402
 
-from playclient.cli import free_port  # noqa: E402
+from playclient.embedded_server import free_port  # noqa: E402
 
 SHOW_WITHIN_S = 150.0
 """A generous bound for a loaded 2-core machine; `playroom bench viewer` measures the real time."""

@@ -17,7 +17,7 @@ import pytest
 import rerun
 
 from playclient import Session
-from playclient.cli import free_port, start_server, stop_server
+from playclient.embedded_server import free_port, start_server, stop_server
 from playclient.viewer import Viewer
 
 # tests/, where the shared browser helper lives (appended after our imports: tests/playclient/ must not
