@@ -220,13 +220,24 @@ def _add_batch_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--frame-stride", type=int, default=1, help="show every n-th step (1: all 30 per second)"
     )
+    parser.add_argument(
+        "--include-stubs",
+        action="store_true",
+        help="rate stubs too: episodes with no instruction, seconds long, as /new leaves behind (left out by default)",
+    )
 
 
 def _rating_batch(args: argparse.Namespace, out: str) -> int:
     """Exports a rating batch from args.dir to `out`; returns an exit status."""
     from pathlib import Path
 
-    from recordings.rating_export import RatingExportConfig, export_label_studio, export_rating_page
+    from recordings.rating_export import (
+        STUB_MAX_S,
+        RatingExportConfig,
+        export_label_studio,
+        export_rating_page,
+        is_stub,
+    )
     from recordings.reader import iter_sessions
 
     episodes = []
@@ -241,7 +252,17 @@ def _rating_batch(args: argparse.Namespace, out: str) -> int:
             frame_stride=args.frame_stride,
             episode_ids=tuple(args.episodes) if args.episodes else None,
             video_url_prefix=getattr(args, "video_url_prefix", ""),
+            include_stubs=args.include_stubs,
         )
+        if not config.include_stubs:
+            chosen = [e for e in episodes if config.episode_ids is None or e.start.episode_id in config.episode_ids]
+            stubs = sum(is_stub(e, config.fps) for e in chosen)
+            if stubs:
+                print(
+                    f"left out {stubs} stub episodes (no instruction, under {STUB_MAX_S:g} s, as /new leaves "
+                    "behind); --include-stubs rates them",
+                    file=sys.stderr,
+                )
         if getattr(args, "format", "page") == "label-studio":
             tasks = export_label_studio(episodes, out, config)
             print(f"wrote {len(tasks)} Label Studio tasks to {out} (tasks.json, label_config.xml, videos/)")

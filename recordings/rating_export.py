@@ -32,6 +32,8 @@ SOLVER_AFTER_ANSWER_S = 5.0
 """Solver episodes: nothing more than 5 s after the solver's first utterance (its first answer counts)."""
 SETTER_MAX_S = 75.0
 """Setter episodes: at most 75 s (95% of human setters had spoken by then)."""
+STUB_MAX_S = 5.0
+"""An episode shorter than this in which the setter never spoke is a stub (`is_stub`)."""
 BATCH_FORMAT = "playroom-rating-batch"
 
 
@@ -71,6 +73,20 @@ def utterances(episode: EpisodeReader) -> list[dict[str, Any]]:
     return said
 
 
+def is_stub(episode: EpisodeReader, hz: int = STEP_HZ) -> bool:
+    """Returns whether an episode is a stub: no instruction (the setter never spoke) and under `STUB_MAX_S`.
+
+    `/new` in a live session ends the open episode and saves it; one started and replaced at once leaves
+    such a stub, which holds nothing to rate.
+    """
+    said = utterances(episode)
+    return _is_stub(len(episode), [u["step"] for u in said if u["speaker"] == "setter"], hz)
+
+
+def _is_stub(num_steps: int, setter_say_steps: list[int], hz: int) -> bool:
+    return not setter_say_steps and num_steps < STUB_MAX_S * hz
+
+
 @dataclass(frozen=True)
 class RatingExportConfig:
     """How a rating batch is cut and laid out."""
@@ -89,6 +105,8 @@ class RatingExportConfig:
     """Label Studio only: prepended to `videos/NNNNNN.mp4` in each task (where the videos will be served)."""
     episode_ids: tuple[int, ...] | None = field(default=None)
     """Only these episode ids of each session; None for all."""
+    include_stubs: bool = False
+    """Rate stubs too (`is_stub`: no instruction, under `STUB_MAX_S`), which are left out by default."""
 
     def __post_init__(self) -> None:
         if self.role not in ROLES:
@@ -106,7 +124,8 @@ class _Cut:
 
 
 def _cuts(episodes: list[EpisodeReader], config: RatingExportConfig) -> list[_Cut]:
-    """Returns the episodes to rate, in seeded random order, with their windows; skips empty windows."""
+    """Returns the episodes to rate, in seeded random order, with their windows; skips empty windows and,
+    unless `config.include_stubs`, stubs."""
     chosen = [e for e in episodes if config.episode_ids is None or e.start.episode_id in config.episode_ids]
     chosen.sort(key=lambda e: (e.start.session_id, e.start.episode_id))
     cuts = []
@@ -118,11 +137,19 @@ def _cuts(episodes: list[EpisodeReader], config: RatingExportConfig) -> list[_Cu
             )
         said = utterances(episode)
         steps = {role: [u["step"] for u in said if u["speaker"] == role] for role in ROLES}
+        if not config.include_stubs and _is_stub(len(episode), steps["setter"], config.fps):
+            continue
         window = rating_window(config.role, len(episode), steps["setter"], steps["solver"], config.fps)
         if len(window):
             cuts.append(_Cut(episode, window, said))
     order = np.random.default_rng(config.seed).permutation(len(cuts))
     return [cuts[i] for i in order]
+
+
+_NOTHING_TO_RATE = (
+    "episodes: nothing to rate (no episodes, every rating window is empty, or every episode is a stub: "
+    f"no instruction and under {STUB_MAX_S:g} s; pass --include-stubs to rate those)"
+)
 
 
 def _batch_id(cuts: list[_Cut], config: RatingExportConfig) -> str:
@@ -195,7 +222,7 @@ def export_rating_page(
     """
     cuts = _cuts(episodes, config)
     if not cuts:
-        raise ValueError("episodes: nothing to rate (no episodes, or every rating window is empty)")
+        raise ValueError(_NOTHING_TO_RATE)
     out = _new_dir(out)
     (out / "frames").mkdir()
     batch: dict[str, Any] = {
@@ -256,7 +283,7 @@ def export_label_studio(
     """
     cuts = _cuts(episodes, config)
     if not cuts:
-        raise ValueError("episodes: nothing to rate (no episodes, or every rating window is empty)")
+        raise ValueError(_NOTHING_TO_RATE)
     out = _new_dir(out)
     (out / "videos").mkdir()
     tasks = []

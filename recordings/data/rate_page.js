@@ -232,24 +232,40 @@ timeline.addEventListener("mousemove", (event) => {
     tip.style.display = "none";
   }
 });
-timeline.addEventListener("mouseleave", () => { $("tooltip").style.display = "none"; });
+// Scrubbing is by hovering, so the rater-id box keeps its focus while the pointer is on the timeline.
+let onTimeline = false;
+timeline.addEventListener("mouseenter", () => { onTimeline = true; });
+timeline.addEventListener("mouseleave", () => { onTimeline = false; $("tooltip").style.display = "none"; });
 timeline.addEventListener("click", (event) => {
   frameIndex = indexAt(event.clientX);
   draw();
   mark(true);
 });
-document.addEventListener("keydown", (event) => {
-  if (event.target === $("rater") || event.ctrlKey || event.metaKey || event.altKey) return;
+function shortcut(event) {
   const n = episode().num_frames;
   const key = event.key.toLowerCase();
-  if (key === "s") mark(true);
-  else if (key === "u") mark(false);
-  else if (key === "c") clearMark();
-  else if (key === "n") go(1);
-  else if (key === "p") go(-1);
-  else if (event.key === "ArrowRight") { frameIndex = Math.min(frameIndex + 1, n - 1); draw(); }
-  else if (event.key === "ArrowLeft") { frameIndex = Math.max(frameIndex - 1, 0); draw(); }
-  else return;
+  if (key === "s") return () => mark(true);
+  if (key === "u") return () => mark(false);
+  if (key === "c") return clearMark;
+  if (key === "n") return () => go(1);
+  if (key === "p") return () => go(-1);
+  if (event.key === "ArrowRight") return () => { frameIndex = Math.min(frameIndex + 1, n - 1); draw(); };
+  if (event.key === "ArrowLeft") return () => { frameIndex = Math.max(frameIndex - 1, 0); draw(); };
+  return null;
+}
+document.addEventListener("keydown", (event) => {
+  if (event.ctrlKey || event.metaKey || event.altKey) return;
+  const rater = $("rater");
+  if (event.target === rater) {
+    // Enter or Escape finishes the id. Keys type into the box, except while the pointer is on the timeline:
+    // a rater who scrubs there and presses S means the shortcut, not an "s" at the end of their id.
+    if (event.key === "Enter" || event.key === "Escape") { rater.blur(); event.preventDefault(); return; }
+    if (!onTimeline || !shortcut(event)) return;
+    rater.blur();
+  }
+  const run = shortcut(event);
+  if (!run) return;
+  run();
   event.preventDefault();
 });
 $("rater").value = state.rater || "";

@@ -2,6 +2,7 @@
 
 Scrubs forwards and backwards, reads an utterance off its timeline marker, marks success at a frame,
 marks the next episode unsuccessful, submits, and finds both ratings in the recordings with the reader.
+Typing a rater id never triggers a shortcut, and a shortcut never types into the id.
 """
 
 import subprocess
@@ -13,6 +14,7 @@ from rating_testlib import write_session
 sys.path.append(str(Path(__file__).parents[1]))  # tests/, where the shared browser helper lives
 from browser_testlib import headless_page  # noqa: E402
 
+from recordings.rating_export import RatingExportConfig, export_rating_page
 from recordings.reader import SessionReader
 
 TALK = {
@@ -104,3 +106,29 @@ def test_scrub_mark_submit_lands_in_the_recording(tmp_path):
     other = ratings[episodes[1]["episode_id"]]
     assert (other.success, other.success_step) == (False, None)
     assert process.returncode == 0
+
+
+def test_shortcuts_never_type_into_the_rater_id_box(tmp_path):
+    root = write_session(tmp_path / "s0", "s0", (50, 30), TALK)
+    export_rating_page(list(SessionReader(root)), tmp_path / "b", RatingExportConfig(seed=3), str(root))
+    with headless_page() as page:
+        page.goto((tmp_path / "b" / "index.html").as_uri())
+        page.wait_for_function("document.getElementById('view').dataset.drawn === '0'")
+        rater, position = page.locator("#rater"), page.locator("#position")
+        focused = "document.activeElement === document.getElementById('rater')"
+        rater.click()
+        page.keyboard.type("sun")  # "s", "u" and "n" are shortcuts, but this is someone typing their id
+        assert rater.input_value() == "sun" and position.inner_text() == "episode 1 of 2"
+        assert page.locator("#verdict").inner_text() == "not rated yet"
+        box = page.locator("#timeline").bounding_box()
+        page.mouse.move(box["x"] + box["width"] * 0.5, box["y"] + box["height"] * 0.5)
+        page.keyboard.press("n")  # scrubbing the timeline with the box still focused: the shortcut
+        assert position.inner_text() == "episode 2 of 2" and rater.input_value() == "sun"
+        assert not page.evaluate(focused)
+        rater.click()
+        page.keyboard.type("ny")
+        page.keyboard.press("Enter")  # finishes the id
+        assert not page.evaluate(focused)
+        page.keyboard.press("u")
+        assert page.locator("#verdict").get_attribute("data-verdict") == "unsuccessful"
+        assert rater.input_value() == "sunny"

@@ -1,4 +1,5 @@
-"""Rating batches: the paper's frame truncation, the page's batch and sprite sheets, and the Label Studio import."""
+"""Rating batches: the paper's frame truncation, the page's batch and sprite sheets, the Label Studio import,
+and the stubs `/new` leaves behind, left out unless asked."""
 
 import json
 import xml.etree.ElementTree as ET
@@ -9,10 +10,12 @@ import numpy as np
 import pytest
 from rating_testlib import write_session
 
+from playroom_cli.main import main
 from recordings.rating_export import (
     RatingExportConfig,
     export_label_studio,
     export_rating_page,
+    is_stub,
     rating_window,
 )
 from recordings.reader import SessionReader
@@ -157,3 +160,27 @@ def test_label_studio_import_has_tasks_videos_and_a_timeline_config(session, tmp
     choices = config.find("Choices")
     assert choices.get("toName") == "video" and choices.get("choice") == "single"
     assert [c.get("value") for c in choices] == ["success", "unsuccessful"]
+
+
+def test_stubs_that_new_leaves_behind_are_left_out_unless_asked(tmp_path, capsys):
+    # 1: 12 steps in which nobody spoke, as when `/new` replaces an episode at once; 3: the solver spoke but
+    # no instruction came. 2 has no instruction either but lasts 5 s, and 0 is short but has one: rated.
+    talk = {0: {3: ("setter", "go to the bed")}, 1: {}, 2: {}, 3: {4: ("solver", "hi")}}
+    root = write_session(tmp_path / "s0", "s0", (40, 12, 5 * HZ, 30), talk)
+    episodes = list(SessionReader(root))
+    assert [is_stub(e) for e in episodes] == [False, True, False, True]
+
+    def rated(out, **config):
+        return sorted(e["episode_id"] for e in _page(root, tmp_path / out, **config)["episodes"])
+
+    assert rated("default") == [0, 2]
+    assert rated("all", include_stubs=True) == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match="every episode is a stub.*--include-stubs"):
+        _page(root, tmp_path / "none", episode_ids=(1, 3))
+
+    assert main(["export", "rating", str(root), "--out", str(tmp_path / "cli")]) == 0
+    out, err = capsys.readouterr()
+    assert "wrote 2 solver episodes" in out and "left out 2 stub episodes" in err and "--include-stubs" in err
+    assert main(["export", "rating", str(root), "--out", str(tmp_path / "cli2"), "--include-stubs"]) == 0
+    out, err = capsys.readouterr()
+    assert "wrote 4 solver episodes" in out and "stub" not in err
