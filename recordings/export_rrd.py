@@ -10,6 +10,10 @@ from recordings.protocol import MOVES, ROLES, to_json_dict
 from recordings.reader import EpisodeReader
 from recordings.schema import fixed_column
 
+AVATAR_RGBA = {"setter": (51, 107, 242, 255), "solver": (255, 128, 26, 255)}
+"""The avatars' points on the map: the blue setter and the orange solver of the room (`sim.mjcf.AVATAR_RGB`,
+docs/sim.md), so a dot has its avatar's colour in the views."""
+
 
 def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
     """Writes `episode` to a .rrd file that the stock Rerun viewer (0.41) opens."""
@@ -28,7 +32,7 @@ def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
     header = "\n".join(
         [
             f"# Episode {start.episode_id} of session `{start.session_id}`",
-            f"- prompt: **{start.prompt}** {start.modifier}",
+            f"- prompt: {_prompt_line(start.prompt, start.modifier)}",
             f"- room seed: {start.room_seed}",
             *(
                 f"- {role}: {info.kind} {info.name} {info.checkpoint_sha256 or ''}"
@@ -57,7 +61,6 @@ def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
     says = {role: table.column(f"{role}.say").to_pylist() for role in ROLES}
     moves = {role: table.column(f"{role}.move").to_pylist() for role in ROLES}
     checks = table.column("task_check").to_pylist()
-    colours = {"setter": (230, 120, 40, 255), "solver": (40, 140, 230, 255)}
 
     frames = {camera: episode.frames(camera) for camera in start.cameras}  # (N, H, W, 3) each
     previous_check = None
@@ -71,7 +74,7 @@ def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
             rr.Points3D(
                 np.stack([positions[r][i] for r in ROLES]),
                 labels=[f"{r}: {MOVES[moves[r][i]]}" for r in ROLES],
-                colors=[colours[r] for r in ROLES],
+                colors=[AVATAR_RGBA[r] for r in ROLES],
                 radii=0.15,
             ),
         )
@@ -87,3 +90,11 @@ def export_rrd(episode: EpisodeReader, path: str | Path) -> None:
         recording.log("task_check", rr.TextLog(f"human verdict: {end.verdict} at step {end.success_step}"))
     recording.flush()
     recording.disconnect()
+
+
+def _prompt_line(prompt: str, modifier: str) -> str:
+    """Returns the header's prompt in Markdown: bold, its modifier after it; "no prompt" for free play (an
+    empty prompt in bold would show as `****`)."""
+    if not prompt:
+        return "no prompt" + (f" (modifier: {modifier})" if modifier else "")
+    return f"**{prompt}** {modifier}".rstrip()

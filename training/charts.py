@@ -21,21 +21,25 @@ PALETTE = (
 )  # fmt: skip
 """BGR colours of the series, in order."""
 FONT = 0  # cv2.FONT_HERSHEY_SIMPLEX
+LABEL_SCALE = 0.38
+"""Font scale of axis labels and legends."""
+MAX_LABEL_CHARS = 32
+"""Longer group labels are cut (every prompt name is shorter)."""
 
 
-def _canvas(title: str):
+def _canvas(title: str, height: int = HEIGHT):
     import cv2
 
-    image = np.full((HEIGHT, WIDTH, 3), 255, np.uint8)
+    image = np.full((height, WIDTH, 3), 255, np.uint8)
     cv2.putText(image, title, (MARGIN_LEFT, 26), FONT, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
     return image
 
 
-def _axes(image, y_label: str = "success") -> tuple[int, int, int, int]:
+def _axes(image, y_label: str = "success", bottom: int = MARGIN_BOTTOM) -> tuple[int, int, int, int]:
     import cv2
 
     x0, x1 = MARGIN_LEFT, WIDTH - MARGIN_RIGHT
-    y0, y1 = HEIGHT - MARGIN_BOTTOM, MARGIN_TOP
+    y0, y1 = image.shape[0] - bottom, MARGIN_TOP
     for v in np.linspace(0, 1, 6):
         y = int(round(y0 + (y1 - y0) * v))
         cv2.line(image, (x0, y), (x1, y), (225, 225, 225), 1)
@@ -76,21 +80,29 @@ def bar_chart(
     series: dict[str, Sequence[tuple[float, float, float] | None]],
     references: dict[str, Sequence[float | None]] | None = None,
 ) -> str:
-    """Writes grouped bars: `series[name][g]` = (rate, ci low, ci high) or None; `references` as markers."""
+    """Writes grouped bars: `series[name][g]` = (rate, ci low, ci high) or None; `references` as markers.
+
+    Every group is labelled in full (`group_labels`): side by side in two staggered rows where they fit,
+    else upright under their bars on a canvas made taller for them.
+    """
     import cv2
 
-    image = _canvas(title)
-    x0, x1, y0, y1 = _axes(image)
-    names = list(series)
     legend_w = 190
-    plot_x1 = x1 - legend_w
-    group_w = (plot_x1 - x0) / max(1, len(groups))
+    plot_x1 = WIDTH - MARGIN_RIGHT - legend_w
+    group_w = (plot_x1 - MARGIN_LEFT) / max(1, len(groups))
+    labels, upright = group_labels(groups, group_w)
+    bottom = MARGIN_BOTTOM
+    if upright:
+        bottom = max(MARGIN_BOTTOM, 16 + max(_text_size(label)[0] for label in labels))
+    image = _canvas(title, HEIGHT + bottom - MARGIN_BOTTOM)
+    x0, x1, y0, y1 = _axes(image, bottom=bottom)
+    names = list(series)
     bar_w = group_w * 0.8 / max(1, len(names))
 
     def y_of(v: float) -> int:
         return int(round(y0 + (y1 - y0) * float(np.clip(v, 0, 1))))
 
-    for g, group in enumerate(groups):
+    for g, label in enumerate(labels):
         gx = x0 + g * group_w + group_w * 0.1
         for s, name in enumerate(names):
             value = series[name][g]
@@ -107,10 +119,48 @@ def bar_chart(
             if values[g] is not None:
                 cx = int(gx + group_w * 0.8 * (r + 1) / (len(references) + 1))
                 cv2.drawMarker(image, (cx, y_of(values[g])), (0, 0, 0), [1, 3, 4, 2][r % 4], 9, 1)
-        label = group[:14]
-        cv2.putText(image, label, (int(gx), y0 + 16 + 12 * (g % 2)), FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+        if upright:
+            _upright_text(image, label, int(x0 + (g + 0.5) * group_w), y0 + 6)
+        else:
+            origin = (int(gx), y0 + 16 + 12 * (g % 2))  # alternate rows, so each label has two groups' width
+            cv2.putText(image, label, origin, FONT, LABEL_SCALE, (0, 0, 0), 1, cv2.LINE_AA)
     _legend(image, names, plot_x1 + 14, MARGIN_TOP + 10, list(references or {}))
     return _write(image, path)
+
+
+def group_labels(groups: Sequence[str], group_w: float) -> tuple[list[str], bool]:
+    """Returns one distinct label per group and whether they must stand upright to fit `group_w` pixels.
+
+    Side by side, alternate labels share a row, so each may take two groups' width. Labels are the groups'
+    names, cut at `MAX_LABEL_CHARS` (a cut that makes two alike gets its group's number appended).
+    """
+    labels = [g if len(g) <= MAX_LABEL_CHARS else g[: MAX_LABEL_CHARS - 1] + "~" for g in groups]
+    for i, label in enumerate(labels):
+        if labels.count(label) > 1:
+            labels[i] = f"{label[: MAX_LABEL_CHARS - 4]} #{i + 1}"
+    upright = any(_text_size(label)[0] > 2 * group_w - 6 for label in labels)
+    return labels, upright
+
+
+def _text_size(text: str) -> tuple[int, int]:
+    """Returns (width, height) in pixels of `text` at `LABEL_SCALE`, descenders included."""
+    import cv2
+
+    (w, h), baseline = cv2.getTextSize(text, FONT, LABEL_SCALE, 1)
+    return w, h + baseline
+
+
+def _upright_text(image, text: str, cx: int, top: int) -> None:
+    """Draws `text` reading upwards, centred on column `cx`, its end at row `top` (under an axis)."""
+    import cv2
+
+    (w, h), baseline = cv2.getTextSize(text, FONT, LABEL_SCALE, 1)
+    patch = np.full((h + baseline + 4, w + 4, 3), 255, np.uint8)
+    cv2.putText(patch, text, (2, 2 + h), FONT, LABEL_SCALE, (0, 0, 0), 1, cv2.LINE_AA)
+    patch = cv2.rotate(patch, cv2.ROTATE_90_COUNTERCLOCKWISE)  # (w + 4, h + baseline + 4, 3)
+    left = max(0, cx - patch.shape[1] // 2)
+    region = image[top : top + patch.shape[0], left : left + patch.shape[1]]
+    np.minimum(region, patch[: region.shape[0], : region.shape[1]], out=region)
 
 
 def reliability_chart(path: str | Path, title: str, bins: Sequence[dict]) -> str:
