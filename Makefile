@@ -6,8 +6,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 # No MUJOCO_GL here: the `playroom` command defaults it to egl (sim/__init__.py) before MuJoCo is imported.
 
-.PHONY: help setup play test test-slow test-all lint bench catalogue bundled-policy bundled-setter eval-model \
-	clean
+.PHONY: help setup chromium play test test-slow test-all lint bench catalogue bundled-policy bundled-setter \
+	eval-model clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -23,7 +23,26 @@ help: ## list every target with what it does
 	@echo 'Research runs (experiments.mk; hours each on 2 CPU cores; results in docs/experiments/):'
 	@awk -F ':.*## ' '/^[a-z][a-z0-9-]*:.*## / {printf "  %-16s %s\n", $$1, $$2}' experiments.mk
 
-setup: $(STAMP) ## create .venv and install Playroom with its dev tools (every target does this first)
+setup: $(STAMP) chromium ## create .venv, install Playroom and its dev tools (every target does this first), and Chromium
+
+# Debian's Chromium for the real-browser tests (tests/browser_testlib.py), installed before pytest starts:
+# apt-get runs only when $(CHROMIUM) is missing and we are root (or sudo needs no password). Where it cannot be
+# installed this says why and the run goes on: pytest's summary then names the browser tests it skipped
+# (tests/conftest.py). A test never installs anything.
+CHROMIUM ?= /usr/bin/chromium
+APT_GET ?= apt-get
+chromium: ## Debian's Chromium for the browser tests, when missing (apt-get install chromium)
+	@if test -x $(CHROMIUM); then exit 0; fi; \
+	if test "$$(id -u)" = 0; then sudo=; elif sudo -n true 2>/dev/null; then sudo="sudo -n"; \
+	else echo "make chromium: no $(CHROMIUM), and apt-get needs root: the browser tests will be skipped" \
+		"(as root: $(APT_GET) install chromium)"; exit 0; fi; \
+	if ! command -v $(APT_GET) >/dev/null; then \
+		echo "make chromium: no $(CHROMIUM) and no $(APT_GET): the browser tests will be skipped"; exit 0; fi; \
+	echo "make chromium: installing Debian's chromium for the browser tests ($(APT_GET) install chromium)"; \
+	if DEBIAN_FRONTEND=noninteractive $$sudo $(APT_GET) update -qq && \
+		DEBIAN_FRONTEND=noninteractive $$sudo $(APT_GET) install -y -qq --no-install-recommends chromium \
+		&& test -x $(CHROMIUM); then echo "make chromium: installed $(CHROMIUM)"; \
+	else echo "make chromium: could not install chromium: the browser tests will be skipped"; fi
 
 # A live session: an embedded agent server, the terminal prompt, and the Rerun web viewer (URL printed).
 play: $(STAMP) ## a live session with the bundled agent: terminal prompt and Rerun web viewer
@@ -33,13 +52,13 @@ lint: $(STAMP) ## ruff and the import-linter contracts (the dependency rule)
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
 
-test: $(STAMP) lint ## lint, then the test suite without the slow tests
+test: $(STAMP) chromium lint ## lint, then the test suite without the slow tests
 	$(BIN)/python -m pytest -q
 
-test-slow: $(STAMP) ## only the slow end-to-end tests
+test-slow: $(STAMP) chromium ## only the slow end-to-end tests
 	$(BIN)/python -m pytest -q -m slow
 
-test-all: $(STAMP) lint ## lint, then every test, slow ones included
+test-all: $(STAMP) chromium lint ## lint, then every test, slow ones included
 	$(BIN)/python -m pytest -q -m 'slow or not slow'
 
 bench: $(STAMP) ## simulation benchmark, as JSON

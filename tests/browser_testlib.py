@@ -1,7 +1,8 @@
 """Real-browser tests: Debian's chromium driven by Playwright.
 
-`chromium_path()` finds the browser and, when it is missing and we run as root with apt-get, installs the
-Debian package (`apt-get install chromium`); otherwise the calling test is skipped with the reason.
+`chromium_path()` finds the browser; without one (or without Playwright) the calling test is skipped with a
+reason starting with `NO_BROWSER`, which pytest's summary repeats (tests/conftest.py). Nothing is installed
+mid-test: `make chromium` (run by `make setup` and `make test` before pytest) installs Debian's package.
 Playwright's own browser download is never used (it fails without internet): we launch the system binary
 with `executable_path`.
 """
@@ -9,51 +10,34 @@ with `executable_path`.
 from __future__ import annotations
 
 import os
-import shutil
-import subprocess
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 import pytest
 
 CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
+NO_BROWSER = "browser test not run"
+"""How a browser test's skip reason starts when it cannot drive a browser (tests/conftest.py counts them)."""
 
 
 def _installed() -> str | None:
+    """Returns $PLAYROOM_CHROMIUM when set (None if it is no file: a test's way to see the suite without a
+    browser), else the first of `CANDIDATES` that exists."""
     env = os.environ.get("PLAYROOM_CHROMIUM")
-    if env and os.path.exists(env):
-        return env
-    for path in CANDIDATES:
-        if os.path.exists(path):
-            return path
-    return None
+    if env:
+        return env if os.path.exists(env) else None
+    return next((path for path in CANDIDATES if os.path.exists(path)), None)
 
 
 def chromium_path() -> str:
-    """The chromium executable, installing Debian's package if we can; skips the test if we cannot."""
-    path = _installed()
-    if path:
-        return path
-    if os.geteuid() != 0 or shutil.which("apt-get") is None:
-        pytest.skip(
-            "no chromium at /usr/bin/chromium and cannot install it (needs root and apt-get): "
-            "run `apt-get install chromium`"
-        )
-    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
-    try:
-        subprocess.run(["apt-get", "update"], check=True, capture_output=True, timeout=300, env=env)
-        subprocess.run(
-            ["apt-get", "install", "-y", "--no-install-recommends", "chromium"],
-            check=True,
-            capture_output=True,
-            timeout=600,
-            env=env,
-        )
-    except (subprocess.SubprocessError, OSError) as exc:
-        pytest.skip(f"installing Debian's chromium failed: {exc}")
+    """Returns the chromium executable; skips the calling test, saying how to install it, if there is none."""
     path = _installed()
     if path is None:
-        pytest.skip("apt-get install chromium did not provide /usr/bin/chromium")
+        looked = os.environ.get("PLAYROOM_CHROMIUM") or ", ".join(CANDIDATES)
+        pytest.skip(
+            f"{NO_BROWSER}: no Chromium at {looked}; "
+            "run `make chromium` as root (apt-get install chromium)"
+        )
     return path
 
 
@@ -61,7 +45,7 @@ def chromium_path() -> str:
 def headless_page(width: int = 1280, height: int = 800) -> Iterator[object]:
     """A Playwright page in headless chromium (software rendering, WebGL through SwiftShader)."""
     sync_api = pytest.importorskip(
-        "playwright.sync_api", reason="playwright is not installed (pip install playwright)"
+        "playwright.sync_api", reason=f"{NO_BROWSER}: playwright is not installed (pip install -e '.[dev]')"
     )
     executable = chromium_path()
     with sync_api.sync_playwright() as pw:
