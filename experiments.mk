@@ -2,7 +2,7 @@
 # macros (`demos`, `stage`, `probes`) and variables (BIN, STAMP, DEMO_PROMPTS) they use. Their configs are the
 # overlays in configs/experiments/. `make help` lists them.
 
-.PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms
+.PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -107,3 +107,13 @@ one-change-arms: $(STAMP) ## bundled weights + new data alone / + referent loss 
 	for arm in bundled_small_ba_dr bundled_small_ba_dv; do $(BIN)/playroom eval compare \
 		runs/bundled_small_ba_d/probes_s1.json runs/$$arm/probes_s1.json \
 		--pair runs/bundled_small_ba_d/probes_s2.json runs/$$arm/probes_s2.json || exit 1; done
+
+# The scaling curve of the bundled recipe (tools/scaling_curve.py): `bundled_small_ba.yaml` trained from its
+# own initialisation on the first 250, 500 and 1,000 of one seeded set of demonstrations (seed 51), the same
+# steps for every point, probed on seeds 1 and 2; runs/scaling/scaling.json and scaling.png, with the paper's
+# full-data B·A beside it. Resumable point by point. ~1 h a point on 2 CPU cores at 3,000 steps; on a GPU the
+# same command, faster (training takes CUDA when torch sees one).
+SCALING_DEMOS ?= 250 500 1000
+SCALING_STEPS ?= 3000
+scaling-curve: $(STAMP) ## the bundled recipe on 3 data sizes at equal steps, probed: runs/scaling/scaling.png
+	$(BIN)/python tools/scaling_curve.py run --demos $(SCALING_DEMOS) --steps $(SCALING_STEPS) --out runs/scaling

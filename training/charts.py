@@ -224,3 +224,50 @@ def scatter_chart(path: str | Path, title: str, points: dict[str, tuple[float, f
         )
     cv2.putText(image, "measured success rate (task checks)", (x0, y0 + 36), FONT, 0.4, (0, 0, 0), 1)
     return _write(image, path)
+
+
+def scaling_chart(
+    path: str | Path,
+    title: str,
+    points: Sequence[tuple[float, float, float, float]],
+    references: dict[str, tuple[float, float]] | None = None,
+    x_label: str = "demonstration episodes (log scale)",
+) -> str:
+    """Writes rate against amount on a log axis: `points` (amount, rate, ci low, ci high) joined by a line
+    with interval whiskers; `references` name -> (amount, rate) as black markers (e.g. the paper's)."""
+    import cv2
+
+    image = _canvas(title)
+    x0, x1, y0, y1 = _axes(image, "pooled success")
+    legend_w = 190
+    plot_x1 = x1 - legend_w
+    amounts = [p[0] for p in points] + [r[0] for r in (references or {}).values()]
+    low_exp = np.floor(np.log10(max(1.0, min(amounts) / 1.5)))
+    high_exp = np.ceil(np.log10(max(amounts) * 1.5))
+
+    def x_of(amount: float) -> int:
+        share = (np.log10(max(amount, 1.0)) - low_exp) / max(1e-9, high_exp - low_exp)
+        return int(round(x0 + 10 + (plot_x1 - x0 - 20) * share))
+
+    def y_of(v: float) -> int:
+        return int(round(y0 + (y1 - y0) * float(np.clip(v, 0, 1))))
+
+    for e in range(int(low_exp), int(high_exp) + 1):
+        x = x_of(10.0**e)
+        cv2.line(image, (x, y0), (x, y0 + 4), (0, 0, 0), 1)
+        cv2.putText(image, f"1e{e}", (x - 10, y0 + 18), FONT, 0.38, (80, 80, 80), 1, cv2.LINE_AA)
+    cv2.putText(image, x_label, (x0, y0 + 40), FONT, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    ordered = sorted(points)
+    colour = PALETTE[0]
+    for (a, r, _, _), (b, s, _, _) in zip(ordered, ordered[1:], strict=False):
+        cv2.line(image, (x_of(a), y_of(r)), (x_of(b), y_of(s)), colour, 2, cv2.LINE_AA)
+    for amount, rate, low, high in ordered:
+        x = x_of(amount)
+        cv2.line(image, (x, y_of(low)), (x, y_of(high)), (0, 0, 0), 1)
+        for yv in (low, high):
+            cv2.line(image, (x - 3, y_of(yv)), (x + 3, y_of(yv)), (0, 0, 0), 1)
+        cv2.circle(image, (x, y_of(rate)), 4, colour, -1)
+    for r, (amount, rate) in enumerate((references or {}).values()):
+        cv2.drawMarker(image, (x_of(amount), y_of(rate)), (0, 0, 0), [1, 3, 4, 2][r % 4], 11, 2)
+    _legend(image, ["ours (95% interval)"], plot_x1 + 14, MARGIN_TOP + 10, list(references or {}))
+    return _write(image, path)

@@ -1,0 +1,197 @@
+"""The scaling curve of a BC recipe: pooled probe success against the number of demonstrations (issue 25).
+
+    python tools/scaling_curve.py run --demos 250 500 1000 --steps 3000 --out runs/scaling \
+        [--config configs/train/bundled_small_ba.yaml] [--seed 51] [--probe-seeds 1 2] [--episodes 20]
+    python tools/scaling_curve.py plot runs/scaling
+
+`run` generates the largest set once (`playroom generate --seed SEED`, the six probe games, every core;
+resumable: finished episodes are skipped), then for each N trains the recipe from its own initialisation on
+the first N episodes (the first N/25 sessions) for the same number of steps, so every point sees the same
+frames and only the data differs; a point's run resumes where an interrupted call left it and a finished
+one is skipped. It plays the probes of each point's last checkpoint (fixed wording, `--probe-seeds`; a
+probe file already written is kept) and writes `OUT/scaling.json` and `OUT/scaling.png`. `plot` redoes
+only those two from what OUT holds.
+
+A point's pooled success is every probe episode of the six tasks over all probe seeds, with its Wilson 95%
+interval. The paper's scaling figure (its section "Scaling & Transfer", appendix "Scaling Experiments")
+gives its curve only as a plot; the numbers it states are the dataset sizes (548K episodes, then halves
+down to 34K) and, elsewhere, the full-data B·A probe row, whose mean is drawn as the one reference point.
+Training uses CUDA when torch sees one (`device: auto` in the recipes), so the same command on a GPU
+machine gives the same curve faster.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PROMPTS = ("go", "lift", "position object", "question about colour", "question about existence", "count")
+KINDS = ("colour", "existence", "count", "go", "lift", "position")
+PAPER_BA_ROW = {"colour": 0.43, "existence": 0.69, "count": 0.34, "go": 0.47, "lift": 0.55, "position": 0.19}
+"""The paper's B·A probe row (its probe-task table), the full dataset."""
+PAPER_EPISODES = {"1": 548_000, "1/2": 274_000, "1/4": 137_000, "1/8": 68_000, "1/16": 34_000}
+"""The paper's dataset sizes per fraction (appendix "Scaling Experiments")."""
+SESSION_EPISODES = 25
+"""Episodes per generated session (training.generate.SESSION_EPISODES)."""
+
+
+def _bin(name: str) -> str:
+    return str(Path(sys.executable).with_name(name))
+
+
+def _run(command: list[str], stdout=None, env=None) -> None:
+    print("+", " ".join(command), flush=True)
+    subprocess.run(command, check=True, stdout=stdout, env=env, cwd=ROOT)
+
+
+def _point_dir(out: Path, demos: int) -> Path:
+    return out / f"n{demos:06d}"
+
+
+def run(args: argparse.Namespace) -> None:
+    out = Path(args.out).resolve()
+    bad = [n for n in args.demos if n < SESSION_EPISODES or n % SESSION_EPISODES]
+    if bad:
+        raise SystemExit(f"--demos {bad}: each must be a positive multiple of {SESSION_EPISODES} (a session)")
+    demos_dir = out / "demos"
+    workers = str(os.cpu_count() or 1)
+    _run(
+        [_bin("playroom"), "generate", "--episodes", str(max(args.demos)), "--out", str(demos_dir)]
+        + ["--workers", workers, "--seed", str(args.seed), "--prompts", *PROMPTS]
+    )
+    env = {**os.environ, "OMP_NUM_THREADS": workers}
+    for n in sorted(args.demos):
+        point = _point_dir(out, n)
+        run_dir = point / "run"
+        point.mkdir(parents=True, exist_ok=True)
+        if not (run_dir / "FINISHED").is_file():
+            if (run_dir / "checkpoints" / "last").is_file():
+                _run([_bin("playroom"), "train", "--resume", str(run_dir)], env=env)
+            else:
+                sessions = [str(demos_dir / f"session-{i:04d}") for i in range(n // SESSION_EPISODES)]
+                overlay = {
+                    "base": str(Path(args.config).resolve()),
+                    "data": sessions,
+                    "validation_data": [],
+                    "eval_every": 0,
+                    "out": str(run_dir),
+                    "steps": args.steps,
+                    "unroll_cache": True,
+                }
+                config = point / "config.yaml"
+                config.write_text(yaml.safe_dump(overlay, sort_keys=False), encoding="utf-8")
+                _run([_bin("playroom"), "train", str(config)], env=env)
+            (run_dir / "FINISHED").touch()
+        checkpoint = run_dir / "checkpoints" / (run_dir / "checkpoints" / "last").read_text().strip()
+        for seed in args.probe_seeds:
+            target = point / f"probes_s{seed}.json"
+            if target.is_file() and target.stat().st_size:
+                continue
+            partial = target.with_suffix(".json.tmp")
+            with open(partial, "w", encoding="utf-8") as sink:
+                _run(
+                    [_bin("playroom"), "eval", "probes", "--solver", str(checkpoint)]
+                    + ["--episodes", str(args.episodes), "--seed", str(seed), "--json"],
+                    stdout=sink,
+                )
+            partial.replace(target)
+    plot(argparse.Namespace(out=str(out)))
+
+
+def _wilson(wins: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    if n == 0:
+        return 0.0, 1.0
+    p = wins / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def summary(out: Path) -> dict:
+    """Returns the curve's points from what OUT holds (points without probes are left out)."""
+    points = []
+    for point in sorted(out.glob("n[0-9]*")):
+        probes = sorted(point.glob("probes_s*.json"))
+        if not probes:
+            continue
+        wins = episodes = 0
+        tasks: dict[str, list[int]] = {k: [0, 0] for k in KINDS}
+        for path in probes:
+            result = json.loads(path.read_text(encoding="utf-8"))
+            for kind in KINDS:
+                if kind in result:
+                    won = round(result[kind]["success"] * result[kind]["episodes"])
+                    tasks[kind][0] += won
+                    tasks[kind][1] += result[kind]["episodes"]
+                    wins, episodes = wins + won, episodes + result[kind]["episodes"]
+        train = json.loads((point / "run" / "train_config.json").read_text(encoding="utf-8"))
+        last = (point / "run" / "checkpoints" / "last").read_text().strip()
+        steps = int(last.split("_")[-1])
+        low, high = _wilson(wins, episodes)
+        points.append(
+            {
+                "demos": int(point.name[1:]),
+                "steps": steps,
+                "frames": steps * int(train["batch_size"]) * int(train["unroll"]),
+                "pooled": round(wins / max(1, episodes), 4),
+                "ci95": [round(low, 4), round(high, 4)],
+                "episodes": episodes,
+                "probe_seeds": [int(p.stem.split("_s")[-1]) for p in probes],
+                "tasks": {k: round(w / n, 4) for k, (w, n) in tasks.items() if n},
+            }
+        )
+    paper_pooled = sum(PAPER_BA_ROW.values()) / len(PAPER_BA_ROW)
+    return {
+        "points": points,
+        "paper": {
+            "B.A_full_data": {"episodes": PAPER_EPISODES["1"], "pooled": round(paper_pooled, 4)},
+            "episodes_per_fraction": PAPER_EPISODES,
+        },
+    }
+
+
+def plot(args: argparse.Namespace) -> None:
+    from training.charts import scaling_chart
+
+    out = Path(args.out)
+    result = summary(out)
+    (out / "scaling.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    if result["points"]:
+        paper = result["paper"]["B.A_full_data"]
+        scaling_chart(
+            out / "scaling.png",
+            "pooled probe success against demonstrations (fixed wording)",
+            [(p["demos"], p["pooled"], *p["ci95"]) for p in result["points"]],
+            {"paper B.A, 548K episodes": (paper["episodes"], paper["pooled"])},
+        )
+    print(json.dumps(result))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    go = commands.add_parser("run", help="generate, train each point, probe, plot (resumable)")
+    go.add_argument("--demos", type=int, nargs="+", required=True, help="demonstrations per point")
+    go.add_argument("--steps", type=int, required=True, help="training steps of every point")
+    go.add_argument("--out", required=True)
+    go.add_argument("--config", default=str(ROOT / "configs/train/bundled_small_ba.yaml"))
+    go.add_argument("--seed", type=int, default=51, help="the demonstrations' generate seed")
+    go.add_argument("--probe-seeds", type=int, nargs="+", default=[1, 2])
+    go.add_argument("--episodes", type=int, default=20, help="probe episodes per task and seed")
+    again = commands.add_parser("plot", help="scaling.json and scaling.png from a run's directory")
+    again.add_argument("out")
+    args = parser.parse_args(argv)
+    (run if args.command == "run" else plot)(args)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
