@@ -87,6 +87,7 @@ class LiveSession:
         self._task_text = ""
         self._task_state, self._task_reason, self._task_success = "", "", None
         self._prompt, self._modifier = "", ""
+        self._room_seed = ""
         self._setter_said_step: int | None = None
         """The step of the agent setter's last spoken line this episode (None before its first)."""
         self._solver_spoke = False
@@ -183,6 +184,11 @@ class LiveSession:
         detail = self._start_episode(None, "", "")
         return {**ended, **{f"next_{k}": v for k, v in detail.items()}}
 
+    def episode_detail(self) -> dict[str, str]:
+        """Returns the open episode's room seed, prompt and modifier, for the OpenSession and JoinSession
+        replies: a client subscribes to the session only after its first EpisodeStart was published."""
+        return {"room_seed": self._room_seed, "prompt": self._prompt, "modifier": self._modifier}
+
     def draw_prompt(self) -> dict[str, str]:
         """Draws a prompt (and modifier) for the human setter; it is shown in the viewer and recorded."""
         with self._seeds_lock:
@@ -242,6 +248,7 @@ class LiveSession:
             self.recorder.start_episode(start)
             self._recording = True
         self._publish(protocol.KEY_EPISODE_START, protocol.encode(start))
+        self._room_seed = str(start.room_seed)
         log.info("session %s: episode %d in room seed %s", self.session_id, self.episode_id, start.room_seed)
         return {"episode_id": str(self.episode_id), "room_seed": str(start.room_seed), "prompt": prompt}
 

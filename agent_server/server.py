@@ -287,6 +287,7 @@ class AgentServer:
                     "episode_limit_s": str(self.config.episode_limit_s),
                     "session_key": session.access.key,
                     "invite": session.access.invite,
+                    **session.episode_detail(),
                 },
             )
             self._reply(query, reply)
@@ -356,6 +357,7 @@ class AgentServer:
                 "human_roles": roles,
                 "session_key": session.access.key,
                 "episode_limit_s": str(self.config.episode_limit_s),
+                **session.episode_detail(),
             }
         if isinstance(m, live.CloseSession):
             threading.Thread(target=self._close_session, args=(session.session_id,), daemon=True).start()

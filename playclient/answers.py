@@ -51,10 +51,15 @@ def say_line(reply_detail: dict[str, str], hearer: str, note: str = "") -> str:
 
 def episode_start_line(start: protocol.EpisodeStart, limit_s: float) -> str:
     """Returns the line that announces an episode: its room, the prompt played, its time limit."""
-    line = f"[episode {start.episode_id} in room {start.room_seed}"
+    return start_line(start.episode_id, start.room_seed, start.prompt, start.modifier, limit_s)
+
+
+def start_line(episode_id: int, room_seed: object, prompt: str, modifier: str, limit_s: float) -> str:
+    """Returns `episode_start_line` from its parts (the first episode's come in the connect reply)."""
+    line = f"[episode {episode_id} in room {room_seed}"
     if limit_s > 0:
         line += f", {limit_s:.0f} s"
-    prompt = " / ".join(p for p in (start.prompt, start.modifier) if p)
+    prompt = " / ".join(p for p in (prompt, modifier) if p)
     return line + (f"; prompt: {prompt}]" if prompt else "]")
 
 

@@ -118,6 +118,9 @@ def _play(args: argparse.Namespace) -> int:
         print(
             f"session {session.session_id}: you are the {session.role}. Type an instruction, /help for commands."
         )
+        first = commands.connect_line()
+        if first:
+            print(first, flush=True)
         cpu0, wall0 = time.process_time(), time.monotonic()
         if script is not None:
             _run_script(commands, script)

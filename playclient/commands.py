@@ -77,6 +77,20 @@ class Commands:
         elif kind == "gone":
             self.out(f"[{message}]")
 
+    def connect_line(self) -> str | None:
+        """Returns the start line of the episode open at connect, as later episodes get theirs (None when
+        the server's reply did not say its room)."""
+        joined = self.session.joined_episode
+        if "room_seed" not in joined:
+            return None
+        return answers.start_line(
+            self.session.episode_id,
+            joined["room_seed"],
+            joined.get("prompt", ""),
+            joined.get("modifier", ""),
+            self.session.episode_limit_s,
+        )
+
     def time_left_s(self) -> float | None:
         """Returns the seconds before the episode times out (the server's clock stops while paused)."""
         limit = self.session.episode_limit_s

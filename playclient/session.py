@@ -77,6 +77,9 @@ class Session:
         self.episode_limit_s = float(reply.detail.get("episode_limit_s", 0.0))
         """Seconds before an unended episode times out (0: the server did not say)."""
         self._session_key = reply.detail.get("session_key", "")
+        self.joined_episode = {k: reply.detail[k] for k in ("room_seed", "prompt", "modifier") if k in reply.detail}
+        """The episode open when this client connected ("room_seed", "prompt", "modifier"), from the server's
+        reply: its EpisodeStart went out before this client subscribed. Empty if the server did not say."""
         self.latest: live.LiveStep | None = None
         self.frames_received = 0
         self.steps_missed = 0

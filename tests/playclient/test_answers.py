@@ -1,13 +1,17 @@
 """The terminal's answers in words (issue 27, items 2 and 5), without a server: what a typed line says and
-what was left out of it, the say line, episode lines, repeats folded, and `/teleop` taking its help's keys."""
+what was left out of it, the say line, episode lines (the first one's at connect), repeats folded, and
+`/teleop` taking its help's keys."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
-from playclient.answers import RepeatFolder, episode_end_line, say_line, typed_text
+from playclient.answers import RepeatFolder, episode_end_line, episode_start_line, say_line, typed_text
 from playclient.commands import Commands
 from recordings import live, protocol
+from recordings.synthetic import synthetic_episode
 
 
 def test_emoji_and_punctuation_are_left_out_of_what_is_said_and_the_player_is_told():
@@ -57,6 +61,7 @@ class _Session:
 
     def __init__(self) -> None:
         self.listeners, self.latencies_ms, self.teleops = [], [], []
+        self.joined_episode: dict[str, str] = {}
 
     def teleop(self, **request):
         self.teleops.append(request)
@@ -84,3 +89,16 @@ def test_the_status_line_shows_the_instruction_and_the_time_left():
         listener("Utterance", utterance)
     status = commands.status()
     assert "instruction: lift the red duck" in status and "120 s left" in status, status
+
+
+def test_the_first_episode_is_announced_at_connect_as_later_ones_are():
+    # Its EpisodeStart went out before the client subscribed: the connect reply says its room and prompt.
+    session = _Session()
+    commands = Commands(session, out=lambda line: None)
+    assert commands.connect_line() is None  # a server that does not say
+    start, _, _ = synthetic_episode("s-001", 0, 1, seed=0)
+    start = replace(start, room_seed=7, prompt="Ask the other player to lift something.", modifier="yellow duck")
+    session.joined_episode = {"room_seed": "7", "prompt": start.prompt, "modifier": start.modifier}
+    line = commands.connect_line()
+    assert line == episode_start_line(start, 120.0)
+    assert line == "[episode 0 in room 7, 120 s; prompt: Ask the other player to lift something. / yellow duck]"
