@@ -64,9 +64,10 @@ def test_a_given_prompt_is_what_the_setter_plays(checkpoint):
     assert (trained.prompt == language.encode(text, trained.config.text_tokens)).all()
     scripted = make_player("scripted", "setter", np.random.default_rng(0), SimConfig(), prompt=text)
     assert scripted.prompt_text == text
-    # Free text a scripted setter cannot read: it draws a prompt of its own, and that is what is recorded.
-    other = make_player("scripted", "setter", np.random.default_rng(0), SimConfig(), prompt="dance!")
-    assert cue_from_text(other.prompt_text) is not None
+    # Free text no agent setter can play is refused by name, never swapped for a prompt of its own.
+    with pytest.raises(ValueError, match=r"NewEpisode.prompt: 'dance!' is not a prompt an agent setter"):
+        make_player("scripted", "setter", np.random.default_rng(0), SimConfig(), prompt="dance!")
+    assert cue_from_text("count") is not None
 
 
 def test_scripted_and_random_setters_still_play(checkpoint):
