@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -106,17 +105,10 @@ def run(args: argparse.Namespace) -> None:
     plot(argparse.Namespace(out=str(out)))
 
 
-def _wilson(wins: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    if n == 0:
-        return 0.0, 1.0
-    p = wins / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def summary(out: Path) -> dict:
     """Returns the curve's points from what OUT holds (points without probes are left out)."""
+    from training.probe_eval import wilson_interval
+
     points = []
     for point in sorted(out.glob("n[0-9]*")):
         probes = sorted(point.glob("probes_s*.json"))
@@ -135,7 +127,7 @@ def summary(out: Path) -> dict:
         train = json.loads((point / "run" / "train_config.json").read_text(encoding="utf-8"))
         last = (point / "run" / "checkpoints" / "last").read_text().strip()
         steps = int(last.split("_")[-1])
-        low, high = _wilson(wins, episodes)
+        low, high = wilson_interval(wins, episodes)
         points.append(
             {
                 "demos": int(point.name[1:]),
