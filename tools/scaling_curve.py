@@ -124,7 +124,7 @@ def summary(out: Path) -> dict:
                     tasks[kind][0] += won
                     tasks[kind][1] += result[kind]["episodes"]
                     wins, episodes = wins + won, episodes + result[kind]["episodes"]
-        train = json.loads((point / "run" / "train_config.json").read_text(encoding="utf-8"))
+        train = json.loads((point / "run" / "train_config.json").read_text(encoding="utf-8"))["train"]
         last = (point / "run" / "checkpoints" / "last").read_text().strip()
         steps = int(last.split("_")[-1])
         low, high = wilson_interval(wins, episodes)

@@ -26,7 +26,9 @@ def _point(out: Path, demos: int, wins: dict[int, list[int]], step: int = 40) ->
     run = out / f"n{demos:06d}" / "run"
     (run / "checkpoints").mkdir(parents=True)
     (run / "checkpoints" / "last").write_text(f"step_{step:08d}")
-    (run / "train_config.json").write_text(json.dumps({"batch_size": 8, "unroll": 50}))
+    (run / "train_config.json").write_text(
+        json.dumps({"agent": {}, "train": {"batch_size": 8, "unroll": 50}})
+    )
     tool = _tool()
     for seed, counts in wins.items():
         probes = {k: {"success": w / 20, "episodes": 20} for k, w in zip(tool.KINDS, counts, strict=True)}
