@@ -147,21 +147,7 @@ class ScriptedSolver:
         if ins.is_question:
             yield from self._answer(ins)
             return
-        plans = {
-            "go": self._go,
-            "lift": self._lift,
-            "position": self._position,
-            "put_on": self._put_on,
-            "put_under": self._put_under,
-            "bring": self._bring,
-            "touch": self._touch,
-            "row": self._row,
-            "position_yourself": self._position_yourself,
-            "push": self._push,
-            "arrange": self._arrange,
-            "two_in_a_row": self._two_in_a_row,
-            "freestyle": self._freestyle,
-        }
+        plans = {**self._plans(), "two_in_a_row": self._two_in_a_row, "freestyle": self._freestyle}
         done = yield from plans[ins.kind](ins)
         if not done:  # nothing matched, or every try failed: look around, as a puzzled person would
             yield from skills.scan(body, 60, float(self.rng.choice([-0.5, 0.5])))
@@ -390,17 +376,17 @@ class ScriptedSolver:
 
     def _two_in_a_row(self, ins: Instruction):
         done = True
-        for (
-            step
-        ) in ins.steps:  # on to the second even when the first fell short of the plan: the judge decides
+        # On to the second even when the first fell short of the plan: the judge decides.
+        for step in ins.steps:
             if step.is_question:
                 yield from self._answer(step)
                 continue
             done = (yield from self._play_step(step)) and done
         return done
 
-    def _play_step(self, ins: Instruction):
-        plans = {
+    def _plans(self) -> dict:
+        """Returns the plan of each single-game kind (a step of two in a row is one of these)."""
+        return {
             "go": self._go,
             "lift": self._lift,
             "position": self._position,
@@ -413,7 +399,9 @@ class ScriptedSolver:
             "push": self._push,
             "arrange": self._arrange,
         }
-        return (yield from plans[ins.kind](ins))
+
+    def _play_step(self, ins: Instruction):
+        return (yield from self._plans()[ins.kind](ins))
 
     def _freestyle(self, ins: Instruction):
         """Plays with the X as a person might: picks it up, walks about with it, holds it up, puts it down."""
