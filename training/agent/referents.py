@@ -41,9 +41,14 @@ CLASSES = 1 + GRID[0] * GRID[1]
 def view_cell(x: float, y: float) -> int:
     """Returns the grid cell (0 .. rows*cols-1, raster order from the top left) of a frame point, x and y
     in [-1, 1] from left to right and bottom to top."""
+    return int(view_cells(np.array([x]), np.array([y]))[0])
+
+
+def view_cells(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Returns int64 cells of many frame points at once (`view_cell`'s rule)."""
     rows, cols = GRID
-    col = min(cols - 1, max(0, int((x + 1.0) / 2.0 * cols)))
-    row = min(rows - 1, max(0, int((1.0 - y) / 2.0 * rows)))
+    col = np.clip(((np.asarray(x) + 1.0) / 2.0 * cols).astype(np.int64), 0, cols - 1)
+    row = np.clip(((1.0 - np.asarray(y)) / 2.0 * rows).astype(np.int64), 0, rows - 1)
     return row * cols + col
 
 
@@ -125,12 +130,9 @@ def object_cells(episode: EpisodeReader, world) -> np.ndarray:
     if not len(spec.objects):
         return cells
     world.reset(spec)
-    rows, cols = GRID
     for t in range(table.num_rows):
         world.pose_kinematics(qpos[t])
         xy, _ = world.view_coordinates("solver")
         inside = (xy[:, 2] > 0) & (np.abs(xy[:, 0]) <= 1) & (np.abs(xy[:, 1]) <= 1)
-        col = np.clip(((xy[:, 0] + 1.0) / 2.0 * cols).astype(np.int64), 0, cols - 1)
-        row = np.clip(((1.0 - xy[:, 1]) / 2.0 * rows).astype(np.int64), 0, rows - 1)
-        cells[t] = np.where(inside, row * cols + col, -1)
+        cells[t] = np.where(inside, view_cells(xy[:, 0], xy[:, 1]), -1)
     return cells
