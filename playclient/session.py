@@ -77,7 +77,9 @@ class Session:
         self.episode_limit_s = float(reply.detail.get("episode_limit_s", 0.0))
         """Seconds before an unended episode times out (0: the server did not say)."""
         self._session_key = reply.detail.get("session_key", "")
-        self.joined_episode = {k: reply.detail[k] for k in ("room_seed", "prompt", "modifier") if k in reply.detail}
+        self.joined_episode = {
+            k: reply.detail[k] for k in ("room_seed", "prompt", "modifier") if k in reply.detail
+        }
         """The episode open when this client connected ("room_seed", "prompt", "modifier"), from the server's
         reply: its EpisodeStart went out before this client subscribed. Empty if the server did not say."""
         self.latest: live.LiveStep | None = None
@@ -238,16 +240,28 @@ class Session:
         return self.request(live.DrawPrompt(self.session_id))
 
     # ------------------------------------------------------------------------------- observing
-    def wait_for(self, predicate: Callable[[live.LiveStep], bool], timeout: float = 5.0) -> live.LiveStep:
+    @property
+    def received(self) -> int:
+        """Steps received so far: a mark for `wait_for(since=...)`, taken before an action."""
+        with self._cond:
+            return self._received
+
+    def wait_for(
+        self, predicate: Callable[[live.LiveStep], bool], timeout: float = 5.0, since: int | None = None
+    ) -> live.LiveStep:
         """Returns the first step (the latest, or one received from now on) for which `predicate` holds;
         TimeoutError if none comes in time, `ServerGone` as soon as the server or session disappears.
 
         Every step received while waiting is tested, not only the newest when the caller wakes: a step
         that holds for one step only (what the solver heard) is not missed when steps arrive in a burst.
+        With `since` (a `received` mark), every step received after the mark counts too, as far back as
+        the session keeps them (`RECENT_STEPS`), so a step that came between an action and this call is
+        not missed either.
         """
         deadline = time.monotonic() + timeout
         with self._cond:
-            step, checked = self.latest, self._received - 1  # the latest counts too
+            start = self._received - 1 if since is None else min(since, self._received - 1)
+            step, checked = self.latest, start  # the latest counts too
             while True:
                 if self.gone:
                     raise ServerGone(self.gone)

@@ -28,9 +28,10 @@ def test_a_said_line_is_answered_with_what_was_heard_and_whether_it_is_judged(se
         assert "judged by you" in absent["not_judged"] and "in this room" in absent["not_judged"], absent
         unread = s.say("lift the " + "q" * 60).detail  # too long to be a typo of any word
         assert f"<unk:{'q' * 60}>" in unread["heard"] and "judged by you" in unread["not_judged"], unread
+        mark = s.received  # the step that carries what was heard may come before the reply is read
         judged = s.say("go to the bed 😀👍").detail
         assert judged["text"] == "go to the bed" and judged["judging"] == "go near the bed", judged
-        heard = s.wait_for(lambda st: st.heard.get("solver") == "go to the bed", timeout=10)
+        heard = s.wait_for(lambda st: st.heard.get("solver") == "go to the bed", timeout=10, since=mark)
         assert heard.task_state == "pending", server_log(record_dir)
         again = s.say("lift the robot").detail
         assert again["judging"] == "still the first instruction: go near the bed", again
