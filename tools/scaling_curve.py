@@ -1,7 +1,8 @@
 """The scaling curve of a BC recipe: pooled probe success against the number of demonstrations (issue 25).
 
     python tools/scaling_curve.py run --demos 250 500 1000 --steps 3000 --out runs/scaling \
-        [--config configs/train/bundled_small_ba.yaml] [--seed 51] [--probe-seeds 1 2] [--episodes 20]
+        [--config configs/train/bundled_small_ba.yaml] [--seed 51] [--precision auto] [--probe-seeds 1 2] \
+        [--episodes 20]
     python tools/scaling_curve.py plot runs/scaling
 
 `run` generates the largest set once (`playroom generate --seed SEED`, the six probe games, every core;
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> None:
         + ["--workers", workers, "--seed", str(args.seed), "--prompts", *PROMPTS]
     )
     env = {**os.environ, "OMP_NUM_THREADS": workers}
-    for n in sorted(args.demos):
+    for n in dict.fromkeys(args.demos):  # in the order given: `--demos 1000 250 500` trains 1000 first
         point = _point_dir(out, n)
         run_dir = point / "run"
         point.mkdir(parents=True, exist_ok=True)
@@ -85,6 +86,8 @@ def run(args: argparse.Namespace) -> None:
                     "steps": args.steps,
                     "unroll_cache": True,
                 }
+                if args.precision is not None:
+                    overlay["precision"] = args.precision
                 config = point / "config.yaml"
                 config.write_text(yaml.safe_dump(overlay, sort_keys=False), encoding="utf-8")
                 _run([_bin("playroom"), "train", str(config)], env=env)
@@ -176,6 +179,11 @@ def main(argv: list[str] | None = None) -> int:
     go.add_argument("--out", required=True)
     go.add_argument("--config", default=str(ROOT / "configs/train/bundled_small_ba.yaml"))
     go.add_argument("--seed", type=int, default=51, help="the demonstrations' generate seed")
+    go.add_argument(
+        "--precision",
+        choices=("auto", "fp32", "bf16"),
+        help="TrainConfig.precision of every point (default: the recipe's)",
+    )
     go.add_argument("--probe-seeds", type=int, nargs="+", default=[1, 2])
     go.add_argument("--episodes", type=int, default=20, help="probe episodes per task and seed")
     again = commands.add_parser("plot", help="scaling.json and scaling.png from a run's directory")

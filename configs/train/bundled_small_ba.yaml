@@ -21,6 +21,9 @@ lr: 3.0e-4
 beta1: 0.0
 beta2: 0.999
 seed: 0
+# Pinned: the bundled checkpoint trained in float32; `precision: auto` (bf16 autocast on an AMX CPU or a
+# bf16 GPU) trains `small` B·A ~1.6x faster (`playroom bench train --json`, bf16_speedup).
+precision: fp32
 checkpoint_every: 250
 keep_checkpoints: 8
 keep_every: 1000

@@ -253,3 +253,23 @@ def test_the_device_is_checked_and_auto_picks_what_is_there(session, tmp_path):
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match="no CUDA"):
             resolve_device("cuda")
+
+
+def test_precision_is_checked_recorded_and_bf16_computes_the_same_losses(session, tmp_path):
+    from training.agent.trainer import native_bf16, resolve_precision
+
+    with pytest.raises(ValueError, match="TrainConfig.precision.*allowed: auto, fp32, bf16"):
+        _config(session, tmp_path, precision="fp16")
+    cpu = torch.device("cpu")
+    assert resolve_precision("fp32", cpu) is None and resolve_precision("bf16", cpu) is torch.bfloat16
+    assert resolve_precision("auto", cpu) is (torch.bfloat16 if native_bf16(cpu) else None)
+    lines = {}
+    for name in ("fp32", "bf16"):
+        run = tmp_path / name
+        lines[name] = train(_config(session, run, precision=name, steps=2))
+        trainer = json.loads((run / "checkpoints" / "step_00000002" / "trainer.json").read_text())
+        assert trainer["precision"] == name
+    # Step 1 scores the same weights on the same batch: bf16 rounds, it does not change the loss.
+    first32, first16 = lines["fp32"][0], lines["bf16"][0]
+    for key in ("total", "bc/motor", "bc/language", "lm", "ov"):
+        assert first16[key] == pytest.approx(first32[key], rel=0.02), key

@@ -17,6 +17,7 @@ from training.agent.configuration import PRESETS, AgentConfig, make_config
 from training.agent.inputs import AgentActions, AgentInputs
 from training.agent.losses import Batch, ObjectInView, compute_losses
 from training.agent.modeling import Agent, parameter_count
+from training.agent.trainer import native_bf16
 
 
 def random_batch(config: AgentConfig, batch: int, length: int, generator: torch.Generator) -> Batch:
@@ -61,19 +62,28 @@ def random_batch(config: AgentConfig, batch: int, length: int, generator: torch.
     return Batch(inputs=inputs, actions=actions, valid=torch.ones(b, t, dtype=torch.bool), ov=ov)
 
 
-def bc_frames_per_s(config: AgentConfig, batch: int, length: int, steps: int, seed: int = 0) -> float:
+def bc_frames_per_s(
+    config: AgentConfig, batch: int, length: int, steps: int, seed: int = 0, bf16: bool = False
+) -> float:
     """Returns frames per second of forward + backward of the config's loss, from the median step time
-    (after one warm-up step; the median resists other work on a shared machine)."""
+    (after one warm-up step; the median resists other work on a shared machine). `bf16`: the forward and
+    losses under CPU autocast to bfloat16, as the trainer's `precision: bf16`."""
     torch.manual_seed(seed)
     agent = Agent(config)
     data = random_batch(config, batch, length, torch.Generator().manual_seed(seed))
     state = agent.initial_state(batch)
-    compute_losses(agent, data, state).total.backward()  # warm-up
+
+    def step() -> None:
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            total = compute_losses(agent, data, state).total
+        total.backward()
+
+    step()  # warm-up
     times = []
     for _ in range(steps):
         agent.zero_grad(set_to_none=True)
         start = time.perf_counter()
-        compute_losses(agent, data, state).total.backward()
+        step()
         times.append(time.perf_counter() - start)
     return batch * length / statistics.median(times)
 
@@ -104,6 +114,9 @@ def run(quick: bool = False, threads: int | None = None) -> dict:
 
     `bc_frames_per_s` is the BC loss alone (variant B); `ba_frames_per_s` adds LM (a second MMT pass over
     decoy texts) and OV (variant B·A). `paper` is timed on a small batch for a few steps only.
+    `ba_bf16_frames_per_s` is B·A under bfloat16 autocast (the trainer's `precision: bf16`) for tiny and
+    small, and `native_bf16` says whether this CPU multiplies bfloat16 natively (AMX: what `precision:
+    auto` picks bf16 for); the ratio to `ba_frames_per_s` is measured in the same run.
     """
     threads = threads or os.cpu_count() or 1
     previous = torch.get_num_threads()
@@ -123,6 +136,15 @@ def run(quick: bool = False, threads: int | None = None) -> dict:
             for key, variant in (("bc_frames_per_s", "B"), ("ba_frames_per_s", "B.A")):
                 config = make_config(name, variant)
                 result[key][name] = round(bc_frames_per_s(config, b, t, steps), 1)
+        result["native_bf16"] = native_bf16(torch.device("cpu"))
+        result["ba_bf16_frames_per_s"] = {
+            name: round(bc_frames_per_s(make_config(name, "B.A"), *plan[name][:2], plan[name][2], bf16=True), 1)
+            for name in ("tiny", "small")
+        }
+        result["bf16_speedup"] = {
+            name: round(result["ba_bf16_frames_per_s"][name] / result["ba_frames_per_s"][name], 2)
+            for name in ("tiny", "small")
+        }
         result["inference_ms_per_step"] = {
             name: round(inference_ms_per_step(PRESETS[name], 10 if quick else 50), 2)
             for name in ("tiny", "small")

@@ -83,6 +83,12 @@ class TrainConfig(RunConfig):
     """Where the learner runs: "auto" (CUDA when present, else the CPU), "cpu", "cuda" or "cuda:N". Data,
     checkpoints and the stored memory stay on the CPU. Resumes are bit-identical on the CPU; CUDA kernels
     need not be."""
+    precision: str = "auto"
+    """The learner's arithmetic: "fp32"; "bf16" (the forward pass and losses under `torch.autocast` to
+    bfloat16; weights, gradients and Adam stay float32); or "auto": bf16 where the hardware multiplies
+    bfloat16 natively (a CUDA device that supports it, or a CPU with AMX tiles), else fp32. Ours, for speed
+    (`playroom bench train` times both); the paper does not say what precision it trained in. Runs measured
+    before this field existed trained in fp32 and their configs pin it."""
     carry_memory: bool = False
     """Start each unroll from the memory its predecessor in the same episode ended with when it was last
     trained (the "stored state" of R2D2, Kapturowski et al. 2019), instead of zeros (the paper's BC says
@@ -106,6 +112,10 @@ class TrainConfig(RunConfig):
                 raise ValueError(f"TrainConfig.{name}: {value!r}; need an integer >= 0 (0 turns it off)")
         if not (self.device in ("auto", "cpu", "cuda") or self.device.startswith("cuda:")):
             raise ValueError(f"TrainConfig.device: {self.device!r}; allowed: auto, cpu, cuda, cuda:N")
+        if self.precision not in PRECISIONS:
+            raise ValueError(
+                f"TrainConfig.precision: {self.precision!r}; allowed: {', '.join(PRECISIONS)}"
+            )
         if self.eval_workers < 1:
             raise ValueError(f"TrainConfig.eval_workers: {self.eval_workers!r}; need >= 1")
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
@@ -158,6 +168,7 @@ def save_checkpoint(
     keep_every: int = 0,
     train_seconds: float = 0.0,
     memory: AgentState | None = None,
+    precision: str = "fp32",
 ) -> Path:
     """Writes a checkpoint atomically, points `last` at it and deletes the oldest beyond `keep`, except
     milestones (steps that are multiples of `keep_every`, when it is not 0). `train_seconds`: the seconds
@@ -178,6 +189,7 @@ def save_checkpoint(
         "epoch": cursor[0],
         "position": cursor[1],
         "train_seconds": round(train_seconds, 3),
+        "precision": precision,
         "param_groups": groups,
     }
     (tmp / "trainer.json").write_text(json.dumps(trainer, indent=1), encoding="utf-8")
@@ -224,6 +236,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
 
     device = resolve_device(config.device)
     agent.to(device)
+    low_precision = resolve_precision(config.precision, device)
     optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=(config.beta1, config.beta2))
     if trainer is not None:
         tensors = load_file(str(checkpoint / "optimizer.safetensors"))
@@ -287,7 +300,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             state = AgentState(memory.h[indices].to(device), memory.c[indices].to(device))
         else:
             state = agent.initial_state(config.batch_size)
-        losses = compute_losses(agent, batch, state)
+        with torch.autocast(device.type, dtype=torch.bfloat16, enabled=low_precision is not None):
+            losses = compute_losses(agent, batch, state)
         if config.carry_memory:  # unroll i + 1 continues unroll i (or starts an episode: `first` resets it)
             following = torch.tensor(indices) + 1
             keep = following < len(dataset)
@@ -309,6 +323,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             checkpoint = save_checkpoint(
                 run, step, agent, optimizer, (epoch, position), config.keep_checkpoints,
                 config.keep_every, time.perf_counter() - start, memory if config.carry_memory else None,
+                "fp32" if low_precision is None else "bf16",
             )  # fmt: skip
             if evaluate:
                 line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
@@ -330,6 +345,26 @@ def resolve_device(name: str) -> torch.device:
     if name.startswith("cuda") and not torch.cuda.is_available():
         raise ValueError(f"TrainConfig.device: {name!r}, but this torch sees no CUDA device; use auto or cpu")
     return torch.device(name)
+
+
+PRECISIONS = ("auto", "fp32", "bf16")
+"""`TrainConfig.precision`'s values."""
+
+
+def native_bf16(device: torch.device) -> bool:
+    """True when `device` multiplies bfloat16 natively: a CUDA device with bf16 support, or a CPU with AMX
+    tiles (on a CPU without them, oneDNN emulates bf16 and autocast is slower than float32)."""
+    if device.type == "cuda":
+        return torch.cuda.is_bf16_supported()
+    is_amx = getattr(torch.cpu, "_is_amx_tile_supported", None)
+    return device.type == "cpu" and is_amx is not None and bool(is_amx())
+
+
+def resolve_precision(name: str, device: torch.device) -> torch.dtype | None:
+    """Returns the autocast dtype of a `TrainConfig.precision` value on `device` (None: float32)."""
+    if name == "fp32" or (name == "auto" and not native_bf16(device)):
+        return None
+    return torch.bfloat16
 
 
 def _stored_memory(agent: Agent, unrolls: int, checkpoint: Path | None) -> AgentState:
