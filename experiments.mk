@@ -109,11 +109,15 @@ one-change-arms: $(STAMP) ## bundled weights + new data alone / + referent loss 
 		--pair runs/bundled_small_ba_d/probes_s2.json runs/$$arm/probes_s2.json || exit 1; done
 
 # The scaling curve of the bundled recipe (tools/scaling_curve.py): `bundled_small_ba.yaml` trained from its
-# own initialisation on the first 250, 500 and 1,000 of one seeded set of demonstrations (seed 51), the same
-# steps for every point, probed on seeds 1 and 2; runs/scaling/scaling.json and scaling.png, with the paper's
-# full-data B·A beside it. Resumable point by point. ~1 h a point on 2 CPU cores at 3,000 steps; on a GPU the
-# same command, faster (training takes CUDA when torch sees one).
-SCALING_DEMOS ?= 250 500 1000
+# own initialisation on the first 1,000, 250 and 500 (in that order) of one seeded set of demonstrations
+# (seed 41: the set `make one-change-arms` generates as runs/demos_d; link runs/scaling/demos to it to skip
+# generating), the same steps for every point, in bf16 where the CPU has AMX (`--precision auto`; the bundled
+# recipe pins fp32), probed on seeds 1 and 2; runs/scaling/scaling.json and scaling.png, with the paper's
+# full-data B·A beside it. Resumable point by point. ~45 min of training a point at 3,000 steps on 2 AMX CPU
+# cores, plus ~20 min of probes; on a GPU the same command, faster (training takes CUDA when torch sees one).
+SCALING_DEMOS ?= 1000 250 500
 SCALING_STEPS ?= 3000
+SCALING_SEED ?= 41
 scaling-curve: $(STAMP) ## the bundled recipe on 3 data sizes at equal steps, probed: runs/scaling/scaling.png
-	$(BIN)/python tools/scaling_curve.py run --demos $(SCALING_DEMOS) --steps $(SCALING_STEPS) --out runs/scaling
+	$(BIN)/python tools/scaling_curve.py run --demos $(SCALING_DEMOS) --steps $(SCALING_STEPS) --out runs/scaling \
+		--seed $(SCALING_SEED) --precision auto
