@@ -12,6 +12,10 @@ from dataclasses import dataclass, field
 from training.agent.configuration import AgentConfig, make_config
 
 
+PRECISIONS = ("auto", "fp32", "bf16")
+"""`RunConfig.precision`'s values."""
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """What every training run is configured with."""
@@ -52,6 +56,13 @@ class RunConfig:
     `keep_every` milestones."""
     log_every: int = 10
     """Learner steps between metrics lines."""
+    precision: str = "auto"
+    """The learners' arithmetic: "fp32"; "bf16" (forward passes and losses under `torch.autocast` to
+    bfloat16; weights, gradients and Adam stay float32; a GAIL run's V-trace targets stay float32); or
+    "auto": bf16 where the hardware multiplies bfloat16 natively (a CUDA device that supports it, or a CPU
+    with AMX tiles), else fp32. Ours, for speed (`playroom bench train` times both); the paper does not say
+    what precision it trained in. Runs measured before this field existed trained in fp32 and their configs
+    pin it."""
     time_budget_s: float = 0.0
     """Each learner stops after the first step that ends this many seconds of its training (0: run all
     `steps`), with a final checkpoint: runs compared at equal wall-clock (a GAIL run's actor start-up not
@@ -75,6 +86,8 @@ class RunConfig:
             value = getattr(self, field_name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name}.{field_name}: {value!r}; need a positive integer")
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"{name}.precision: {self.precision!r}; allowed: {', '.join(PRECISIONS)}")
         if not self.time_budget_s >= 0:
             raise ValueError(f"{name}.time_budget_s: {self.time_budget_s!r}; need seconds >= 0 (0: none)")
 

@@ -24,3 +24,5 @@ probe_every: 0
 checkpoint_every: 50
 keep_checkpoints: 2
 log_every: 5
+# Pinned: measured in float32, before `precision` existed.
+precision: fp32

@@ -504,3 +504,25 @@ def test_agent_checkpoints_record_the_action_repeat_so_probes_play_them_at_it(ep
         assert read_action_repeat(directory) == repeat
         solver = make_solver(str(directory), np.random.default_rng(0))
         assert isinstance(solver, RepeatingPlayer) == (repeat == 2)
+
+
+def test_bf16_learners_compute_the_same_losses_on_the_same_weights(episodes, unrolls):
+    """bfloat16 autocast rounds the learners' forward passes; the V-trace terms and every loss stay close to
+    float32's on the same weights and batches."""
+    online, bc = stack_unrolls(unrolls[2][:2]), _bc_batch(episodes, 2)
+    terms = {}
+    for bf16 in (False, True):
+        torch.manual_seed(0)
+        agent = Agent(TINY).train()
+        optimizer = torch.optim.Adam(agent.parameters(), lr=1e-3, betas=(0.0, 0.999))
+        terms[bf16] = agent_learner_step(agent, optimizer, LearnerConfig(bf16=bf16), bc, online)
+    for key in ("bc/motor", "lm", "rl/baseline", "rl/entropy", "dagger/bc", "total"):
+        assert terms[True][key] == pytest.approx(terms[False][key], rel=0.03, abs=1e-3), key
+    rm = {}
+    for bf16 in (False, True):
+        torch.manual_seed(0)
+        model = Discriminator(DISCRIMINATOR_PRESETS["tiny"]).train()
+        optimizer = torch.optim.Adam(model.parameters(), lr=1e-3, betas=(0.9, 0.999))
+        demo = _demo_batch(episodes, 2, model.config.context_steps)
+        rm[bf16] = reward_learner_step(model, optimizer, demo, online, torch.Generator().manual_seed(0), bf16)
+    assert rm[True]["rm/total"] == pytest.approx(rm[False]["rm/total"], rel=0.03)

@@ -83,12 +83,6 @@ class TrainConfig(RunConfig):
     """Where the learner runs: "auto" (CUDA when present, else the CPU), "cpu", "cuda" or "cuda:N". Data,
     checkpoints and the stored memory stay on the CPU. Resumes are bit-identical on the CPU; CUDA kernels
     need not be."""
-    precision: str = "auto"
-    """The learner's arithmetic: "fp32"; "bf16" (the forward pass and losses under `torch.autocast` to
-    bfloat16; weights, gradients and Adam stay float32); or "auto": bf16 where the hardware multiplies
-    bfloat16 natively (a CUDA device that supports it, or a CPU with AMX tiles), else fp32. Ours, for speed
-    (`playroom bench train` times both); the paper does not say what precision it trained in. Runs measured
-    before this field existed trained in fp32 and their configs pin it."""
     carry_memory: bool = False
     """Start each unroll from the memory its predecessor in the same episode ended with when it was last
     trained (the "stored state" of R2D2, Kapturowski et al. 2019), instead of zeros (the paper's BC says
@@ -112,10 +106,6 @@ class TrainConfig(RunConfig):
                 raise ValueError(f"TrainConfig.{name}: {value!r}; need an integer >= 0 (0 turns it off)")
         if not (self.device in ("auto", "cpu", "cuda") or self.device.startswith("cuda:")):
             raise ValueError(f"TrainConfig.device: {self.device!r}; allowed: auto, cpu, cuda, cuda:N")
-        if self.precision not in PRECISIONS:
-            raise ValueError(
-                f"TrainConfig.precision: {self.precision!r}; allowed: {', '.join(PRECISIONS)}"
-            )
         if self.eval_workers < 1:
             raise ValueError(f"TrainConfig.eval_workers: {self.eval_workers!r}; need >= 1")
         if not (self.lr > 0 and 0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
@@ -347,10 +337,6 @@ def resolve_device(name: str) -> torch.device:
     return torch.device(name)
 
 
-PRECISIONS = ("auto", "fp32", "bf16")
-"""`TrainConfig.precision`'s values."""
-
-
 def native_bf16(device: torch.device) -> bool:
     """True when `device` multiplies bfloat16 natively: a CUDA device with bf16 support, or a CPU with AMX
     tiles (on a CPU without them, oneDNN emulates bf16 and autocast is slower than float32)."""
@@ -361,7 +347,7 @@ def native_bf16(device: torch.device) -> bool:
 
 
 def resolve_precision(name: str, device: torch.device) -> torch.dtype | None:
-    """Returns the autocast dtype of a `TrainConfig.precision` value on `device` (None: float32)."""
+    """Returns the autocast dtype of a `RunConfig.precision` value on `device` (None: float32)."""
     if name == "fp32" or (name == "auto" and not native_bf16(device)):
         return None
     return torch.bfloat16

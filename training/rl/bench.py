@@ -79,6 +79,11 @@ def _run(quick: bool, preset: str, learner_threads: int, envs: int) -> dict:
     generator = torch.Generator().manual_seed(0)
     demo = DemoBatch(bc, online.context)  # the demonstrations' context costs what the agent's does
     rm = _median_time(lambda: reward_learner_step(model, rm_optimizer, demo, online, generator), repeats)
+    bf16 = LearnerConfig(bf16=True)
+    learner_bf16 = _median_time(lambda: agent_learner_step(agent, optimizer, bf16, bc, online), repeats)
+    rm_bf16 = _median_time(
+        lambda: reward_learner_step(model, rm_optimizer, demo, online, generator, bf16=True), repeats
+    )
     return {
         "interactive_preset": preset,
         "actor_env_steps_per_s": T / statistics.median(times),
@@ -86,6 +91,8 @@ def _run(quick: bool, preset: str, learner_threads: int, envs: int) -> dict:
         "interactive_actor_envs_batched": envs,
         "learner_samples_per_s": 2 * B * T / learner,
         "reward_learner_samples_per_s": 2 * B * T / rm,
+        "learner_samples_per_s_bf16": 2 * B * T / learner_bf16,
+        "reward_learner_samples_per_s_bf16": 2 * B * T / rm_bf16,
         "interactive_unroll": T,
         "interactive_batch": f"2x{B}",
         "interactive_actor_threads": 1,

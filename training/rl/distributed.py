@@ -349,6 +349,7 @@ class AgentLearner(_Learner):
             gamma=config.gamma,
             entropy_cost=config.entropy_cost,
             vtrace_ratios=config.vtrace_ratios,
+            bf16=_bf16(config),
         )
 
         def learn_step() -> dict:
@@ -357,6 +358,15 @@ class AgentLearner(_Learner):
             return agent_learner_step(self.module, self.optimizer, learner, bc, online)
 
         return self._train(server, learn_step, ("bc", "agent"))
+
+
+def _bf16(config: GailTrainConfig) -> bool:
+    """Whether a learner of this run computes in bfloat16 (`RunConfig.precision` on the CPU it runs on)."""
+    import torch
+
+    from training.agent.trainer import resolve_precision
+
+    return resolve_precision(config.precision, torch.device("cpu")) is not None
 
 
 class RewardLearner(_Learner):
@@ -382,11 +392,12 @@ class RewardLearner(_Learner):
         from training.rl.interactive import reward_learner_step, stack_unrolls
 
         config = self.config
+        bf16 = _bf16(config)
 
         def learn_step() -> dict:
             demo = queues["demo"].get()
             online = stack_unrolls([queues["reward"].get() for _ in range(config.batch_size)])
-            return reward_learner_step(self.module, self.optimizer, demo, online, self.generator)
+            return reward_learner_step(self.module, self.optimizer, demo, online, self.generator, bf16)
 
         return self._train(server, learn_step, ("demo", "reward"))
 

@@ -486,6 +486,10 @@ class LearnerConfig:
     over the shared reward and value (paper, appendix "Reinforcement Learning"); "joint": one ratio for the
     whole action, the product of the heads' (ours before issue 29; clipped whenever the product exceeds 1)."""
 
+    bf16: bool = False
+    """Forward passes and losses under bfloat16 autocast on the CPU (`RunConfig.precision` resolved); the
+    log-probabilities, values and entropies that V-trace reads are cast back to float32 first."""
+
     def __post_init__(self) -> None:
         if self.vtrace_ratios not in VTRACE_RATIOS:
             raise ValueError(f"LearnerConfig.vtrace_ratios: {self.vtrace_ratios!r}; allowed: {VTRACE_RATIOS}")
@@ -521,6 +525,19 @@ def agent_learner_step(
 ) -> dict[str, float]:
     """One agent update: BC (+ LM, OV) on demonstration unrolls, V-trace on online solver unrolls, and DAgger
     BC on the online unrolls' expert labels when present. Returns every term."""
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=config.bf16):
+        total, terms = _agent_losses(agent, config, bc, online)
+    optimizer.zero_grad(set_to_none=True)
+    if total.requires_grad:
+        total.backward()
+        optimizer.step()
+    return {k: float(v.detach()) if torch.is_tensor(v) else float(v) for k, v in terms.items()}
+
+
+def _agent_losses(
+    agent: Agent, config: LearnerConfig, bc: Batch | None, online: OnlineBatch | None
+) -> tuple[torch.Tensor, dict]:
+    """`agent_learner_step`'s total loss and its terms."""
     total, terms = torch.zeros(()), {}
     if config.bc and bc is not None:
         losses = compute_losses(agent, bc, agent.initial_state(bc.valid.shape[0]))
@@ -530,14 +547,14 @@ def agent_learner_step(
     if config.rl and online is not None:
         output = agent(online.inputs, online.state)
         heads = agent.policy(output, online.inputs, _pad_actions(online.actions))
-        joint = action_log_prob(heads)[:, :T].T  # [T, B]
+        joint = action_log_prob(heads)[:, :T].T.float()  # [T, B]
         if config.vtrace_ratios == "per_head":
             if online.behaviour_log_prob_heads is None:
                 raise ValueError(
                     "LearnerConfig.vtrace_ratios: 'per_head' needs unrolls with behaviour_log_prob_heads "
                     "(recorded by OnlineActor); use 'joint' for unrolls without them"
                 )
-            target = head_log_probs(heads)[:, :T].transpose(0, 1)  # [T, B, heads]
+            target = head_log_probs(heads)[:, :T].transpose(0, 1).float()  # [T, B, heads]
             behaviour = online.behaviour_log_prob_heads.transpose(0, 1)
         else:
             target, behaviour = joint, online.behaviour_log_prob.T
@@ -545,9 +562,9 @@ def agent_learner_step(
         rl = actor_critic_losses(
             target_log_prob=target,
             behaviour_log_prob=behaviour,
-            entropy=action_entropy(heads)[:, :T].T,
-            values=heads.value[:, :T].T,
-            bootstrap_value=heads.value[:, T],
+            entropy=action_entropy(heads)[:, :T].T.float(),
+            values=heads.value[:, :T].T.float(),
+            bootstrap_value=heads.value[:, T].float(),
             rewards=online.reward.T,
             discounts=discounts_from_first(first[:T], first[T], config.gamma),
             valid=torch.ones_like(joint, dtype=torch.bool),
@@ -577,11 +594,7 @@ def agent_learner_step(
         total = total + dagger
         terms["dagger/bc"] = dagger
     terms["total"] = total
-    optimizer.zero_grad(set_to_none=True)
-    if total.requires_grad:
-        total.backward()
-        optimizer.step()
-    return {k: float(v.detach()) if torch.is_tensor(v) else float(v) for k, v in terms.items()}
+    return total, terms
 
 
 def reward_learner_step(
@@ -590,8 +603,10 @@ def reward_learner_step(
     demo: Batch | DemoBatch,
     online: OnlineBatch,
     generator: torch.Generator,
+    bf16: bool = False,
 ) -> dict[str, float]:
-    """One reward-model update: LM on the demonstration batch, GAIL on it (positives) and the agent's batch.
+    """One reward-model update: LM on the demonstration batch, GAIL on it (positives) and the agent's batch
+    (`bf16`: under bfloat16 autocast on the CPU).
 
     With `DiscriminatorConfig.carry_history` both sides' buffers reach back into the steps before their
     unrolls (a `DemoBatch`'s context and the online unrolls'); a side without a context is cut there."""
@@ -604,16 +619,17 @@ def reward_learner_step(
             "back alike, or the discriminator could tell them apart by their history's length"
         )
     T = online.reward.shape[1]
-    losses = discriminator_losses(
-        model,
-        disc_inputs(demo.inputs),
-        demo.valid,
-        disc_inputs(online.inputs, T),
-        torch.ones_like(online.reward, dtype=torch.bool),
-        generator,
-        demo_context=demo_ctx,
-        agent_context=online.context,
-    )
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        losses = discriminator_losses(
+            model,
+            disc_inputs(demo.inputs),
+            demo.valid,
+            disc_inputs(online.inputs, T),
+            torch.ones_like(online.reward, dtype=torch.bool),
+            generator,
+            demo_context=demo_ctx,
+            agent_context=online.context,
+        )
     optimizer.zero_grad(set_to_none=True)
     losses.total.backward()
     optimizer.step()
