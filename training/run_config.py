@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 
 from training.agent.configuration import AgentConfig, make_config
 
-
 PRECISIONS = ("auto", "fp32", "bf16")
 """`RunConfig.precision`'s values."""
 

@@ -138,7 +138,9 @@ def run(quick: bool = False, threads: int | None = None) -> dict:
                 result[key][name] = round(bc_frames_per_s(config, b, t, steps), 1)
         result["native_bf16"] = native_bf16(torch.device("cpu"))
         result["ba_bf16_frames_per_s"] = {
-            name: round(bc_frames_per_s(make_config(name, "B.A"), *plan[name][:2], plan[name][2], bf16=True), 1)
+            name: round(
+                bc_frames_per_s(make_config(name, "B.A"), *plan[name][:2], plan[name][2], bf16=True), 1
+            )
             for name in ("tiny", "small")
         }
         result["bf16_speedup"] = {
