@@ -51,6 +51,17 @@ def answer_text(kind: str, value, rng: np.random.Generator) -> str:
     raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
 
 
+def answer_word(kind: str, value) -> str:
+    """Returns the one canonical word of an answer: a colour name, "yes"/"no" or a number word."""
+    if kind == "colour":
+        return value
+    if kind == "existence":
+        return "yes" if value else "no"
+    if kind == "count":
+        return NUMBER_WORDS[int(value)]
+    raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
+
+
 def parse_answer(kind: str, text: str) -> str | bool | int | None:
     """Returns the colour, bool or int a text answers (the first answer word wins), or None (never raises
     on any text; a bad kind is a ValueError). Digits count as numbers ("3" = "three")."""

@@ -25,6 +25,12 @@ def register_cli(sub, bench) -> None:
     gen.add_argument("--setter-policy", default=None, help="the agent setter (default: --policy)")
     gen.add_argument("--replay", default=None, help="solver-offline: sessions whose setters are replayed")
     gen.add_argument("--stop-at-verdict", action="store_true", help="end offline episodes at the verdict")
+    gen.add_argument(
+        "--answers",
+        default="phrase",
+        help="how the scripted solver words its answers: phrase ('it is red', 'there are three', or the "
+        "word) or word (the answer word alone; the same episodes otherwise)",
+    )
     gen.set_defaults(handler=_generate)
 
     ev = sub.add_parser("eval", help="evaluate agents")
@@ -146,6 +152,7 @@ def _generate(args: argparse.Namespace) -> int:
             setter_policy=args.setter_policy,
             replay=args.replay,
             stop_at_verdict=args.stop_at_verdict,
+            answer_form=args.answers,
         )
     except ValueError as exc:
         print(f"playroom generate: {exc}", file=sys.stderr)

@@ -67,6 +67,10 @@ class GenerateConfig:
     linger_s: float = 1.0
     """Demonstrations play on this long after the setter's verdict (beyond the paper, whose human episodes
     ran on): without it a clone never sees a step after its answer and repeats the answer in live play."""
+    answer_form: str = "phrase"
+    """How the scripted solver words colour, existence and count answers (`SolverConfig.answer_form`):
+    "phrase" ("it is red", "there are three", or the word alone) or "word" (only the answer word; the same
+    episodes otherwise)."""
 
     def __post_init__(self) -> None:
         from training.annotation import EPISODE_TYPES, OFFLINE_TYPES
@@ -85,6 +89,10 @@ class GenerateConfig:
             raise ValueError(f"GenerateConfig.episodes: {self.episodes}; need at least 1")
         if self.workers < 1:
             raise ValueError(f"GenerateConfig.workers: {self.workers}; need at least 1")
+        from sim.scripted.config import ANSWER_FORMS
+
+        if self.answer_form not in ANSWER_FORMS:
+            raise ValueError(f"--answers {self.answer_form!r}; allowed: {', '.join(ANSWER_FORMS)}")
         if not 0.0 <= self.linger_s <= self.max_seconds:
             raise ValueError(f"GenerateConfig.linger_s: {self.linger_s}; need seconds in [0, max_seconds]")
         if self.prompts is not None:
@@ -102,7 +110,12 @@ def run_options(config: GenerateConfig) -> dict:
         "seed": config.seed,
         "prompts": sorted(config.prompts) if config.prompts is not None else None,
         "type": config.episode_type,
+        "answers": config.answer_form,
     }
+
+
+_BEFORE_MANIFEST_KEY = {"answers": "phrase"}
+"""What a manifest written before an option was recorded means by its absence."""
 
 
 def check_resume(config: GenerateConfig) -> None:
@@ -118,7 +131,8 @@ def check_resume(config: GenerateConfig) -> None:
     if path.exists():
         try:
             manifest = json.loads(path.read_text(encoding="utf-8"))
-            recorded, where = {k: manifest[k] for k in want}, str(path)
+            recorded = {k: manifest[k] if k in manifest else _BEFORE_MANIFEST_KEY[k] for k in want}
+            where = str(path)
             if manifest.get("format") != RUN_FORMAT:
                 raise ValueError(f"format {manifest.get('format')!r}")
         except (OSError, ValueError, KeyError, TypeError) as exc:
@@ -182,15 +196,22 @@ def finished_episodes(session_dir: Path) -> set[int]:
 
 
 def play_language_game(
-    world, episode_id: int, seed: int, prompts, max_seconds: float, session=None, linger_s: float = 0.0
+    world,
+    episode_id: int,
+    seed: int,
+    prompts,
+    max_seconds: float,
+    session=None,
+    linger_s: float = 0.0,
+    answer_form: str = "phrase",
 ) -> dict:
     """Plays one scripted language game (recording it into `session` if given), going on `linger_s` after
-    the setter's verdict; returns a summary."""
+    the setter's verdict, the solver wording its answers in `answer_form`; returns a summary."""
     from recordings.capture import role_info, start_message
     from sim.prompts import judgeable, sample_prompt
     from sim.room_scene import scene_of_room
     from sim.sampling import sample_room
-    from sim.scripted import ScriptedSetter, ScriptedSolver
+    from sim.scripted import ScriptedSetter, ScriptedSolver, SolverConfig
     from sim.scripted.choosing import feasible
     from training.annotation import mark
     from training.rollout import run_episode
@@ -208,7 +229,8 @@ def play_language_game(
             f"episode {episode_id}: no room of {ROOM_DRAWS} draws holds a {choice.prompt!r} game"
         )
     observations = world.reset(room)
-    setter, solver = ScriptedSetter(setter_rng), ScriptedSolver(solver_rng)
+    setter = ScriptedSetter(setter_rng)
+    solver = ScriptedSolver(solver_rng, SolverConfig(answer_form=answer_form))
     setter.reset(choice.prompt, choice.modifier or None)
     solver.reset()
     episode = None
@@ -279,7 +301,14 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
             if config.episode_type == "human-demonstration":
                 out.append(
                     play_language_game(
-                        world, i, config.seed, config.prompts, config.max_seconds, session, config.linger_s
+                        world,
+                        i,
+                        config.seed,
+                        config.prompts,
+                        config.max_seconds,
+                        session,
+                        config.linger_s,
+                        config.answer_form,
                     )
                 )
                 continue

@@ -20,6 +20,10 @@ def _check_probability(owner: str, name: str, value: float) -> None:
         raise ValueError(f"{owner}.{name}: {value!r}; need a probability in [0, 1]")
 
 
+ANSWER_FORMS = ("phrase", "word")
+"""`SolverConfig.answer_form`'s values."""
+
+
 @dataclass(frozen=True)
 class SolverConfig:
     """Imperfections of the scripted solver; `perfect()` turns them all off."""
@@ -45,6 +49,12 @@ class SolverConfig:
     """View pitch during that turn: a little down, so objects on the floor nearby stay in the frame."""
     recognise_steps: int = 3
     """Existence: steps an X must have been in view before the solver answers "yes" mid-turn."""
+    answer_form: str = "phrase"
+    """How colour, existence and count answers are worded: "phrase" draws one of a few forms ("red", "it is
+    red", "its red"; "yes", "yes there is"; "three", "there are three"); "word" says only the answer word
+    ("red", "yes", "three") and draws the same random number, so the two forms play the same episode up to
+    the words. Ours (the paper's humans answered freely). A clone speaks one word a step and its utterance
+    ends at its first no-op, so a phrase's lead words alone ("it", "there") are answers of the wrong kind."""
     max_attempts: int = 4
     """Tries at a placement before giving up (a dropped object that rolled away is fetched again)."""
 
@@ -62,6 +72,10 @@ class SolverConfig:
         if not -75.0 <= self.survey_pitch_deg <= 75.0:
             raise ValueError(
                 f"SolverConfig.survey_pitch_deg: {self.survey_pitch_deg!r}; need degrees in [-75, 75]"
+            )
+        if self.answer_form not in ANSWER_FORMS:
+            raise ValueError(
+                f"SolverConfig.answer_form: {self.answer_form!r}; allowed: {', '.join(ANSWER_FORMS)}"
             )
         if self.recognise_steps < 1:
             raise ValueError(f"SolverConfig.recognise_steps: {self.recognise_steps!r}; need at least 1")

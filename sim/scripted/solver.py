@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from sim.actions import NOOP, AvatarAction
+from sim.answer_words import answer_word
 from sim.config import SimConfig
 from sim.instructions import Instruction, Ref
 from sim.relations import distance_to, entity, is_under, matches, rests_on, rests_on_object
@@ -467,7 +468,7 @@ class ScriptedSolver:
                     # again, so the answer is given with the thing in view.
                     yield from skills.navigate(body, Goal.point(*_xy(e), COLOUR_LOOK_M))
                     yield from self._look_until_seen(keys[0])
-                text = bindings.answer_text("colour", e.colour, self.rng)
+                text = self._answer_words("colour", e.colour)
             else:
                 yield from skills.scan(body, steps, 0.5)
                 text = "i can't see one"
@@ -479,8 +480,13 @@ class ScriptedSolver:
             value = bool(keys) if ins.kind == "existence" else len(keys)
             if ins.kind == "existence" and seen:
                 value = True
-            text = bindings.answer_text(ins.kind, value, self.rng)
+            text = self._answer_words(ins.kind, value)
         yield AvatarAction(say=text)
+
+    def _answer_words(self, kind: str, value) -> str:
+        """The answer in `SolverConfig.answer_form`; both forms draw the phrase, so both play alike."""
+        text = bindings.answer_text(kind, value, self.rng)
+        return answer_word(kind, value) if self.config.answer_form == "word" else text
 
     def _say_what_you_see(self):
         """Looks at the nearest thing in view (turning until something is), then names what it sees."""

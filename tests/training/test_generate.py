@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 
 import numpy as np
@@ -123,3 +124,49 @@ def test_recordings_check_accepts_a_run_of_several_sessions_and_finds_a_lost_epi
     capsys.readouterr()
     assert main(["recordings", "check", str(tmp_path)]) == 1
     assert "[1] are absent" in capsys.readouterr().err
+
+
+def test_word_answers_play_the_same_episodes_with_only_the_answer_word(tmp_path):
+    from sim.phrasing import parse_answer
+
+    prompts = ("question about colour", "count", "question about existence")
+    tables = {}
+    for form in ("phrase", "word"):
+        config = GenerateConfig(
+            out=str(tmp_path / form), episodes=6, seed=5, prompts=prompts, answer_form=form
+        )
+        generate(config, progress=False)
+        tables[form] = _tables(tmp_path / form)
+    phrased = 0
+    for i, word_table in tables["word"].items():
+        phrase_table = tables["phrase"][i]
+        for column in ("step", "qpos", "solver.move", "solver.look", "setter.say"):
+            assert word_table.column(column).to_pylist() == phrase_table.column(column).to_pylist(), column
+        pairs = [
+            (p, w)
+            for p, w in zip(
+                phrase_table["solver.say"].to_pylist(), word_table["solver.say"].to_pylist(), strict=True
+            )
+            if p or w
+        ]
+        assert pairs, f"episode {i}: the solver answered"
+        for p, w in pairs:
+            assert len(w.split()) == 1 or w.startswith("i "), (p, w)  # one word ("i can't see one" stays)
+            kind = next(k for k in ("colour", "existence", "count") if parse_answer(k, p) is not None)
+            assert parse_answer(kind, w) == parse_answer(kind, p), (p, w)
+            phrased += p != w
+    assert phrased, "some phrase answers had more words than the answer"
+    # A run of one form does not resume as the other; a manifest from before the option means phrase.
+    with pytest.raises(RunMismatch, match="--answers word: .* --answers phrase"):
+        generate(GenerateConfig(out=str(tmp_path / "phrase"), episodes=6, seed=5, prompts=prompts,
+                                answer_form="word"), progress=False)  # fmt: skip
+    manifest = tmp_path / "phrase" / RUN_MANIFEST
+    recorded = json.loads(manifest.read_text())
+    del recorded["answers"]
+    manifest.write_text(json.dumps(recorded))
+    assert (
+        generate(GenerateConfig(out=str(tmp_path / "phrase"), episodes=6, seed=5, prompts=prompts), False)
+        == []
+    )
+    with pytest.raises(ValueError, match="--answers 'short'; allowed: phrase, word"):
+        GenerateConfig(out=str(tmp_path), episodes=1, answer_form="short")
