@@ -29,8 +29,8 @@ def register_cli(sub, bench) -> None:
         "--frame-hz",
         type=float,
         default=None,
-        help="steps a second sent to the web viewer (default 1: what a software-rendered browser keeps up "
-        "with; raise it where the browser has a GPU)",
+        help="steps a second sent to the web viewer (default 4: a software-rendered page paints 1-3 frames "
+        "a second, each of the newest step; raise it where the browser has a GPU)",
     )
     play.add_argument(
         "--policy",
@@ -70,6 +70,7 @@ def register_cli(sub, bench) -> None:
     b.add_argument("--open-after", type=float, default=20.0, help="seconds of play before the page opens")
     b.add_argument("--policy", default="auto", help="the embedded server's policy (as `playroom play`)")
     b.add_argument("--chromium", default="/usr/bin/chromium", help="the Chromium binary")
+    b.add_argument("--frame-hz", type=float, default=None, help="as `playroom play --frame-hz`")
     b.set_defaults(handler=_bench_viewer)
 
 
@@ -168,7 +169,12 @@ def _bench_viewer(args: argparse.Namespace) -> int:
 
     try:
         result = run_viewer_bench(
-            args.seconds, args.open_after, args.policy, args.chromium, log=None if args.json else print
+            args.seconds,
+            args.open_after,
+            args.policy,
+            args.chromium,
+            log=None if args.json else print,
+            frame_hz=args.frame_hz,
         )
     except (FileNotFoundError, ImportError) as exc:
         print(f"playroom bench viewer: {exc}", file=sys.stderr)

@@ -10,11 +10,16 @@ time series, and a neural policy's internals (`LiveStep.internals`): every scala
 
 `Viewer` is a session listener that never makes the session wait: it keeps the newest step and a bounded
 queue of chat and episode messages, and its own thread logs them to Rerun (a blocked gRPC stream or a slow
-browser blocks that thread only; steps are skipped, session messages never). The web viewer gets the
-newest step `WEB_FRAME_HZ` times a second, decoded, without the time series, and its gRPC server keeps only
-the last `SERVER_MEMORY_LIMIT`, newest first, for a page that opens late: on a software-rendered page (no
-GPU in the browser) three 320x240 JPEG streams at 30 Hz and 20 plots were decoded and drawn slower than
-they came, so it fell ever further behind and stopped answering; `playroom bench viewer` measures it.
+browser blocks that thread only; steps are skipped, session messages never).
+
+The web viewer shows the present, not a recording: the newest step `WEB_FRAME_HZ` times a second, decoded
+and scaled by `WEB_FRAME_SCALE`, logged as static data (each frame replaces the last, so neither the page
+nor the gRPC server keeps a history), the chat as a static transcript of its last `CHAT_LINES` lines, the
+task as static text, and no time series; its gRPC server keeps only the last `SERVER_MEMORY_LIMIT`,
+newest first, so a page that opens late starts at the present. Why: under software rendering (no GPU in
+the browser) the page paints one to three frames a second at 1280x800 whatever it is sent, and three
+320x240 JPEG streams at 30 Hz with 20 plots were decoded and drawn slower than they came, so it fell ever
+further behind and stopped answering; `playroom bench viewer` (docs/benchmarks.md) measures it.
 """
 
 from __future__ import annotations
@@ -22,23 +27,30 @@ from __future__ import annotations
 import collections
 import threading
 import time
+import uuid
 
 import rerun as rr
 import rerun.blueprint as rrb
 
 from recordings import live, protocol
 
-WEB_FRAME_HZ = 1.0
+WEB_FRAME_HZ = 4.0
 """Steps a second sent to the web viewer by default (the newest step each time; the steps between are not
-logged; `playroom play --frame-hz` changes it): of 1, 2, 4, 5 and 10, `playroom bench viewer`
-(docs/benchmarks.md) measured only 1 keeping up in headless Chromium on 2 loaded cores. The desktop viewer
-gets every step."""
-SIDE_VIEWS_EVERY = 3
-"""In the web viewer the setter and overhead views go with every third logged step (the solver's with
-every one)."""
-SERVER_MEMORY_LIMIT = "8MiB"
+logged; `playroom play --frame-hz` changes it). A software-rendered page paints one to three frames a
+second; sending the newest step four times a second keeps the frame it paints at most a quarter of a
+second old (at 1 Hz the frame's age alone was up to a second). The desktop viewer gets every step."""
+WEB_FRAME_SCALE = 0.5
+"""Web viewer frames are scaled by this (320x240 -> 160x120, drawn enlarged and smoothed): a quarter of
+the data to send and for the page to store and upload each time."""
+SIDE_VIEWS_EVERY = 4
+"""In the web viewer the setter and overhead views, and the chat and task (again, see `Viewer`), go with
+every fourth logged step (the solver's view with every one)."""
+SERVER_MEMORY_LIMIT = "1MiB"
 """Data the web viewer's gRPC server keeps for a viewer that connects late or reconnects (oldest dropped
-first): seconds of the session at the rates above, so a new page starts near the present."""
+first): a few seconds of frames at the rates above, so a new page has little to take in before it shows
+the present (with 8 MiB it took ~7 s of a software-rendered page's time)."""
+CHAT_LINES = 12
+"""Lines of chat (utterances, episode starts and ends) in the web viewer's transcript."""
 EVENT_QUEUE = 512
 """Chat, task and episode messages waiting for the viewer's thread; beyond this the oldest are dropped."""
 
@@ -47,7 +59,8 @@ def web_blueprint() -> rrb.Blueprint:
     """Returns the web viewer's layout: the solver's view large, setter view, overhead map, chat and task.
 
     No time series: with them (20 plotted entities a step) a software-rendered page fell minutes behind
-    even at 2 steps a second; the desktop viewer (`--viewer native`) has them.
+    even at 2 steps a second; the desktop viewer (`--viewer native`) has them. Chat and task are text
+    documents, not logs: the web viewer's data is static (module docstring).
     """
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -57,8 +70,8 @@ def web_blueprint() -> rrb.Blueprint:
                 rrb.Spatial2DView(origin="overhead", name="overhead map"),
             ),
             rrb.Vertical(
-                rrb.TextLogView(origin="chat", name="chat"),
-                rrb.TextLogView(origin="task", name="task state"),
+                rrb.TextDocumentView(origin="chat", name="chat"),
+                rrb.TextDocumentView(origin="task", name="task state"),
             ),
             column_shares=[3, 2, 2],
         ),
@@ -94,7 +107,11 @@ class Viewer:
     """Logs a session's messages to Rerun from its own thread; `mode` is "web" (prints a URL), "native",
     "file" (an .rrd at `path`, for tests and later viewing: every step, none dropped while the thread keeps
     up) or "none". In "web" mode a `path` also saves the stream the web viewer is served to that .rrd (its
-    text logs are drawn on a canvas; tests read them back from here)."""
+    text is drawn on a canvas; tests read it back from here).
+
+    In "web" mode the chat transcript and the task go out again with every `SIDE_VIEWS_EVERY`-th logged
+    step, not only when they change: the gRPC server drops its oldest static data first once it holds
+    `SERVER_MEMORY_LIMIT`, so a page that opens late still finds them among the last seconds."""
 
     def __init__(
         self,
@@ -107,15 +124,16 @@ class Viewer:
         self.mode, self.url = mode, ""
         self.frame_hz = frame_hz if frame_hz is not None else (WEB_FRAME_HZ if mode == "web" else 0.0)
         """Steps logged per second at most (0: every step)."""
-        self.raw_frames = self.light = mode == "web"
-        """(light) Whether only frames, chat and task are logged (the web viewer, `web_blueprint`)."""
-        """Whether frames are logged decoded (RGB): the web viewer's JPEG decoding under software rendering
-        shows a loading spinner for as long as new images keep coming, even at 2 a second."""
+        self.light = mode == "web"
+        """Whether the present only is logged (the web viewer, `web_blueprint`): frames decoded, scaled and
+        static, chat and task as static text, no time series. Decoded because the web viewer's JPEG
+        decoding under software rendering shows a loading spinner for as long as new images keep coming."""
         self.steps_logged = 0
         self.steps_skipped = 0
         """Steps replaced by a newer one before the viewer's thread logged them."""
         self.events_dropped = 0
         self._task = ("", "")
+        self._chat: collections.deque[str] = collections.deque(maxlen=CHAT_LINES)
         self._last_step: tuple[str, int, int] | None = None
         self._cond = threading.Condition()
         self._step: live.LiveStep | None = None
@@ -124,32 +142,33 @@ class Viewer:
         self._thread: threading.Thread | None = None
         if mode == "none":
             return
-        rr.init("playroom_live", spawn=False)
+        # The web viewer's batches go out every 8 ms instead of the default 200 ms (a frame's latency).
+        batcher = rr.ChunkBatcherConfig.LOW_LATENCY() if self.light else None
+        self._rec = rr.RecordingStream("playroom_live", recording_id=uuid.uuid4(), batcher_config=batcher)
         layout = web_blueprint() if self.light else blueprint()
         if mode == "native":
-            rr.spawn(port=grpc_port, default_blueprint=blueprint())
+            self._rec.spawn(port=grpc_port, default_blueprint=layout)
         elif mode == "file":
-            rr.save(path, default_blueprint=blueprint())
+            self._rec.save(path, default_blueprint=layout)
         else:
             limit = SERVER_MEMORY_LIMIT
             if path:
                 # The gRPC server lives with the recording that starts it: give it one of its own, and send
                 # the session's stream both to it (as a client) and to the file.
-                self._server = rr.RecordingStream("playroom_live_server")
-                server_url = rr.serve_grpc(
-                    grpc_port=grpc_port, recording=self._server, server_memory_limit=limit, newest_first=True
+                self._server = rr.RecordingStream("playroom_live_server", recording_id=uuid.uuid4())
+                server_url = self._server.serve_relay(
+                    grpc_port=grpc_port, server_memory_limit=limit, newest_first=True
                 )
-                rr.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=layout)
+                self._rec.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=layout)
             else:
-                server_url = rr.serve_grpc(
-                    grpc_port=grpc_port,
-                    default_blueprint=layout,
-                    server_memory_limit=limit,
-                    newest_first=True,
+                server_url = self._rec.serve_relay(
+                    grpc_port=grpc_port, default_blueprint=layout, server_memory_limit=limit, newest_first=True
                 )
             rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server_url)
-            self.url = f"http://127.0.0.1:{web_port}/?url={server_url}"
-        rr.send_blueprint(layout)
+            # Without the welcome screen the page goes straight to the session (it also stops the page
+            # fetching the examples' list from the internet).
+            self.url = f"http://127.0.0.1:{web_port}/?url={server_url}&hide_welcome_screen"
+        self._rec.send_blueprint(layout)
         self._thread = threading.Thread(target=self._run, name="viewer", daemon=True)
         self._thread.start()
 
@@ -162,7 +181,8 @@ class Viewer:
             self._cond.notify_all()
         if self._thread is not None:
             self._thread.join(timeout=30.0)
-        rr.disconnect()
+        self._rec.flush()
+        self._rec.disconnect()
 
     def stats(self) -> dict[str, int | float]:
         """Returns how many steps were logged and skipped, and chat/episode messages dropped."""
@@ -217,22 +237,27 @@ class Viewer:
                 return
 
     def _log_event(self, message: object) -> None:
+        rec = self._rec
         if isinstance(message, protocol.Utterance):
-            rr.set_time("step", sequence=message.step)
-            rr.log("chat", rr.TextLog(f"{message.speaker}: {message.text}", level="INFO"))
+            line, level = f"{message.speaker}: {message.text}", "INFO"
+            rec.set_time("step", sequence=message.step)
         elif isinstance(message, protocol.EpisodeStart):
-            rr.set_time("step", sequence=0)
             line = f"episode {message.episode_id}, room seed {message.room_seed}"
-            rr.log(
-                "chat",
-                rr.TextLog(line + (f"; prompt: {message.prompt}" if message.prompt else ""), level="DEBUG"),
-            )
+            line, level = line + (f"; prompt: {message.prompt}" if message.prompt else ""), "DEBUG"
+            rec.set_time("step", sequence=0)
         elif isinstance(message, protocol.EpisodeEnd):
             verdict = {True: "success", False: "failure", None: "no verdict"}[message.verdict]
-            rr.log(
-                "chat",
-                rr.TextLog(f"episode {message.episode_id} ended: {message.reason} ({verdict})", level="WARN"),
-            )
+            line, level = f"episode {message.episode_id} ended: {message.reason} ({verdict})", "WARN"
+        else:
+            return
+        if self.light:
+            self._chat.append(line)
+            self._log_chat()
+        else:
+            rec.log("chat", rr.TextLog(line, level=level))
+
+    def _log_chat(self) -> None:
+        self._rec.log("chat", rr.TextDocument("\n".join(self._chat)), static=True)
 
     def _log_step(self, step: live.LiveStep) -> None:
         # A paused session keeps publishing the same step: log its frames once, or a slow (software-rendered)
@@ -241,47 +266,59 @@ class Viewer:
         if key == self._last_step:
             return
         self._last_step = key
-        rr.set_time("step", sequence=step.step)
+        rec = self._rec
+        rec.set_time("step", sequence=step.step)
         side = self.frame_hz <= 0 or self.steps_logged % SIDE_VIEWS_EVERY == 0
         for view, jpeg in step.frames.items():
             if view != "solver" and not side:
                 continue
-            rgb = _decoded(jpeg) if self.raw_frames else None
+            rgb = _decoded(jpeg, WEB_FRAME_SCALE) if self.light else None
             if rgb is not None:
-                rr.log(view, rr.Image(rgb))
+                rec.log(view, rr.Image(rgb, magnification_filter="Linear"), static=True)
             else:
-                rr.log(view, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
-        self._log_task(step)
+                rec.log(view, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+        self._log_task(step, again=self.light and side)
         if self.light:
+            if side and self._chat:
+                self._log_chat()
             return
         for role, move in step.move.items():
             look = step.look.get(role, (0.0, 0.0))
             grab = step.grab.get(role, False)
-            rr.log(f"actions/{role}/move", rr.Scalars(float(move)))
-            rr.log(f"actions/{role}/look_x", rr.Scalars(float(look[0])))
-            rr.log(f"actions/{role}/look_y", rr.Scalars(float(look[1])))
-            rr.log(f"actions/{role}/grab", rr.Scalars(float(grab)))
+            rec.log(f"actions/{role}/move", rr.Scalars(float(move)))
+            rec.log(f"actions/{role}/look_x", rr.Scalars(float(look[0])))
+            rec.log(f"actions/{role}/look_y", rr.Scalars(float(look[1])))
+            rec.log(f"actions/{role}/grab", rr.Scalars(float(grab)))
             noop = move == 0 and look[0] == 0 and look[1] == 0 and not grab
-            rr.log(f"noop/{role}", rr.Scalars(float(noop)))
+            rec.log(f"noop/{role}", rr.Scalars(float(noop)))
         for name, value in step.internals.items():
             if isinstance(value, tuple):
-                rr.log(f"policy_bars/{name}", rr.BarChart(list(value)))
+                rec.log(f"policy_bars/{name}", rr.BarChart(list(value)))
             elif name == "reward":
-                rr.log("reward", rr.Scalars(float(value)))
+                rec.log("reward", rr.Scalars(float(value)))
             else:
-                rr.log(f"policy/{name}", rr.Scalars(float(value)))
+                rec.log(f"policy/{name}", rr.Scalars(float(value)))
 
-    def _log_task(self, step: live.LiveStep) -> None:
+    def _log_task(self, step: live.LiveStep, again: bool = False) -> None:
         task = (step.task_state, step.task_reason)
-        if task != self._task:
-            self._task = task
-            rr.log("task", rr.TextLog(f"{step.task_state or 'no task'}: {step.task_reason}", level="INFO"))
+        if task == self._task and not again:
+            return
+        self._task = task
+        text = f"{step.task_state or 'no task'}: {step.task_reason}"
+        if self.light:
+            self._rec.log("task", rr.TextDocument(text), static=True)
+        else:
+            self._rec.log("task", rr.TextLog(text, level="INFO"))
 
 
-def _decoded(jpeg: bytes):
-    """Returns a JPEG frame as RGB (H, W, 3) uint8, or None if it does not decode."""
+def _decoded(jpeg: bytes, scale: float = 1.0):
+    """Returns a JPEG frame as RGB (H, W, 3) uint8 scaled by `scale`, or None if it does not decode."""
     import cv2
     import numpy as np
 
     bgr = cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
-    return None if bgr is None else np.ascontiguousarray(bgr[:, :, ::-1])
+    if bgr is None:
+        return None
+    if scale != 1.0:
+        bgr = cv2.resize(bgr, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    return np.ascontiguousarray(bgr[:, :, ::-1])

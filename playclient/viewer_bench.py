@@ -9,8 +9,16 @@ it shows. Numbers:
 
 - `first_frame_s`: seconds from opening the URL to the first screencast frame showing a solver frame.
 - `lag_s_p50/p95/max`: sampled at `LAG_SAMPLE_HZ` from the first frame on, the age of the solver frame the
-  page shows: sample time minus the server's publishing time of that step (one host, one clock).
+  page shows: sample time minus the server's publishing time of that step (one host, one clock);
+  `lag_s_p95_by_arrival` times the same frames by their arrival here instead (see below).
 - `page_eval_ms_p95/max`: round trips of a trivial `page.evaluate` (the page's main thread answering).
+
+A screencast frame is timed when the page presented it (its `metadata.timestamp`), not when it reached this
+process: the screencast's own delivery took 1.0-1.5 s a frame here (`screencast_delivery_s_p50`), which no
+person looking at the page waits for. The page's `console.debug` is a no-op (`MUTED_CONSOLE`): the viewer
+writes ~13,000 debug lines while it starts (its shader translator's), and with DevTools attached, as
+Playwright is, each is serialised to this process; a browser without DevTools open does not do that work
+(it cost the page ~2 s of its first frame and doubled its lag here).
 """
 
 from __future__ import annotations
@@ -31,6 +39,16 @@ STAMP_ROWS_FRACTION = 0.05
 LAG_SAMPLE_HZ = 10.0
 CHROMIUM_ARGS = ("--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist")
 """Headless Chromium as on a machine without GPU acceleration in the browser: WebGL through SwiftShader."""
+VIEWPORT = (1280, 800)
+SCREENCAST_SIZE = (640, 400)
+"""The screencast's frames are scaled to this (half the page): the browser encodes every frame it sends,
+on the cores the page paints with; the stamp is read as well at this size."""
+MUTED_CONSOLE = """
+window.__playroom_debug_lines = 0;
+console.debug = function () { window.__playroom_debug_lines += 1; };
+"""
+"""Run before the viewer's scripts: `console.debug` counts its calls and does nothing else (module
+docstring)."""
 
 
 def _bits(number: int) -> list[int]:
@@ -113,7 +131,11 @@ def _start_screencast(page, on_frame: Callable[[object, dict], None]):
         cdp = page.context.new_cdp_session(page)
         try:
             cdp.on("Page.screencastFrame", lambda event, cdp=cdp: on_frame(cdp, event))
-            cdp.send("Page.startScreencast", {"format": "jpeg", "quality": 80, "everyNthFrame": 1})
+            width, height = SCREENCAST_SIZE
+            cdp.send(
+                "Page.startScreencast",
+                {"format": "jpeg", "quality": 80, "everyNthFrame": 1, "maxWidth": width, "maxHeight": height},
+            )
             return cdp
         except Exception:
             if attempt == 39:
@@ -129,15 +151,30 @@ def _percentile(values: list[float], p: float) -> float:
     return ordered[min(len(ordered) - 1, int(p / 100 * len(ordered)))]
 
 
+def _lags(shown: list[tuple[float, int]], sent: dict[int, float], end: float) -> list[float]:
+    """Returns the age of the frame on show, sampled at `LAG_SAMPLE_HZ` from the first one shown to `end`."""
+    lags: list[float] = []
+    if shown:
+        t, i = shown[0][0], 0
+        while t < end:
+            while i + 1 < len(shown) and shown[i + 1][0] <= t:
+                i += 1
+            lags.append(t - sent[shown[i][1]])
+            t += 1.0 / LAG_SAMPLE_HZ
+    return lags
+
+
 def run_viewer_bench(
     seconds: float = 60.0,
     open_after_s: float = 20.0,
     policy: str = "auto",
     chromium: str = "/usr/bin/chromium",
     log: Callable[[str], None] | None = print,
+    frame_hz: float | None = None,
 ) -> dict:
     """Plays `seconds` of a live session watched in headless Chromium, opened `open_after_s` after the
-    start; returns the bench's numbers (module docstring)."""
+    start, the viewer sending `frame_hz` steps a second (None: its default); returns the bench's numbers
+    (module docstring)."""
     import cv2
     import numpy as np
     import rerun
@@ -152,11 +189,11 @@ def run_viewer_bench(
         raise FileNotFoundError(f"no Chromium at {chromium}: apt-get install chromium, or pass --chromium")
     work = Path(tempfile.mkdtemp(prefix="playroom_bench_viewer_"))
     server, endpoint = start_server(policy, str(work / "sessions"), work / "server.log")
-    shots: list[tuple[float, bytes]] = []
+    shots: list[tuple[float, float, bytes]] = []  # (presented, arrived here, JPEG)
     evals_ms: list[float] = []
     try:
         with Session.connect(endpoint, timeout=180.0) as session:
-            viewer = Viewer("web", web_port=free_port(), grpc_port=free_port())
+            viewer = Viewer("web", web_port=free_port(), grpc_port=free_port(), frame_hz=frame_hz)
             stamper = _Stamper(viewer)
             session.listeners.append(stamper)
             session.say("lift the duck")
@@ -164,12 +201,15 @@ def run_viewer_bench(
             time.sleep(open_after_s)
             with sync_playwright() as pw:
                 browser = pw.chromium.launch(executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS))
-                page = browser.new_page(viewport={"width": 1280, "height": 800})
+                page = browser.new_page(viewport={"width": VIEWPORT[0], "height": VIEWPORT[1]})
+                page.add_init_script(MUTED_CONSOLE)
 
                 sessions: list = []
 
                 def on_frame(cdp, event: dict) -> None:
-                    shots.append((time.time(), base64.b64decode(event["data"])))
+                    arrived = time.time()
+                    presented = event.get("metadata", {}).get("timestamp") or arrived
+                    shots.append((presented, arrived, base64.b64decode(event["data"])))
                     try:
                         cdp.send("Page.screencastFrameAck", {"sessionId": event["sessionId"]})
                     except Exception:
@@ -185,6 +225,10 @@ def run_viewer_bench(
                     evals_ms.append((time.perf_counter() - t0) * 1e3)
                     page.wait_for_timeout(1000)
                 sessions[-1].send("Page.stopScreencast")
+                try:
+                    debug_lines = page.evaluate("() => window.__playroom_debug_lines")
+                except Exception:  # the page is gone: the count is only reported
+                    debug_lines = -1
                 browser.close()
             steps_received, steps_missed = session.frames_received, session.steps_missed
             viewer_stats = viewer.stats() if hasattr(viewer, "stats") else {}
@@ -193,35 +237,35 @@ def run_viewer_bench(
     finally:
         stop_server(server)
 
-    shown: list[tuple[float, int]] = []  # (screencast arrival time, stamped number)
+    shown: list[tuple[float, int]] = []  # (time the page presented it, stamped number)
+    arrivals: list[tuple[float, int]] = []  # (time it reached this process, stamped number)
     (work / "shots").mkdir()
-    for at, jpeg in shots:
+    shots.sort(key=lambda shot: shot[0])
+    for at, arrived, jpeg in shots:
         (work / "shots" / f"{at - opened:07.2f}.jpg").write_bytes(jpeg)
         image = cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
         number = read_stamp(image) if image is not None else None
         if number is not None and number in sent:
             shown.append((at, number))
+            arrivals.append((arrived, number))
     if shots:
-        cv2.imwrite(str(work / "last_shot.png"), cv2.imdecode(np.frombuffer(shots[-1][1], np.uint8), 1))
+        cv2.imwrite(str(work / "last_shot.png"), cv2.imdecode(np.frombuffer(shots[-1][2], np.uint8), 1))
     timeline = [(round(at - opened, 2), round(at - sent[n], 2)) for at, n in shown]
     (work / "shown.json").write_text(json.dumps(timeline))  # (s since opening, age of the frame shown)
     first_frame_s = shown[0][0] - opened if shown else float("nan")
-    lags: list[float] = []
-    if shown:
-        t, i = shown[0][0], 0
-        while t < end:
-            while i + 1 < len(shown) and shown[i + 1][0] <= t:
-                i += 1
-            lags.append(t - sent[shown[i][1]])
-            t += 1.0 / LAG_SAMPLE_HZ
+    lags = _lags(shown, sent, end)
+    arrival_lags = _lags(sorted(arrivals), sent, end)
     result = {
         "first_frame_s": round(first_frame_s, 2),
         "lag_s_p50": round(_percentile(lags, 50), 3),
         "lag_s_p95": round(_percentile(lags, 95), 3),
         "lag_s_max": round(max(lags), 3) if lags else float("nan"),
+        "lag_s_p95_by_arrival": round(_percentile(arrival_lags, 95), 3),
         "page_eval_ms_p95": round(_percentile(evals_ms, 95), 1),
         "page_eval_ms_max": round(max(evals_ms), 1) if evals_ms else float("nan"),
         "screencast_frames": len(shots),
+        "screencast_delivery_s_p50": round(_percentile([arrived - at for at, arrived, _ in shots], 50), 3),
+        "console_debug_lines": debug_lines,
         "frames_showing_a_solver_frame": len(shown),
         "distinct_steps_shown": len({n for _, n in shown}),
         "steps_received": steps_received,
