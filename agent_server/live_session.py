@@ -29,9 +29,9 @@ from recordings.capture import start_message, step_message
 from recordings.writer import SessionWriter
 from sim.actions import NOOP, AvatarAction
 from sim.config import SimConfig
-from sim.phrasing import fixed_wording, parse
+from sim.phrasing import fixed_wording
 from sim.room_spec import ROLES, RoomSpec
-from sim.tasks import task_for
+from sim.tasks import instruction_check
 from sim.world import Playroom
 
 log = logging.getLogger("agent_server")
@@ -145,14 +145,14 @@ class LiveSession:
             return {}
         if self._task is not None:
             return {"judging": f"still the first instruction: {self._task_text}"}
-        instruction = parse(text)
-        if instruction is None:
+        # Only whether a check builds matters here; once said, `_set_task` builds it from the line's own step.
+        scene = self.world.scene(self._obs)
+        check = instruction_check(scene, text, action_step=0, control_hz=self.config.control_hz)
+        if check.instruction is None:
             return {"not_judged": "no instruction the check can read: judged by you"}
-        try:
-            task_for(self.world.scene(self._obs), instruction, control_hz=self.config.control_hz)
-        except ValueError as exc:
-            return {"not_judged": f"{_without_kind(str(exc))}: judged by you"}
-        return {"judging": _wording(instruction)}
+        if check.task is None:
+            return {"not_judged": f"{_without_kind(check.problem)}: judged by you"}
+        return {"judging": _wording(check.instruction)}
 
     def teleop(self, role: str, action: AvatarAction, steps: int) -> int:
         """Holds `action` (its grab only on the first step) for `steps` steps; returns the first step."""
@@ -378,18 +378,20 @@ class LiveSession:
         return AvatarAction(action.move, action.look, action.grab)
 
     def _set_task(self, scene, text: str) -> None:
-        instruction = parse(text)
-        if instruction is None:
+        """Builds the check of a setter line said in this step's action, judged from this step on.
+
+        The session's policy (`_step` calls this only while there is no check): the first setter line that
+        builds one is judged; a line with no instruction leaves the state as it was, one the room cannot
+        judge says why and lets a later line try."""
+        check = instruction_check(scene, text, action_step=scene.step, control_hz=self.config.control_hz)
+        if check.instruction is None:
             return
-        try:
-            self._task = task_for(
-                scene, instruction, delay_steps=scene.step, control_hz=self.config.control_hz
-            )
-        except ValueError as exc:
-            self._task_state, self._task_reason = "", f"not checkable here: {exc}"
+        if check.task is None:
+            self._task_state, self._task_reason = "", f"not checkable here: {check.problem}"
             return
+        self._task = check.task
         self._task_state, self._task_reason = "pending", "waiting for the instruction"
-        self._task_text = _wording(instruction)
+        self._task_text = _wording(check.instruction)
 
     def _check_task(self, scene) -> None:
         if self._task is None or self._task_success is not None:

@@ -125,29 +125,30 @@ def make_player(spec: str, role: str, rng: np.random.Generator, prompt: str = ""
 
 
 class InstructionJudge:
-    """Judges the solver against the setter's first utterance (parsed, and resolved in the room)."""
+    """Judges the solver against the setter's first utterance (parsed, and resolved in the room).
+
+    Its policy: only the setter's first utterance counts (one with no instruction, or one the room cannot
+    judge, is a failed request, never passed over for a later line), judged from the step it was said in.
+    """
 
     def __init__(self) -> None:
         self.task, self.said, self.problem = None, None, ""
 
     def feasible(self, scene) -> bool | None:
         """Returns whether the setter's first utterance is a valid, feasible request (None before it)."""
-        from sim.phrasing import parse
-        from sim.tasks import task_for
+        from sim.tasks import instruction_check
+        from sim.tasks.base import CONTROL_HZ
 
         if self.said is None:
             said = [(s, t) for s, who, t in scene.transcript if who == "setter" and t]
             if not said:
                 return None
             self.said = said[0]
-            instruction = parse(self.said[1])
-            if instruction is None:
-                self.problem = f"no instruction in {self.said[1]!r}"
-            else:
-                try:  # said in the action of step s - 1, heard from step s (`sim.tasks.base`)
-                    self.task = task_for(scene, instruction, delay_steps=self.said[0] - 1)
-                except ValueError as exc:
-                    self.problem = str(exc)
+            step, text = self.said
+            # Said in the action of step s - 1, heard from step s (`sim.tasks.base`). The tasks' default
+            # rate (30 Hz): every offline world is built with `SimConfig`'s default, the same.
+            check = instruction_check(scene, text, action_step=step - 1, control_hz=CONTROL_HZ)
+            self.task, self.problem = check.task, check.problem
         return self.task is not None
 
     def __call__(self, scene) -> tuple[bool, bool | None, str]:

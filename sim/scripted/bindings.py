@@ -8,7 +8,10 @@ from __future__ import annotations
 
 from sim import phrasing
 from sim.instructions import Instruction
-from sim.tasks import task_for as _task_for
+from sim.scene import SceneState
+from sim.tasks import InstructionCheck
+from sim.tasks import instruction_check as _instruction_check
+from sim.tasks.base import CONTROL_HZ
 
 
 def parse(text: str) -> Instruction | None:
@@ -26,6 +29,7 @@ def answer_text(kind: str, value, rng) -> str:
     return phrasing.answer_text(kind, value, rng)
 
 
-def task_for(scene, instruction: Instruction, delay_steps: int = 0):
-    """Returns the judge of an instruction said at step `delay_steps` (a `sim.tasks` task)."""
-    return _task_for(scene, instruction, delay_steps=delay_steps)
+def instruction_check(scene: SceneState, instruction: Instruction, action_step: int) -> InstructionCheck:
+    """Returns the check of an instruction said in the action of step `action_step`
+    (`sim.tasks.instruction_check`), at the tasks' default control rate."""
+    return _instruction_check(scene, instruction, action_step=action_step, control_hz=CONTROL_HZ)

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.actions import AvatarAction
+from sim.episode_run import EpisodeRun
+from sim.players import SayAt
 from sim.room_spec import RoomSpec
 from sim.scripted import bindings
 
@@ -41,7 +42,8 @@ def play_episode(
     seed: int | None = None,
     words: str | None = None,
 ) -> EpisodeResult:
-    """Plays setter and solver in `world` until the verdict is done or `max_steps` have passed.
+    """Plays setter and solver in `world` until the verdict is done or `max_steps` have passed (the loop is
+    `sim.episode_run.EpisodeRun`'s).
 
     The world is reset to `room` (or the room of `seed`); both players are reset by the caller. The judge
     is `task` when given (a probe: `setter` may then be None, and the task's instruction text is said at
@@ -49,30 +51,25 @@ def play_episode(
     """
     if setter is None and task is None:
         raise ValueError("play_episode: give a setter, a task, or both")
-    obs = world.reset(room, seed=seed)
-    verdict = None
+    observations = world.reset(room, seed=seed)
     if setter is None:
         words = (
             words
             or task.instruction.text
             or bindings.render(task.instruction, np.random.default_rng(0), None)
         )
-    for _ in range(max_steps):
-        scene = world.scene(obs)
-        judge = task if task is not None else getattr(setter, "task", None)
-        if judge is not None:
-            verdict = judge.check(scene)
-            if verdict.done:
-                break
-        if setter is not None:
-            setter_action = setter.act(obs["setter"], scene)
-        else:
-            say = words if world.step_count == task.delay_steps else ""
-            setter_action = AvatarAction(say=say)
-        obs = world.step({"setter": setter_action, "solver": solver.act(obs["solver"], scene)})
-    else:
-        judge = task if task is not None else getattr(setter, "task", None)
-        if judge is not None:
-            verdict = judge.check(world.scene(obs))
+        setter = SayAt(words, task.delay_steps)
+    verdicts = [None]  # the judge's last verdict
+
+    def judge(scene):
+        # The setter's own judge appears once it has said its instruction (`ScriptedSetter.task`).
+        check = task if task is not None else getattr(setter, "task", None)
+        if check is None:
+            return False, None, None
+        verdict = verdicts[0] = check.check(scene)
+        return verdict.done, verdict.success, verdict.reason
+
+    run = EpisodeRun(world, max_steps, judge, observations=observations)
+    run.play({"setter": setter, "solver": solver})
     instruction = task.instruction if task is not None else getattr(setter, "instruction", None)
-    return EpisodeResult(world.step_count, verdict, tuple(world.transcript), instruction)
+    return EpisodeResult(world.step_count, verdicts[0], tuple(world.transcript), instruction)

@@ -4,10 +4,10 @@ Like a person given a prompt card ("Ask the other player to lift something"), it
 on the spot, maybe walks a little), remembering only what came into view (`visible`,
 `visible_furniture`, and wall landmarks inside its field of view); then it chooses an instruction
 grounded in those things (`sim.scripted.choosing`), says it in words (`sim.phrasing.render`), turns to
-watch the solver, and gives a verdict from the task judge of what it asked (`sim.tasks.task_for`; none for
-freestyle, which people rate). It plays the prompt it was given: when nothing it has seen fits that game it
-looks around again, then draws on the whole room, and refuses by name (`NoGameError`) only when the room
-holds no such game at all (`choosing.feasible` says so before an episode starts).
+watch the solver, and gives a verdict from the task judge of what it asked (`sim.tasks.instruction_check`;
+none for freestyle, which people rate). It plays the prompt it was given: when nothing it has seen fits
+that game it looks around again, then draws on the whole room, and refuses by name (`NoGameError`) only
+when the room holds no such game at all (`choosing.feasible` says so before an episode starts).
 """
 
 from __future__ import annotations
@@ -134,9 +134,13 @@ class ScriptedSetter:
         yield from skills.wait(body, int(rng.integers(lo, hi + 1)))
         self.instruction = instruction
         self.text = bindings.render(instruction, rng, self.modifier)
-        # Said in this step's action: the transcript shows it one step later (`sim.tasks.base`).
+        # Said in this step's action: the transcript shows it one step later (`sim.tasks.base`). The setter
+        # judges its own instruction, chosen to fit the room: one the room cannot judge is a bug, raised.
         if instruction.kind != "freestyle":  # people rate freestyle: no program judges it
-            self.task = bindings.task_for(body.scene, instruction, delay_steps=body.scene.step)
+            check = bindings.instruction_check(body.scene, instruction, action_step=body.scene.step)
+            if check.task is None:
+                raise ValueError(check.problem)
+            self.task = check.task
         yield AvatarAction(say=self.text)
         steps = instruction.steps or (instruction,)
         # "Stand behind me" is asked in the setter's own frame: it holds its heading while the solver moves.

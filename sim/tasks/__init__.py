@@ -3,7 +3,8 @@
 Every language game but freestyle has a judge here (freestyle is rated by people).
 
 `make_probe(kind, rng)` builds a probe room and its task; `task_for(room, instruction)` builds the judge
-of any instruction; `task.check(scene)` returns a `Verdict` each step.
+of any instruction, and `instruction_check(scene, said, ...)` the judge of what a setter said, or why there
+is none; `task.check(scene)` returns a `Verdict` each step.
 """
 
 from sim.room_scene import scene_of_room
@@ -20,6 +21,7 @@ from sim.tasks.base import (
 from sim.tasks.builder import task_for
 from sim.tasks.descriptions import DescribeLocation, SayWhatYouSee
 from sim.tasks.games import Bring, PositionYourself, Push, PutOn, PutUnder, Row, Touch
+from sim.tasks.instruction_check import InstructionCheck, instruction_check
 from sim.tasks.probe_setup import HELD_OUT_KINDS, PROBE_KINDS, make_probe
 from sim.tasks.probes import Colour, Count, Existence, Go, Lift, Position, Question
 from sim.tasks.sequence import TwoInARow
@@ -38,6 +40,7 @@ __all__ = [
     "DescribeLocation",
     "Existence",
     "Go",
+    "InstructionCheck",
     "Lift",
     "Position",
     "PositionYourself",
@@ -51,6 +54,7 @@ __all__ = [
     "Touch",
     "TwoInARow",
     "Verdict",
+    "instruction_check",
     "make_probe",
     "parse_answer",
     "scene_of_room",
