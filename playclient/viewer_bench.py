@@ -14,7 +14,7 @@ it shows. Numbers:
 - `page_eval_ms_p95/max`: round trips of a trivial `page.evaluate` (the page's main thread answering).
 
 A screencast frame is timed when the page presented it (its `metadata.timestamp`), not when it reached this
-process: the screencast's own delivery took 1.0-1.5 s a frame here (`screencast_delivery_s_p50`), which no
+process: the screencast's own delivery took 0.6-3 s a frame here (`screencast_delivery_s_p50`), which no
 person looking at the page waits for. The page's `console.debug` is a no-op (`MUTED_CONSOLE`): the viewer
 writes ~13,000 debug lines while it starts (its shader translator's), and with DevTools attached, as
 Playwright is, each is serialised to this process; a browser without DevTools open does not do that work
