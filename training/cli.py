@@ -170,7 +170,15 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _eval_probes(args: argparse.Namespace) -> int:
-    from training.probe_eval import BATCH, PROBE_KINDS, markdown_table, probe_json, run_probes, summarise
+    from training.probe_eval import (
+        BATCH,
+        PROBE_KINDS,
+        ProbeWorkerLost,
+        markdown_table,
+        probe_json,
+        run_probes,
+        summarise,
+    )
     from training.probe_funnel import funnel_table
 
     kinds = tuple(args.tasks) if args.tasks else PROBE_KINDS
@@ -199,6 +207,9 @@ def _eval_probes(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"playroom eval probes: {exc}", file=sys.stderr)
         return 2
+    except ProbeWorkerLost as exc:
+        print(f"playroom eval probes: {exc}", file=sys.stderr)
+        return 1
     if args.json:
         batch = BATCH if args.batch is None else args.batch
         json.dump(

@@ -303,24 +303,41 @@ def run_probes(
     else:
         import multiprocessing as mp
         import queue
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
 
-        # spawn: each worker makes its own GL context; a forked EGL context is not safe to share.
+        # spawn: each worker makes its own GL context; a forked EGL context is not safe to share. An
+        # executor, not a Pool: a worker that dies (killed, out of memory, a crash in native code) breaks
+        # it and its share raises BrokenProcessPool, where a Pool would replace the worker, lose its share
+        # and wait for it forever.
         context = mp.get_context("spawn")
         finished = context.Queue()
         results = []
-        with context.Pool(workers, initializer=_init_worker, initargs=(finished,)) as pool:
-            shares = [pool.apply_async(_play_share, (jobs[w::workers], batch)) for w in range(workers)]
-            while not all(share.ready() for share in shares):
+        with ProcessPoolExecutor(
+            workers, mp_context=context, initializer=_init_worker, initargs=(finished,)
+        ) as pool:
+            shares = [pool.submit(_play_share, jobs[w::workers], batch) for w in range(workers)]
+            while not all(share.done() for share in shares):
                 try:
                     finished.get(timeout=0.5)
                     bar.update()
                 except queue.Empty:
                     pass
             for share in shares:
-                results.extend(share.get())  # re-raises a worker's exception
+                try:
+                    results.extend(share.result())  # re-raises a worker's exception
+                except BrokenProcessPool:
+                    raise ProbeWorkerLost(
+                        f"a probe worker process died before finishing its share ({len(results)} of "
+                        f"{len(jobs)} episodes were in); nothing was written: run the probes again"
+                    ) from None
         bar.update(len(results) - bar.n)  # the last few results' notes may still be in the queue
     bar.close()
     return sorted(results, key=lambda r: (PROBE_KINDS.index(r.kind), r.index))
+
+
+class ProbeWorkerLost(RuntimeError):
+    """A probe worker process died (killed, out of memory, a crash in native code) before its share was in."""
 
 
 _FINISHED = None

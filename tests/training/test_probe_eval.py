@@ -138,3 +138,41 @@ def test_batched_probe_episodes_play_as_each_would_alone(tiny_checkpoint):
 def test_probe_workers_report_the_same_results(tiny_checkpoint):
     results = run_probes(tiny_checkpoint, episodes=2, seed=0, workers=2, kinds=["existence"], progress=False)
     assert results == [play_probe(ProbeJob("existence", i, 0, tiny_checkpoint)) for i in range(2)]
+
+
+def test_a_probe_worker_that_dies_is_an_error_not_a_wait(tiny_checkpoint):
+    """A worker killed mid-run (as by the kernel's OOM killer) ends the run with an error naming what
+    happened; a process pool that replaced the worker would have waited for its lost share forever."""
+    import signal
+    import threading
+    import time
+
+    import psutil
+
+    from training.probe_eval import ProbeWorkerLost
+
+    outcome = {}
+
+    def probes():
+        try:
+            outcome["results"] = run_probes(
+                tiny_checkpoint, episodes=4, seed=0, workers=2, kinds=["go"], progress=False
+            )
+        except Exception as exc:  # noqa: BLE001 - the test reads what it was
+            outcome["error"] = exc
+
+    runner = threading.Thread(target=probes, daemon=True)
+    runner.start()
+    me = psutil.Process()
+    victim = None
+    while victim is None and runner.is_alive():
+        workers = [c for c in me.children() if "spawn_main" in " ".join(c.cmdline())]  # not the tracker
+        if len(workers) == 2 and min(c.cpu_times().user for c in workers) > 1.0:  # both are playing
+            victim = workers[0]
+        time.sleep(0.1)
+    assert victim is not None, f"the run ended before a worker could be killed: {outcome}"
+    victim.send_signal(signal.SIGKILL)
+    runner.join(timeout=300)  # a guard against the hang this test is about, not a timing assertion
+    assert not runner.is_alive(), "the run waited for the dead worker's share"
+    assert isinstance(outcome.get("error"), ProbeWorkerLost), outcome
+    assert "died before finishing its share" in str(outcome["error"])
