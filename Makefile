@@ -72,9 +72,11 @@ catalogue: $(STAMP) ## a contact sheet of every object and piece of furniture: o
 # one (`TrainConfig.device: auto`), so on a GPU machine `make bundled-policy` is the same recipe, faster.
 WORKERS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_PROMPTS := go lift "position object" "question about colour" "question about existence" count
-# $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games (resumable).
+# $(call demos,DIR,EPISODES,SEED): scripted demonstrations of the six probe-task games (resumable), with
+# phrase answers ("it is red"), as every recipe below was measured (`playroom generate` says the word alone
+# by default since docs/experiments/solver-competence.md, "Answer words").
 demos = $(BIN)/playroom generate --episodes $(2) --out $(1) --workers $(WORKERS) --seed $(3) \
-	--prompts $(DEMO_PROMPTS)
+	--answers phrase --prompts $(DEMO_PROMPTS)
 # $(call stage,CONFIG,RUN): trains a config to its end, resuming RUN if a call was interrupted.
 stage = test -f $(2)/FINISHED || { if test -f $(2)/checkpoints/last; then src="--resume $(2)"; \
 	else src=$(1); fi; OMP_NUM_THREADS=$(THREADS) $(BIN)/playroom train $$src && touch $(2)/FINISHED; }

@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> None:
     workers = str(os.cpu_count() or 1)
     _run(
         [_bin("playroom"), "generate", "--episodes", str(max(args.demos)), "--out", str(demos_dir)]
-        + ["--workers", workers, "--seed", str(args.seed), "--prompts", *PROMPTS]
+        + ["--workers", workers, "--seed", str(args.seed), "--answers", args.answers, "--prompts", *PROMPTS]
     )
     env = {**os.environ, "OMP_NUM_THREADS": workers}
     for n in dict.fromkeys(args.demos):  # in the order given: `--demos 1000 250 500` trains 1000 first
@@ -183,6 +183,12 @@ def main(argv: list[str] | None = None) -> int:
         "--precision",
         choices=("auto", "fp32", "bf16"),
         help="TrainConfig.precision of every point (default: the recipe's)",
+    )
+    go.add_argument(
+        "--answers",
+        choices=("phrase", "word"),
+        default="phrase",
+        help="the demonstrations' answer form (playroom generate --answers; phrase: the set seed 41 was)",
     )
     go.add_argument("--probe-seeds", type=int, nargs="+", default=[1, 2])
     go.add_argument("--episodes", type=int, default=20, help="probe episodes per task and seed")

@@ -27,9 +27,10 @@ def register_cli(sub, bench) -> None:
     gen.add_argument("--stop-at-verdict", action="store_true", help="end offline episodes at the verdict")
     gen.add_argument(
         "--answers",
-        default="phrase",
-        help="how the scripted solver words its answers: phrase ('it is red', 'there are three', or the "
-        "word) or word (the answer word alone; the same episodes otherwise)",
+        default="word",
+        help="how the scripted solver words its answers: word (the answer word alone; the default) or "
+        "phrase ('it is red', 'there are three', or the word; the same episodes otherwise; sets made "
+        "before this option)",
     )
     gen.set_defaults(handler=_generate)
 

@@ -67,10 +67,12 @@ class GenerateConfig:
     linger_s: float = 1.0
     """Demonstrations play on this long after the setter's verdict (beyond the paper, whose human episodes
     ran on): without it a clone never sees a step after its answer and repeats the answer in live play."""
-    answer_form: str = "phrase"
+    answer_form: str = "word"
     """How the scripted solver words colour, existence and count answers (`SolverConfig.answer_form`):
-    "phrase" ("it is red", "there are three", or the word alone) or "word" (only the answer word; the same
-    episodes otherwise)."""
+    "word" (only the answer word) or "phrase" ("it is red", "there are three", or the word alone; the same
+    episodes otherwise, and what every set before this option was). "word" by default since a clone of
+    phrase answers often says only their lead words ("it", "there"): arm `w` against `d`, existence +0.30
+    (docs/experiments/solver-competence.md, "Answer words")."""
 
     def __post_init__(self) -> None:
         from training.annotation import EPISODE_TYPES, OFFLINE_TYPES
@@ -106,12 +108,14 @@ class GenerateConfig:
 def run_options(config: GenerateConfig) -> dict:
     """Returns the options that decide which episodes a run plays (beside the episode index), by flag name:
     a resume must repeat them, or its episodes would not be the ones the directory holds."""
-    return {
+    options = {
         "seed": config.seed,
         "prompts": sorted(config.prompts) if config.prompts is not None else None,
         "type": config.episode_type,
-        "answers": config.answer_form,
     }
+    if config.episode_type == "human-demonstration":  # the scripted solver speaks only in these
+        options["answers"] = config.answer_form
+    return options
 
 
 _BEFORE_MANIFEST_KEY = {"answers": "phrase"}

@@ -3,7 +3,7 @@
 # today's scripted expert (full-turn existence/count surveys, colour answers with the thing in view, 1 s of
 # lingering after the verdict). No referent loss, no carried memory: this arm measures the new data alone.
 # `make one-change-arms` trains it beside bundled_small_ba_dr.yaml, one thread each, then probes and pairs.
-#   playroom generate --episodes 1000 --out runs/demos_d --seed 41 --prompts go lift "position object" \
+#   playroom generate --answers phrase --episodes 1000 --out runs/demos_d --seed 41 --prompts go lift "position object" \
 #     "question about colour" "question about existence" count     (40 held out: --episodes 40 --seed 32)
 # Ours, not the paper's: lr 3e-4 and batch 8 x 50 (as the bundled run), a 75-minute budget (three arms
 # share the machine).

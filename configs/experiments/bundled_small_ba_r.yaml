@@ -4,7 +4,7 @@
 # the view holds what the instruction names; training only) and memory carried across unrolls
 # (`carry_memory`). Measured: it answers a question once instead of repeating it, but goes to named things
 # less often than its parent (pooled -0.07 over two probe seeds), so it is not bundled. `make stage2r-policy`.
-#   playroom generate --episodes 2000 --out runs/demos_r --seed 31 --prompts go lift "position object" \
+#   playroom generate --answers phrase --episodes 2000 --out runs/demos_r --seed 31 --prompts go lift "position object" \
 #     "question about colour" "question about existence" count     (40 held out: --episodes 40 --seed 32)
 # Ours, not the paper's: lr 3e-4 (as the first stage), batch 8 x 50, a 60-minute budget on 2 cores,
 # referent_weight 3 (about the motor term's size when it starts).

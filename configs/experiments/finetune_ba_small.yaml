@@ -1,7 +1,7 @@
 # The equal wall-clock table's B·A arm (docs/experiments/interactive-15min.md, `make finetune-table`):
 # the bundled policy (training/policies/default) fine-tuned by BC for 15 minutes (`time_budget_s`) on 300
 # fresh scripted demonstrations it never saw, with the paper's lr 1e-4 as every arm of the table:
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_ba_small.yaml
 # then: playroom eval probes --solver RUN/checkpoints/last-step --episodes 20 --seed 1 --json

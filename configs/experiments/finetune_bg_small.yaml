@@ -2,7 +2,7 @@
 # ../train/bg_small.yaml started from the bundled policy (training/policies/default) and trained for 15
 # minutes (`time_budget_s`) on 300 fresh scripted demonstrations it never saw; the reward model starts
 # untrained. B = 4 BC + 4 RL unrolls, no auxiliary losses on the agent or the discriminator.
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_bg_small.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json

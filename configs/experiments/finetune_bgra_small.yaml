@@ -2,7 +2,7 @@
 # ../train/bgra_small.yaml started from the bundled policy (training/policies/default) and trained for 15
 # minutes (`time_budget_s`) on 300 fresh scripted demonstrations it never saw; the reward model starts
 # untrained. BG·A with one of the 2 online actors replaying a demonstration's setter.
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_bgra_small.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json

@@ -3,7 +3,7 @@
 # (training/policies/default) and trained for 15 minutes (`time_budget_s`) on 300 fresh scripted
 # demonstrations it never saw. B = 4 demonstration + 4 expert-labelled online unrolls, both online actors
 # replaying demonstrations' setters, no RL.
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   playroom train configs/experiments/finetune_dagger_small.yaml
 # then: playroom eval probes --solver RUN/agent/checkpoints/last-step --episodes 20 --seed 1 --json

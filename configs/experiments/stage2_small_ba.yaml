@@ -1,11 +1,11 @@
 # A second BC stage for the bundled solver, measured and not bundled (docs/experiments/stage2-bc.md): the
 # bundled policy fine-tuned by BC on 1,500 fresh demonstrations it never saw, with a held-out set. The
 # bundled run was overfitting its 800 episodes, so this stage adds data, not epochs.
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
-#   playroom generate --episodes 300 --out runs/demos4 --workers 2 --seed 15 --prompts (the same)
-#   playroom generate --episodes 900 --out runs/demos5 --workers 2 --seed 22 --prompts (the same)
-#   playroom generate --episodes 25 --out runs/demos_val --workers 2 --seed 16 --prompts (the same)
+#   playroom generate --answers phrase --episodes 300 --out runs/demos4 --workers 2 --seed 15 --prompts (the same)
+#   playroom generate --answers phrase --episodes 900 --out runs/demos5 --workers 2 --seed 22 --prompts (the same)
+#   playroom generate --answers phrase --episodes 25 --out runs/demos_val --workers 2 --seed 16 --prompts (the same)
 #   OMP_NUM_THREADS=2 playroom train configs/experiments/stage2_small_ba.yaml   (or `make stage2-policy`)
 # It ran with `time_budget_s: 5700` (95 minutes on a 2-core machine), which ended it at step 2,534: 1.0M
 # frames, 8.7 passes over the 116,650 solver steps left after no-op condensing. `steps: 2534` replays

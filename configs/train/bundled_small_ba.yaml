@@ -1,8 +1,8 @@
 # The run that produced the bundled policy: `small` B·A on 800 scripted demonstrations of the probe-task
 # games (go, lift, position object, colour/existence/count questions), ~200k solver steps.
-#   playroom generate --episodes 300 --out runs/demos --workers 2 --seed 11 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos --workers 2 --seed 11 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
-#   playroom generate --episodes 500 --out runs/demos2 --workers 2 --seed 12 \
+#   playroom generate --answers phrase --episodes 500 --out runs/demos2 --workers 2 --seed 12 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
 #   OMP_NUM_THREADS=2 playroom train configs/train/bundled_small_ba.yaml        (or `make bundled-policy`)
 # The bundled checkpoint is step 7,500 of this run (3.0M frames, ~4 h on this 2-core machine: steps 1-5,000

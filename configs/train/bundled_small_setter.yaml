@@ -3,10 +3,10 @@
 # demonstrations of the probe-task games (the agent is setter when its prompt is non-empty: paper
 # "Supervised Learning"), so one network has seen both roles' data and the setter starts from a trained
 # ResNet, MMT and Object-in-View head:
-#   playroom generate --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
+#   playroom generate --answers phrase --episodes 300 --out runs/demos3 --workers 2 --seed 14 \
 #     --prompts go lift "position object" "question about colour" "question about existence" count
-#   playroom generate --episodes 300 --out runs/demos4 --workers 2 --seed 15 --prompts (the same)
-#   playroom generate --episodes 25 --out runs/demos_val --workers 2 --seed 16 --prompts (the same)
+#   playroom generate --answers phrase --episodes 300 --out runs/demos4 --workers 2 --seed 15 --prompts (the same)
+#   playroom generate --answers phrase --episodes 25 --out runs/demos_val --workers 2 --seed 16 --prompts (the same)
 #   OMP_NUM_THREADS=2 playroom train configs/train/bundled_small_setter.yaml    (or `make bundled-setter`)
 # Deviations (CPU): a separate setter checkpoint (the paper trains one agent on both roles' data at once);
 # lr 3e-4 as the bundled solver's (batches of 8 unrolls instead of 192); 90 minutes of training.

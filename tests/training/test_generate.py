@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 
@@ -164,9 +165,9 @@ def test_word_answers_play_the_same_episodes_with_only_the_answer_word(tmp_path)
     recorded = json.loads(manifest.read_text())
     del recorded["answers"]
     manifest.write_text(json.dumps(recorded))
-    assert (
-        generate(GenerateConfig(out=str(tmp_path / "phrase"), episodes=6, seed=5, prompts=prompts), False)
-        == []
-    )
+    before = GenerateConfig(out=str(tmp_path / "phrase"), episodes=6, seed=5, prompts=prompts)
+    with pytest.raises(RunMismatch, match="--answers word: .* --answers phrase"):
+        generate(before, progress=False)  # word is the default now; the set was phrase
+    assert generate(dataclasses.replace(before, answer_form="phrase"), progress=False) == []
     with pytest.raises(ValueError, match="--answers 'short'; allowed: phrase, word"):
         GenerateConfig(out=str(tmp_path), episodes=1, answer_form="short")
