@@ -29,16 +29,16 @@ ANSWER_TYPO_CUTOFF = 0.85
 """`difflib` ratio at which an unknown word counts as an answer word in `parse_answer`."""
 
 
-def answer_text(kind: str, value, rng: np.random.Generator) -> str:
-    """Returns a solver's answer in words: a colour name, "yes"/"no", or a number word (canonical form)."""
+def answer_word(kind: str, value) -> str:
+    """Returns the one canonical word of an answer: a colour name, "yes"/"no" or a number word."""
     if kind == "colour":
         if value not in COLOUR_WORDS.values():
             raise ValueError(f"value: {value!r}; a colour answer needs a catalogue colour")
-        return _choice(rng, ("{}", "{}", "it is {}", "its {}")).format(value)
+        return value
     if kind == "existence":
         if not isinstance(value, bool | np.bool_):
             raise ValueError(f"value: {value!r}; an existence answer needs a bool")
-        return _choice(rng, ("yes", "yes", "yes there is") if value else ("no", "no", "no there isnt"))
+        return "yes" if value else "no"
     if kind == "count":
         if (
             isinstance(value, bool)
@@ -46,20 +46,21 @@ def answer_text(kind: str, value, rng: np.random.Generator) -> str:
             or not 0 <= value < len(NUMBER_WORDS)
         ):
             raise ValueError(f"value: {value!r}; a count answer needs an int in 0..{len(NUMBER_WORDS) - 1}")
-        word = NUMBER_WORDS[int(value)]
-        return _choice(rng, ("{}", "{}", "there are {}" if value != 1 else "there is {}")).format(word)
-    raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
-
-
-def answer_word(kind: str, value) -> str:
-    """Returns the one canonical word of an answer: a colour name, "yes"/"no" or a number word."""
-    if kind == "colour":
-        return value
-    if kind == "existence":
-        return "yes" if value else "no"
-    if kind == "count":
         return NUMBER_WORDS[int(value)]
     raise ValueError(f"kind: {kind!r}; allowed: {ANSWER_KINDS}")
+
+
+def answer_text(kind: str, value, rng: np.random.Generator) -> str:
+    """Returns a solver's answer in words: `answer_word`'s word alone or in a phrase ("it is red", "yes
+    there is", "there are three"), one draw of `rng` either way."""
+    word = answer_word(kind, value)
+    if kind == "colour":
+        forms = ("{}", "{}", "it is {}", "its {}")
+    elif kind == "existence":
+        forms = ("{}", "{}", "{} there is" if value else "{} there isnt")
+    else:
+        forms = ("{}", "{}", "there are {}" if value != 1 else "there is {}")
+    return _choice(rng, forms).format(word)
 
 
 def parse_answer(kind: str, text: str) -> str | bool | int | None:
