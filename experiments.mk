@@ -132,6 +132,8 @@ answer-words-arm: $(STAMP) ## arm d with one-word answers in its demonstrations;
 SCALING_DEMOS ?= 1000 250 500
 SCALING_STEPS ?= 3000
 SCALING_SEED ?= 41
+# The largest point's checkpoints probed too, for the curve against training frames (scaling_frames.png).
+SCALING_FRAME_STEPS ?= 1000 2000
 scaling-curve: $(STAMP) ## the bundled recipe on 3 data sizes at equal steps, probed: runs/scaling/scaling.png
 	$(BIN)/python tools/scaling_curve.py run --demos $(SCALING_DEMOS) --steps $(SCALING_STEPS) --out runs/scaling \
-		--seed $(SCALING_SEED) --precision auto
+		--seed $(SCALING_SEED) --precision auto --frame-steps $(SCALING_FRAME_STEPS)

@@ -10,8 +10,10 @@ resumable: finished episodes are skipped), then for each N trains the recipe fro
 the first N episodes (the first N/25 sessions) for the same number of steps, so every point sees the same
 frames and only the data differs; a point's run resumes where an interrupted call left it and a finished
 one is skipped. It plays the probes of each point's last checkpoint (fixed wording, `--probe-seeds`; a
-probe file already written is kept) and writes `OUT/scaling.json` and `OUT/scaling.png`. `plot` redoes
-only those two from what OUT holds.
+probe file already written is kept) and writes `OUT/scaling.json` and `OUT/scaling.png`. `--frame-steps`
+also probes the largest point's checkpoints at those steps (the recipe's `keep_every` milestones), for the
+curve against training frames of one data size: `OUT/scaling_frames.png`, and `frames_curve` in the JSON.
+`plot` redoes only the JSON and the charts from what OUT holds.
 
 A point's pooled success is every probe episode of the six tasks over all probe seeds, with its Wilson 95%
 interval. The paper's scaling figure (its section "Scaling & Transfer", appendix "Scaling Experiments")
@@ -41,6 +43,8 @@ PAPER_EPISODES = {"1": 548_000, "1/2": 274_000, "1/4": 137_000, "1/8": 68_000, "
 """The paper's dataset sizes per fraction (appendix "Scaling Experiments")."""
 SESSION_EPISODES = 25
 """Episodes per generated session (training.generate.SESSION_EPISODES)."""
+FRAME_PROBES = "probes_at"
+"""Probe files of a point's earlier checkpoints: `probes_at00001000_s1.json` (step 1,000, probe seed 1)."""
 
 
 def _bin(name: str) -> str:
@@ -54,6 +58,20 @@ def _run(command: list[str], stdout=None, env=None) -> None:
 
 def _point_dir(out: Path, demos: int) -> Path:
     return out / f"n{demos:06d}"
+
+
+def _probe(checkpoint: Path, seed: int, episodes: int, target: Path) -> None:
+    """Plays the probes of `checkpoint` into `target`, unless a probe file is already there."""
+    if target.is_file() and target.stat().st_size:
+        return
+    partial = target.with_suffix(".json.tmp")
+    with open(partial, "w", encoding="utf-8") as sink:
+        _run(
+            [_bin("playroom"), "eval", "probes", "--solver", str(checkpoint)]
+            + ["--episodes", str(episodes), "--seed", str(seed), "--json"],
+            stdout=sink,
+        )
+    partial.replace(target)
 
 
 def run(args: argparse.Namespace) -> None:
@@ -94,58 +112,83 @@ def run(args: argparse.Namespace) -> None:
             (run_dir / "FINISHED").touch()
         checkpoint = run_dir / "checkpoints" / (run_dir / "checkpoints" / "last").read_text().strip()
         for seed in args.probe_seeds:
-            target = point / f"probes_s{seed}.json"
-            if target.is_file() and target.stat().st_size:
-                continue
-            partial = target.with_suffix(".json.tmp")
-            with open(partial, "w", encoding="utf-8") as sink:
-                _run(
-                    [_bin("playroom"), "eval", "probes", "--solver", str(checkpoint)]
-                    + ["--episodes", str(args.episodes), "--seed", str(seed), "--json"],
-                    stdout=sink,
-                )
-            partial.replace(target)
+            _probe(checkpoint, seed, args.episodes, point / f"probes_s{seed}.json")
+    if args.frame_steps:
+        point = _point_dir(out, max(args.demos))
+        checkpoints = point / "run" / "checkpoints"
+        missing = [s for s in args.frame_steps if not (checkpoints / f"step_{s:08d}").is_dir()]
+        if missing:
+            kept = sorted(int(p.name[5:]) for p in checkpoints.glob("step_*"))
+            raise SystemExit(
+                f"--frame-steps {missing}: no such checkpoint of {point.name} (kept: {kept}; a recipe "
+                "keeps the multiples of its keep_every)"
+            )
+        for step in args.frame_steps:
+            for seed in args.probe_seeds:
+                target = point / f"{FRAME_PROBES}{step:08d}_s{seed}.json"
+                _probe(checkpoints / f"step_{step:08d}", seed, args.episodes, target)
     plot(argparse.Namespace(out=str(out)))
 
 
-def summary(out: Path) -> dict:
-    """Returns the curve's points from what OUT holds (points without probes are left out)."""
+def _pooled(paths: list[Path]) -> dict:
+    """Pools the probe files' six tasks: wins, episodes, per-task rates and the Wilson 95% interval."""
     from training.probe_eval import wilson_interval
 
-    points = []
+    wins = episodes = 0
+    tasks: dict[str, list[int]] = {k: [0, 0] for k in KINDS}
+    for path in paths:
+        result = json.loads(path.read_text(encoding="utf-8"))
+        for kind in KINDS:
+            if kind in result:
+                won = round(result[kind]["success"] * result[kind]["episodes"])
+                tasks[kind][0] += won
+                tasks[kind][1] += result[kind]["episodes"]
+                wins, episodes = wins + won, episodes + result[kind]["episodes"]
+    low, high = wilson_interval(wins, episodes)
+    return {
+        "pooled": round(wins / max(1, episodes), 4),
+        "ci95": [round(low, 4), round(high, 4)],
+        "episodes": episodes,
+        "tasks": {k: round(w / n, 4) for k, (w, n) in tasks.items() if n},
+    }
+
+
+def summary(out: Path) -> dict:
+    """Returns the curve's points from what OUT holds (points without probes are left out), and the
+    frames curve of any point probed at earlier checkpoints too (`frames_curve`, by steps)."""
+    points, frames_curve = [], []
     for point in sorted(out.glob("n[0-9]*")):
         probes = sorted(point.glob("probes_s*.json"))
         if not probes:
             continue
-        wins = episodes = 0
-        tasks: dict[str, list[int]] = {k: [0, 0] for k in KINDS}
-        for path in probes:
-            result = json.loads(path.read_text(encoding="utf-8"))
-            for kind in KINDS:
-                if kind in result:
-                    won = round(result[kind]["success"] * result[kind]["episodes"])
-                    tasks[kind][0] += won
-                    tasks[kind][1] += result[kind]["episodes"]
-                    wins, episodes = wins + won, episodes + result[kind]["episodes"]
         train = json.loads((point / "run" / "train_config.json").read_text(encoding="utf-8"))["train"]
+        frames_a_step = int(train["batch_size"]) * int(train["unroll"])
         last = (point / "run" / "checkpoints" / "last").read_text().strip()
         steps = int(last.split("_")[-1])
-        low, high = wilson_interval(wins, episodes)
+        demos = int(point.name[1:])
+        pooled = _pooled(probes)
         points.append(
             {
-                "demos": int(point.name[1:]),
+                "demos": demos,
                 "steps": steps,
-                "frames": steps * int(train["batch_size"]) * int(train["unroll"]),
-                "pooled": round(wins / max(1, episodes), 4),
-                "ci95": [round(low, 4), round(high, 4)],
-                "episodes": episodes,
+                "frames": steps * frames_a_step,
+                **{k: pooled[k] for k in ("pooled", "ci95", "episodes")},
                 "probe_seeds": [int(p.stem.split("_s")[-1]) for p in probes],
-                "tasks": {k: round(w / n, 4) for k, (w, n) in tasks.items() if n},
+                "tasks": pooled["tasks"],
             }
         )
+        earlier: dict[int, list[Path]] = {}
+        for path in sorted(point.glob(f"{FRAME_PROBES}*_s*.json")):
+            earlier.setdefault(int(path.stem[len(FRAME_PROBES) :].split("_s")[0]), []).append(path)
+        for at, paths in sorted(earlier.items()):
+            frames_curve.append({"demos": demos, "steps": at, "frames": at * frames_a_step, **_pooled(paths)})
+        if earlier:
+            final = ("demos", "steps", "frames", "pooled", "ci95", "episodes", "tasks")
+            frames_curve.append({k: points[-1][k] for k in final})
     paper_pooled = sum(PAPER_BA_ROW.values()) / len(PAPER_BA_ROW)
     return {
         "points": points,
+        "frames_curve": frames_curve,
         "paper": {
             "B.A_full_data": {"episodes": PAPER_EPISODES["1"], "pooled": round(paper_pooled, 4)},
             "episodes_per_fraction": PAPER_EPISODES,
@@ -166,6 +209,14 @@ def plot(args: argparse.Namespace) -> None:
             "pooled probe success against demonstrations (fixed wording)",
             [(p["demos"], p["pooled"], *p["ci95"]) for p in result["points"]],
             {"paper B.A, 548K episodes": (paper["episodes"], paper["pooled"])},
+        )
+    if result["frames_curve"]:
+        demos = result["frames_curve"][0]["demos"]
+        scaling_chart(
+            out / "scaling_frames.png",
+            f"pooled probe success against training frames ({demos:,} demonstrations, fixed wording)",
+            [(p["frames"], p["pooled"], *p["ci95"]) for p in result["frames_curve"]],
+            x_label="training frames (log scale)",
         )
     print(json.dumps(result))
 
@@ -191,6 +242,13 @@ def main(argv: list[str] | None = None) -> int:
         help="the demonstrations' answer form (playroom generate --answers; phrase: the set seed 41 was)",
     )
     go.add_argument("--probe-seeds", type=int, nargs="+", default=[1, 2])
+    go.add_argument(
+        "--frame-steps",
+        type=int,
+        nargs="+",
+        default=[],
+        help="also probe the largest point's checkpoints at these steps (the curve against frames)",
+    )
     go.add_argument("--episodes", type=int, default=20, help="probe episodes per task and seed")
     again = commands.add_parser("plot", help="scaling.json and scaling.png from a run's directory")
     again.add_argument("out")

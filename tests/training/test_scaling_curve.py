@@ -20,6 +20,12 @@ def _tool():
     return module
 
 
+def _probes(path: Path, counts: list[int]) -> None:
+    """A probe file whose task k has counts[k] wins of 20."""
+    probes = {k: {"success": w / 20, "episodes": 20} for k, w in zip(_tool().KINDS, counts, strict=True)}
+    path.write_text(json.dumps({**probes, "outcomes": {}}))
+
+
 def _point(out: Path, demos: int, wins: dict[int, list[int]], step: int = 40) -> None:
     """A point's directory as `run` leaves it: its run's config and last checkpoint, and probe files
     whose task k has wins[seed][k] of 20."""
@@ -29,10 +35,8 @@ def _point(out: Path, demos: int, wins: dict[int, list[int]], step: int = 40) ->
     (run / "train_config.json").write_text(
         json.dumps({"agent": {}, "train": {"batch_size": 8, "unroll": 50}})
     )
-    tool = _tool()
     for seed, counts in wins.items():
-        probes = {k: {"success": w / 20, "episodes": 20} for k, w in zip(tool.KINDS, counts, strict=True)}
-        (run.parent / f"probes_s{seed}.json").write_text(json.dumps({**probes, "outcomes": {}}))
+        _probes(run.parent / f"probes_s{seed}.json", counts)
 
 
 def test_points_pool_every_task_over_every_probe_seed_and_are_drawn(tmp_path):
@@ -62,3 +66,41 @@ def test_demonstration_counts_are_whole_sessions(tmp_path):
     tool = _tool()
     with pytest.raises(SystemExit, match="multiple of 25"):
         tool.main(["run", "--demos", "30", "--steps", "1", "--out", str(tmp_path)])
+
+
+def test_earlier_checkpoints_of_a_point_make_the_frames_curve_and_stay_out_of_its_point(tmp_path):
+    tool = _tool()
+    _point(tmp_path, 100, {1: [0, 4, 2, 10, 0, 0], 2: [2, 8, 2, 12, 2, 0]})
+    point = tmp_path / "n000100"
+    _probes(point / "probes_at00000010_s1.json", [0, 2, 0, 4, 0, 0])
+    _probes(point / "probes_at00000010_s2.json", [0, 0, 2, 2, 0, 0])
+    _probes(point / "probes_at00000020_s1.json", [0, 4, 0, 8, 0, 0])
+    tool.plot(type("Args", (), {"out": str(tmp_path)}))
+    result = json.loads((tmp_path / "scaling.json").read_text())
+    (only,) = result["points"]
+    assert only["pooled"] == pytest.approx(42 / 240, abs=1e-4) and only["probe_seeds"] == [1, 2]
+    curve = result["frames_curve"]
+    assert [(p["steps"], p["frames"], p["episodes"]) for p in curve] == [
+        (10, 10 * 400, 240),
+        (20, 20 * 400, 120),
+        (40, 40 * 400, 240),
+    ]
+    assert curve[0]["pooled"] == pytest.approx(10 / 240, abs=1e-4) and curve[-1]["pooled"] == only["pooled"]
+    assert cv2.imread(str(tmp_path / "scaling_frames.png")) is not None
+
+
+def test_frame_steps_must_be_kept_checkpoints_of_the_largest_point(tmp_path, monkeypatch):
+    tool = _tool()
+    monkeypatch.setattr(tool, "_run", lambda *a, **k: None)  # no generating, no training
+    for n in (25, 50):
+        run = tmp_path / f"n{n:06d}" / "run"
+        (run / "checkpoints" / "step_00000030").mkdir(parents=True)
+        (run / "checkpoints" / "last").write_text("step_00000030")
+        (run / "FINISHED").touch()
+        for seed in (1, 2):
+            _probes(run.parent / f"probes_s{seed}.json", [0] * 6)
+    argv = ["run", "--demos", "50", "25", "--steps", "30", "--out", str(tmp_path), "--frame-steps", "10"]
+    with pytest.raises(
+        SystemExit, match=r"--frame-steps \[10\]: no such checkpoint of n000050 \(kept: \[30\]"
+    ):
+        tool.main(argv)
