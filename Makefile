@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed-stamp
 # No MUJOCO_GL here: the `playroom` command defaults it to egl (sim/__init__.py) before MuJoCo is imported.
 
 .PHONY: help setup chromium play test test-slow test-all lint bench catalogue bundled-policy bundled-setter \
-	eval-model clean
+	budget-policy eval-model clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -102,6 +102,18 @@ bundled-policy: $(STAMP) ## rebuild the bundled solver (demonstrations, BC, prob
 	$(call probes,$(BUNDLED_RUN),1,orange_duck_s1,--held-out 'orange:rubber duck')
 	$(BIN)/python tools/bundle_policy.py $(BUNDLED_RUN)/checkpoints/$$(cat $(BUNDLED_RUN)/checkpoints/last) \
 		--probes $(BUNDLED_RUN)/probes_s1.json
+
+# The bundled recipe inside one time budget on whatever machine runs it (tools/budget_recipe.py): generating
+# on every core for BUDGET_SHARE of BUDGET_MIN minutes, then training from scratch (CUDA when torch sees one,
+# bf16 where native) for the rest, then the probes (seeds 1 and 2) and a playable policy directory,
+# runs/budget/policy (`playroom play --policy runs/budget/policy`). Resumes phase by phase. BUDGET_SET passes
+# recipe overrides, e.g. BUDGET_SET="--set batch_size=64 --set lr=6e-4" for a GPU.
+BUDGET_MIN ?= 60
+BUDGET_SHARE ?= 0.3
+BUDGET_SET ?=
+budget-policy: $(STAMP) ## generate, then train, inside BUDGET_MIN minutes; probe; runs/budget/policy
+	$(BIN)/python tools/budget_recipe.py --minutes $(BUDGET_MIN) --generate-share $(BUDGET_SHARE) \
+		--out runs/budget $(BUDGET_SET)
 
 # Reproduces the bundled setter (docs/experiments/bundled-setter.md): 600 fresh demonstrations, the bundled
 # solver fine-tuned on their setter trajectories for 90 minutes, 60 setter-offline episodes (agent setter,

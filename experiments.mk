@@ -3,7 +3,7 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm
+	answer-words-arm word-scratch
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -137,3 +137,22 @@ SCALING_FRAME_STEPS ?= 1000 2000
 scaling-curve: $(STAMP) ## the bundled recipe on 3 data sizes at equal steps, probed: runs/scaling/scaling.png
 	$(BIN)/python tools/scaling_curve.py run --demos $(SCALING_DEMOS) --steps $(SCALING_STEPS) --out runs/scaling \
 		--seed $(SCALING_SEED) --precision auto --frame-steps $(SCALING_FRAME_STEPS)
+
+# The bundled recipe from scratch on one-word answers (configs/experiments/scratch_small_ba_w.yaml): the
+# scaling curve's 1,000 demonstrations regenerated with `--answers word`, 7,500 bf16 steps (~1.6 h on 2 idle
+# AMX cores). Its step-3,000 milestone is probed and paired with the scaling curve's 1,000-demonstration point
+# (phrase answers, the same 3,000 steps; `make scaling-curve` first), its last checkpoint with the bundled
+# policy (runs/baseline, which `make one-change-arms` probes).
+WORD_RUN := runs/scratch_small_ba_w
+word-scratch: $(STAMP) ## the bundled recipe from scratch on one-word answers; paired with phrase at 3,000 steps
+	$(BIN)/playroom generate --episodes 1000 --out runs/demos_w --workers $(WORKERS) --seed 41 --answers word \
+		--prompts $(DEMO_PROMPTS)
+	$(call stage,configs/experiments/scratch_small_ba_w.yaml,$(WORD_RUN))
+	for s in 1 2; do test -s $(WORD_RUN)/probes_at3000_s$$s.json || $(BIN)/playroom eval probes --solver \
+		$(WORD_RUN)/checkpoints/step_00003000 --episodes 20 --seed $$s --json > $(WORD_RUN)/probes_at3000_s$$s.json \
+		|| exit 1; done
+	for s in 1 2; do $(call probes,$(WORD_RUN),$$s,s$$s,) || exit 1; done
+	$(BIN)/playroom eval compare runs/scaling/n001000/probes_s1.json $(WORD_RUN)/probes_at3000_s1.json \
+		--pair runs/scaling/n001000/probes_s2.json $(WORD_RUN)/probes_at3000_s2.json
+	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WORD_RUN)/probes_s1.json \
+		--pair runs/baseline/probes_s2.json $(WORD_RUN)/probes_s2.json
