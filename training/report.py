@@ -42,7 +42,9 @@ class ReportInputs:
     setter: str | None = None
     """Recorded sessions for the setter metrics (None: `sessions`)."""
     eval_model: str | None = None
-    """A model directory from `playroom eval model train`."""
+    """The evaluation model (`training.evaluation.bundled.resolve`: auto, default, none or a model directory
+    from `playroom eval model train`; None: none). It is reported, and judges the session episodes nothing
+    else judged."""
     eval_data: tuple[str, ...] | None = None
     """Held-out examples to score the model on (None: the model directory's held_out_score.json)."""
     html: bool = True
@@ -128,18 +130,27 @@ def _sessions_section(result: dict, out: Path, lines: list[str], files: dict) ->
     from training.charts import bar_chart
 
     lines += ["## Interactive evaluation", ""]
+    model = result.get("eval_model")
+    judged = ", ".join(f"{k} {v}" for k, v in result.get("judged_by", {}).items() if v) or "none"
     lines += [
         "Success by prompt category with 95% Wilson intervals; each episode judged by its raters' majority, "
-        "else the live setter's verdict, else the task check. "
-        f"Unjudged episodes: {result['unjudged_episodes']}. Episode types: "
+        "else the live setter's verdict, else the task check"
+        + (
+            f", else the evaluation model ({model['dir']}, threshold {model['threshold']:.3f})"
+            if model
+            else ""
+        )
+        + f". Judged by: {judged}. Unjudged episodes: {result['unjudged_episodes']}. Episode types: "
         + (", ".join(f"{k} {v}" for k, v in sorted(result["episode_types"].items())) or "none"),
         "",
-        "| solver | prompt | success [95% CI] | episodes |",
-        "|---|---|---|---|",
+        "| solver | prompt | success [95% CI] | episodes | of them judged by the evaluation model |",
+        "|---|---|---|---|---|",
     ]
     for solver, cells in sorted(result["solvers"].items()):
         for category, row in cells.items():
-            lines.append(f"| {solver} | {category} | {_cell(row)} | {row['episodes']} |")
+            lines.append(
+                f"| {solver} | {category} | {_cell(row)} | {row['episodes']} | {row.get('by_model', 0)} |"
+            )
     categories = sorted({c for cells in result["solvers"].values() for c in cells})
     if categories:
         series = {
@@ -222,23 +233,24 @@ def _eval_model_section(result: dict, out: Path, lines: list[str], files: dict) 
     lines += ["", "![calibration](calibration.png)", "", "![agents](agents.png)", ""]
 
 
-def _eval_model_result(inputs: ReportInputs) -> dict | None:
+def _eval_model_result(inputs: ReportInputs, directory: Path | None) -> dict | None:
     from training.evaluation.data import load_examples
     from training.evaluation.trainer import score
 
-    if inputs.eval_model is None:
+    if directory is None:
         return None
     if inputs.eval_data:
-        result = score(inputs.eval_model, load_examples(inputs.eval_data))
+        result = score(directory, load_examples(inputs.eval_data)) | {"data": list(inputs.eval_data)}
     else:
-        path = Path(inputs.eval_model) / "held_out_score.json"
+        path = directory / "held_out_score.json"
         if not path.exists():
             raise ValueError(
-                f"--eval-model {inputs.eval_model}: no held_out_score.json; pass --eval-data with held-out examples"
+                f"--eval-model {inputs.eval_model}: no held_out_score.json in {directory}; pass --eval-data with "
+                "held-out examples"
             )
         result = json.loads(path.read_text())
     result.pop("probability", None)
-    return result
+    return result | {"dir": str(directory)}
 
 
 def to_html(markdown: str, title: str) -> str:
@@ -283,9 +295,11 @@ def to_html(markdown: str, title: str) -> str:
 
 def write_report(inputs: ReportInputs) -> dict:
     """Writes the report and its charts; returns the numbers in it (strict-JSON-ready)."""
+    from training.evaluation.bundled import resolve
     from training.session_eval import evaluate_sessions
     from training.setter_metrics import setter_metrics_of_dir
 
+    model_dir = resolve(inputs.eval_model)
     out = Path(inputs.out)
     out.mkdir(parents=True, exist_ok=True)
     lines = ["# Playroom evaluation report", ""]
@@ -296,7 +310,7 @@ def write_report(inputs: ReportInputs) -> dict:
         _probe_section(probes, out, lines, files)
         numbers["probes"] = {r["solver"]: r["tasks"] for r in probes}
     if inputs.sessions:
-        numbers["sessions"] = evaluate_sessions(inputs.sessions)
+        numbers["sessions"] = evaluate_sessions(inputs.sessions, model_dir)
         _sessions_section(numbers["sessions"], out, lines, files)
     setter_dir = inputs.setter or inputs.sessions
     if setter_dir:
@@ -304,7 +318,7 @@ def write_report(inputs: ReportInputs) -> dict:
             raise ValueError(f"--setter {setter_dir}: not a directory of recorded sessions")
         numbers["setter_metrics"] = setter_metrics_of_dir(setter_dir)
         _setter_section(numbers["setter_metrics"], lines)
-    result = _eval_model_result(inputs)
+    result = _eval_model_result(inputs, model_dir)
     if result is not None:
         _eval_model_section(result, out, lines, files)
         numbers["eval_model"] = result

@@ -4,8 +4,8 @@ The paper's interactive human evaluation (section "Interactive Human Evaluation"
 share of live episodes that human raters, annotating the solver side offline, judged successful, for
 instruction-following and question-answering tasks; grouping by prompt category is ours (the paper breaks
 its observational evaluation down by prompt). Here every recorded episode counts once, judged by (in
-order) its solver ratings' majority, the live setter's verdict, or the task check; episodes nobody judged
-are counted as unjudged. Episodes are grouped by the solver that played and by the prompt
+order) its solver ratings' majority, the live setter's verdict, the task check, or (given one) the evaluation
+model; episodes nothing judged are counted as unjudged. Episodes are grouped by the solver that played and by the prompt
 category of `sim.prompts.PROMPTS` (the header's prompt is its name or the full text shown to the setter).
 """
 
@@ -47,39 +47,70 @@ def solver_name(start) -> str:
     return f"{info.kind}:{info.name}" if info.name else info.kind
 
 
-def evaluate_sessions(root: str | Path) -> dict:
-    """Returns success rates with Wilson 95% intervals per solver and prompt category, and overall."""
+def evaluate_sessions(root: str | Path, eval_model: str | Path | None = None) -> dict:
+    """Returns success rates with Wilson 95% intervals per solver and prompt category, and overall.
+
+    With `eval_model` (a model directory, `training.evaluation.bundled.resolve`), episodes that nothing else
+    judged get the model's verdict; each cell says how many of its episodes it judged (`by_model`), and
+    `judged_by` counts the episodes of each judge.
+    """
     from recordings.reader import iter_sessions
     from training.annotation import episode_type
-    from training.evaluation.data import recorded_label
+    from training.evaluation.data import JUDGES, recorded_judgement, recording_example
     from training.probe_eval import wilson_interval
 
     root = Path(root)
     if not root.is_dir():
         raise ValueError(f"sessions: {root} is not a directory of recorded sessions")
-    counts: dict[str, dict[str, list[int]]] = defaultdict(lambda: defaultdict(lambda: [0, 0]))
+    judge = None
+    if eval_model is not None:
+        from training.evaluation.bundled import Judge
+
+        judge = Judge(eval_model)
+    # solver -> category -> [wins, episodes, judged by the model]
+    counts: dict[str, dict[str, list[int]]] = defaultdict(lambda: defaultdict(lambda: [0, 0, 0]))
     unjudged, problems, types = 0, [], defaultdict(int)
+    judged_by = dict.fromkeys(JUDGES, 0)
+
+    def count(solver: str, category: str, label: bool, by_model: bool) -> None:
+        cell = counts[solver]
+        for key in (category, "all"):
+            cell[key][0] += int(label)
+            cell[key][1] += 1
+            cell[key][2] += int(by_model)
+
     for session in iter_sessions(root):
+        pending = []  # (solver, category, example) of the episodes left to the model
         for episode in session:
-            label, _ = recorded_label(episode)
+            label, _, by = recorded_judgement(episode)
             types[episode_type(episode.start)] += 1
+            solver = solver_name(episode.start)
+            category = prompt_category(episode.start.prompt, first_setter_utterance(episode))
+            if label is None and judge is not None:
+                row = recording_example(episode, False, None, judge.num_frames)
+                if row is not None:
+                    pending.append((solver, category, row))
+                    continue
             if label is None:
                 unjudged += 1
                 continue
-            cell = counts[solver_name(episode.start)]
-            category = prompt_category(episode.start.prompt, first_setter_utterance(episode))
-            for key in (category, "all"):
-                cell[key][0] += int(label)
-                cell[key][1] += 1
+            judged_by[by] += 1
+            count(solver, category, bool(label), False)
+        if pending:
+            probability = judge.probabilities([row for _, _, row in pending])
+            for (solver, category, _), p in zip(pending, probability, strict=True):
+                judged_by["evaluation model"] += 1
+                count(solver, category, bool(p >= judge.threshold), True)
         problems += [str(p) for p in session.problems]
 
-    def row(wins: int, n: int) -> dict:
+    def row(wins: int, n: int, by_model: int) -> dict:
         low, high = wilson_interval(wins, n)
         return {
             "success": round(wins / n, 4),
             "ci95_low": round(low, 4),
             "ci95_high": round(high, 4),
             "episodes": n,
+            "by_model": by_model,
         }
 
     solvers = {
@@ -89,6 +120,8 @@ def evaluate_sessions(root: str | Path) -> dict:
     return {
         "solvers": solvers,
         "unjudged_episodes": unjudged,
+        "judged_by": judged_by,
+        "eval_model": judge.describe() if judge is not None else None,
         "episode_types": dict(types),
         "problems": problems,
     }
@@ -96,11 +129,24 @@ def evaluate_sessions(root: str | Path) -> dict:
 
 def markdown_table(result: dict) -> str:
     """Returns the per-solver, per-category success rates as a Markdown table."""
-    lines = ["| solver | prompt | success [95% CI] | episodes |", "|---|---|---|---|"]
+    lines = [
+        "| solver | prompt | success [95% CI] | episodes | judged by the evaluation model |",
+        "|---|---|---|---|---|",
+    ]
     for solver, cells in sorted(result["solvers"].items()):
         for category, r in cells.items():
             lines.append(
                 f"| {solver} | {category} | {r['success']:.2f} [{r['ci95_low']:.2f}, {r['ci95_high']:.2f}] | "
-                f"{r['episodes']} |"
+                f"{r['episodes']} | {r.get('by_model', 0)} |"
             )
+    model = result.get("eval_model")
+    if model:
+        held = model.get("held_out_balanced_accuracy")
+        lines.append(
+            f"\nEvaluation model: {model['dir']} (threshold {model['threshold']:.3f}"
+            + (f"; balanced accuracy {held:.3f} on its held-out episodes" if held is not None else "")
+            + ")."
+        )
+    if result.get("unjudged_episodes"):
+        lines.append(f"\n{result['unjudged_episodes']} episodes nothing judged are left out.")
     return "\n".join(lines) + "\n"

@@ -10,6 +10,7 @@ from recordings.ratings import add_ratings
 from recordings.reader import iter_sessions
 from training.evaluation.agents import make_agent
 from training.evaluation.data import (
+    ALL_GAMES,
     GenerateExamplesConfig,
     examples_from_recordings,
     play_example,
@@ -39,6 +40,31 @@ def test_the_same_seed_gives_the_same_example():
     a, _, _ = play_example(config, 2)
     b, _, _ = play_example(config, 2)
     assert np.array_equal(a["frames"], b["frames"]) and a["label"] == b["label"]
+
+
+@pytest.mark.parametrize("game", ["push object", "describe location", "do two things in a row"])
+def test_the_games_judged_since_issue_26_play_as_themselves_and_are_labelled_by_their_checks(game):
+    config = GenerateExamplesConfig(
+        out="unused", episodes=1, seed=3, agents=("scripted",), game_fraction=1.0, games=(game,), num_frames=4
+    )
+    example, agent, source = play_example(config, 0)
+    assert source == f"game:{game}" and agent == "scripted"
+    assert example["label"] and example["success_frame"] < 4  # the expert does it, and its check says so
+
+
+def test_all_games_draws_every_judgeable_prompt_and_unjudgeable_games_are_refused():
+    from collections import Counter
+
+    config = GenerateExamplesConfig(out="unused", episodes=1, games=ALL_GAMES)
+    from sim.prompts import judgeable_prompts, sample_prompt
+
+    rng = np.random.default_rng(0)
+    drawn = Counter(sample_prompt(rng, judgeable_only=True).prompt for _ in range(4000))
+    assert set(drawn) == set(judgeable_prompts()) and len(drawn) == 17 and config.games == "all"
+    with pytest.raises(ValueError, match=r"games: \[.freestyle activity.\] not judgeable"):
+        GenerateExamplesConfig(out="unused", episodes=1, games=("freestyle activity",))
+    with pytest.raises(ValueError, match=r"games: \['juggle'\]"):
+        GenerateExamplesConfig(out="unused", episodes=1, games=("juggle",))
 
 
 def test_wrong_object_solver_is_refused_for_unknown_names():

@@ -95,3 +95,34 @@ def test_html_renders_tables_headings_and_images():
     page = to_html("# T\n\n| a | b |\n|---|---|\n| **x** | 1 |\n\n![c](c.png)\n", "t")
     assert "<h1>T</h1>" in page and "<td><b>x</b></td>" in page and '<img alt="c" src="c.png">' in page
     assert np.char.count(page, "<tr>") == 2
+
+
+def test_episodes_nothing_judged_go_to_the_evaluation_model_and_say_so(tmp_path):
+    from training.evaluation.bundled import resolve
+    from training.session_eval import evaluate_sessions, markdown_table
+
+    root = tmp_path / "freestyle"  # people rate freestyle: no task check, no verdict
+    generate(
+        GenerateConfig(out=str(root), episodes=1, seed=3, prompts=("freestyle activity",), max_seconds=8.0),
+        progress=False,
+    )
+    alone = evaluate_sessions(root)
+    assert alone["unjudged_episodes"] == 1 and alone["solvers"] == {} and alone["eval_model"] is None
+    model, _ = _eval_model(tmp_path)
+    judged = evaluate_sessions(root, resolve(str(model)))
+    assert judged["unjudged_episodes"] == 0 and judged["judged_by"]["evaluation model"] == 1
+    (cells,) = judged["solvers"].values()
+    assert cells["freestyle activity"]["episodes"] == 1 and cells["freestyle activity"]["by_model"] == 1
+    assert judged["eval_model"]["dir"] == str(model) and "Evaluation model:" in markdown_table(judged)
+
+
+def test_eval_model_names_auto_default_none_and_a_directory(tmp_path):
+    from training.evaluation.bundled import has_bundled, resolve
+
+    assert resolve("none") is None and resolve(None) is None
+    assert resolve("auto") == (resolve("default") if has_bundled() else None)
+    with pytest.raises(ValueError, match="--eval-model 'nowhere': no eval_model.json there; allowed: auto"):
+        resolve("nowhere")
+    if not has_bundled():
+        with pytest.raises(ValueError, match="no evaluation model is bundled"):
+            resolve("default")

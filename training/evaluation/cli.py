@@ -29,6 +29,13 @@ def register_eval_cli(ev_sub) -> None:
         help="solver agents: scripted ones by name (default: all of them), `default` (the bundled policy) or "
         "a checkpoint directory (agent rollouts)",
     )
+    gen.add_argument(
+        "--games",
+        nargs="+",
+        default=None,
+        help="prompts of the language-game episodes: `all` (the 17 a program judges) or names (default: the six "
+        "of `make eval-model`)",
+    )
     gen.set_defaults(handler=_generate)
 
     train = model_sub.add_parser("train", help="train an evaluation model on examples and recorded episodes")
@@ -73,6 +80,12 @@ def register_eval_cli(ev_sub) -> None:
 
     sessions = ev_sub.add_parser("sessions", help="interactive-evaluation success by prompt, with 95%% CIs")
     sessions.add_argument("dir", help="a session directory or a directory of sessions")
+    sessions.add_argument(
+        "--eval-model",
+        default="auto",
+        help="judges the episodes nothing else judged: auto (the bundled model if any), default, none or a "
+        "model directory",
+    )
     sessions.add_argument("--json", action="store_true", help="print one JSON object only")
     sessions.set_defaults(handler=_sessions)
 
@@ -83,7 +96,12 @@ def register_eval_cli(ev_sub) -> None:
     report.add_argument(
         "--setter", default=None, help="recorded sessions for setter metrics (default: --sessions)"
     )
-    report.add_argument("--eval-model", default=None, help="a trained evaluation model directory")
+    report.add_argument(
+        "--eval-model",
+        default="auto",
+        help="the evaluation model reported and judging unjudged session episodes: auto (the bundled model if "
+        "any), default, none or a model directory",
+    )
     report.add_argument("--eval-data", nargs="*", default=None, help="held-out examples to score it on")
     report.add_argument("--no-html", action="store_true", help="write only the Markdown")
     report.add_argument("--json", action="store_true", help="print the numbers as one JSON object")
@@ -102,7 +120,7 @@ def _dump(value: dict) -> None:
 
 def _generate(args: argparse.Namespace) -> int:
     from training.evaluation.agents import SOLVER_AGENTS
-    from training.evaluation.data import GenerateExamplesConfig, generate_examples
+    from training.evaluation.data import ALL_GAMES, GenerateExamplesConfig, generate_examples
 
     try:
         config = GenerateExamplesConfig(
@@ -111,6 +129,9 @@ def _generate(args: argparse.Namespace) -> int:
             seed=args.seed,
             workers=args.workers,
             agents=tuple(args.agents) if args.agents else SOLVER_AGENTS,
+            **(
+                {"games": ALL_GAMES if args.games == [ALL_GAMES] else tuple(args.games)} if args.games else {}
+            ),
         )
     except ValueError as exc:
         return _fail("model generate", exc)
@@ -208,10 +229,11 @@ def _score(args: argparse.Namespace) -> int:
 
 
 def _sessions(args: argparse.Namespace) -> int:
+    from training.evaluation.bundled import resolve
     from training.session_eval import evaluate_sessions, markdown_table
 
     try:
-        result = evaluate_sessions(args.dir)
+        result = evaluate_sessions(args.dir, resolve(args.eval_model))
     except ValueError as exc:
         return _fail("sessions", exc)
     if args.json:

@@ -35,7 +35,11 @@ SHARD_EPISODES = 25
 PROBE_SOURCES = ("colour", "existence", "count", "go", "lift", "position")
 """Probe tasks (`sim.tasks.make_probe`) usable as example sources."""
 GAME_PROMPTS = ("lift", "go", "position object", "put on top", "bring me", "question about colour")
-"""Scripted language-game prompts used as the `game` source."""
+"""Scripted language-game prompts of the `game` source by default (`GenerateExamplesConfig.games`): the six
+the README's evaluation model was trained on (`make eval-model`)."""
+ALL_GAMES = "all"
+"""`GenerateExamplesConfig.games` value for every prompt a program judges (`sim.prompts.judgeable_prompts`:
+17 of the 18; freestyle has no label without raters), drawn with the paper's per-combination weights."""
 
 
 @dataclass
@@ -164,6 +168,8 @@ class GenerateExamplesConfig:
     """Solvers, taken in turn (episode i plays agents[i % len(agents)])."""
     game_fraction: float = 0.25
     """Share of episodes that are scripted language games; the rest are probe tasks."""
+    games: tuple[str, ...] | str = GAME_PROMPTS
+    """The prompts of the language-game episodes (judgeable ones), or `ALL_GAMES`."""
     num_frames: int = 32
     """Frames per example (appendix "Evaluation models": default 32)."""
     max_seconds_after_instruction: float = 60.0
@@ -181,6 +187,15 @@ class GenerateExamplesConfig:
                 raise ValueError(
                     f"GenerateExamplesConfig.agents: {a!r}; allowed: {', '.join(SOLVER_AGENTS)}, default or "
                     "a checkpoint directory"
+                )
+        if self.games != ALL_GAMES:
+            from sim.prompts import PROMPTS, judgeable
+
+            bad = [g for g in self.games if g not in PROMPTS or not judgeable(g)]
+            if bad or not self.games:
+                raise ValueError(
+                    f"GenerateExamplesConfig.games: {bad or '()'} not judgeable prompts; allowed: "
+                    f"{ALL_GAMES!r} or names of {[p for p in PROMPTS if judgeable(p)]}"
                 )
         if not 0.0 <= self.game_fraction <= 1.0:
             raise ValueError(f"GenerateExamplesConfig.game_fraction: {self.game_fraction}; need [0, 1]")
@@ -226,7 +241,8 @@ def play_example(config: GenerateExamplesConfig, episode_id: int) -> tuple[dict 
     agent = config.agents[episode_id % len(config.agents)]
     world = _world()
     if source_rng.random() < config.game_fraction:
-        choice = sample_prompt(source_rng, judgeable_only=True, prompts=GAME_PROMPTS)
+        games = None if config.games == ALL_GAMES else tuple(config.games)
+        choice = sample_prompt(source_rng, judgeable_only=True, prompts=games)
         observations = world.reset(sample_room(int(source_rng.integers(2**31 - 1))))
         setter = ScriptedSetter(setter_rng)
         setter.reset(choice.prompt, choice.modifier or None)
@@ -357,6 +373,17 @@ def recorded_label(episode) -> tuple[bool | None, int | None]:
     else the setter's verdict (a person's, live), else the recorded task check; (None, None) when nothing
     judged it.
     """
+    label, step, _ = recorded_judgement(episode)
+    return label, step
+
+
+JUDGES = ("ratings", "verdict", "task check", "evaluation model")
+"""What can judge a recorded episode, in the order it is asked (`recorded_judgement`, then the model)."""
+
+
+def recorded_judgement(episode) -> tuple[bool | None, int | None, str | None]:
+    """Returns (label, success step, judge) as `recorded_label`, with which of `JUDGES` gave the label (None
+    when nothing judged it)."""
     from recordings.agreement import labels_by_item, majority
 
     ratings = [
@@ -366,10 +393,30 @@ def recorded_label(episode) -> tuple[bool | None, int | None]:
     if by_rater:
         label = majority(next(iter(by_rater.values())).values())
         steps = sorted(r.success_step for r in ratings if r.success and r.success_step is not None)
-        return label, (steps[len(steps) // 2] if steps and label else None)
+        return label, (steps[len(steps) // 2] if steps and label else None), "ratings"
     end = episode.end
-    label = end.verdict if end.verdict is not None else end.task_success
-    return (None, None) if label is None else (bool(label), end.success_step if label else None)
+    if end.verdict is not None:
+        return bool(end.verdict), end.success_step if end.verdict else None, "verdict"
+    if end.task_success is not None:
+        return bool(end.task_success), end.success_step if end.task_success else None, "task check"
+    return None, None, None
+
+
+def recording_example(episode, label: bool, success_step: int | None, num_frames: int = 32) -> dict | None:
+    """Returns a recorded episode's example arrays (`make_example`) with the given label, or None when it
+    has no solver frames or the setter never spoke."""
+    if "solver" not in episode.start.cameras or len(episode) == 0:
+        return None
+    table = episode.table(["step", "setter.say", "solver.say"]).to_pydict()
+    transcript = []
+    for step, setter, solver in zip(table["step"], table["setter.say"], table["solver.say"], strict=True):
+        # A step's recorded `say` is heard from the next step on (`sim.tasks.base`).
+        if setter:
+            transcript.append((step + 1, "setter", setter))
+        if solver:
+            transcript.append((step + 1, "solver", solver))
+    frames = episode.frames("solver")
+    return make_example(frames, transcript, len(frames) - 1, label, success_step, num_frames)
 
 
 def examples_from_recordings(root: str | Path, num_frames: int = 32) -> Examples | None:
@@ -383,20 +430,7 @@ def examples_from_recordings(root: str | Path, num_frames: int = 32) -> Examples
     for session in iter_sessions(root):
         for episode in session:
             label, success_step = recorded_label(episode)
-            if label is None or "solver" not in episode.start.cameras or len(episode) == 0:
-                continue
-            table = episode.table(["step", "setter.say", "solver.say"]).to_pydict()
-            transcript = []
-            for step, setter, solver in zip(
-                table["step"], table["setter.say"], table["solver.say"], strict=True
-            ):
-                # A step's recorded `say` is heard from the next step on (`sim.tasks.base`).
-                if setter:
-                    transcript.append((step + 1, "setter", setter))
-                if solver:
-                    transcript.append((step + 1, "solver", solver))
-            frames = episode.frames("solver")
-            example = make_example(frames, transcript, len(frames) - 1, label, success_step, num_frames)
+            example = None if label is None else recording_example(episode, label, success_step, num_frames)
             if example is None:
                 continue
             rows.append(example)
