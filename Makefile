@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed-stamp
 # No MUJOCO_GL here: the `playroom` command defaults it to egl (sim/__init__.py) before MuJoCo is imported.
 
 .PHONY: help setup chromium play test test-slow test-all lint bench catalogue bundled-policy bundled-setter \
-	budget-policy eval-model clean
+	budget-policy eval-model bundled-eval-model clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Playroom needs Python >= 3.11"'
@@ -154,6 +154,28 @@ eval-model: $(STAMP) ## rebuild and score the evaluation model (labelled episode
 		--held-out $(EVAL_DATA)/heldout_s2
 	$(BIN)/playroom eval model score $(EVAL_MODEL) $(EVAL_DATA)/heldout_s2 $(EVAL_DATA)/agent_default_s4 \
 		$(EVAL_DATA)/agent_default_s9 --json > $(EVAL_MODEL)/score_all.json
+
+# The bundled evaluation model (training/policies/eval_model; `playroom eval sessions` and `eval report` use it
+# for episodes nothing else judged): `make eval-model`'s recipe on episodes of all 17 judged games (`--games
+# all`, the five judged since issue 26 included) and twice the bundled agent's rollouts in training, held out
+# on 350 scripted-quality episodes and 200 of the bundled agent, then copied in with its provenance. Hours on
+# 2 cores (the agent's rollouts are the slow part).
+EVAL18_DATA := out/eval_data18
+EVAL18_MODEL := out/eval_model/bundled
+bundled-eval-model: $(STAMP) ## rebuild the bundled evaluation model (all judged games; hours)
+	for s in 1 3 5 7; do $(BIN)/playroom eval model generate --episodes 800 --games all \
+		--out $(EVAL18_DATA)/train_s$$s --seed $$s --workers 2 || exit 1; done
+	$(BIN)/playroom eval model generate --episodes 350 --games all --out $(EVAL18_DATA)/heldout_s2 --seed 2 --workers 2
+	for s in 6 8 4 9; do $(BIN)/playroom eval model generate --episodes 100 --games all --agents default \
+		--out $(EVAL18_DATA)/agent_default_s$$s --seed $$s --workers 2 || exit 1; done
+	$(BIN)/playroom eval model train $(EVAL18_DATA)/train_s1 $(EVAL18_DATA)/train_s3 $(EVAL18_DATA)/train_s5 \
+		$(EVAL18_DATA)/train_s7 $(EVAL18_DATA)/agent_default_s6 $(EVAL18_DATA)/agent_default_s8 \
+		--out $(EVAL18_MODEL) --steps 3000 --lr 1e-3 --agent-vision training/policies/default \
+		--set num_frames=32 --ensemble 5 --held-out $(EVAL18_DATA)/heldout_s2 $(EVAL18_DATA)/agent_default_s4 \
+		$(EVAL18_DATA)/agent_default_s9
+	$(BIN)/playroom eval model score $(EVAL18_MODEL) $(EVAL18_DATA)/agent_default_s4 $(EVAL18_DATA)/agent_default_s9 \
+		--json > $(EVAL18_MODEL)/score_agent.json
+	$(BIN)/python tools/bundle_eval_model.py $(EVAL18_MODEL) --score $(EVAL18_MODEL)/score_agent.json
 
 clean: ## remove out/ and the pytest and ruff caches (runs/ and .venv stay)
 	rm -rf out .pytest_cache .ruff_cache
