@@ -202,6 +202,8 @@ def _eval_model_section(result: dict, out: Path, lines: list[str], files: dict) 
         f"| R² about y = x | {_fmt(result['r2_identity_across_agents'])} | - |",
         f"| trend slope | {_fmt(result['trend_slope'])} | close to 1 |",
         f"| accuracy | {_fmt(result['accuracy'])} | - |",
+        f"| model-selection score (our analogue: 0.5 scripted players, 0.25 near-random, 0.25 trained agents) | "
+        f"{_fmt((result.get('selection_score') or {}).get('score'))} | - |",
         f"| expected calibration error | {_fmt(result['expected_calibration_error'])} | - |",
         "",
         "| agent | episodes | measured success | predicted success | balanced accuracy |",

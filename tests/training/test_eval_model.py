@@ -129,6 +129,20 @@ def test_metrics():
     assert r["trend_line"] == pytest.approx(1.0) and r["slope"] == pytest.approx(1.0)
 
 
+def test_the_selection_score_weighs_the_human_analogue_half_and_each_agent_group_a_quarter():
+    from training.evaluation.metrics import selection_score
+
+    agents = ["scripted", "noisy-0.3", "wrong-object", "scripted", "random", "idle", "default", "default"]
+    label = [1, 1, 0, 0, 0, 0, 1, 0]
+    decided = [1, 1, 1, 0, 0, 1, 1, 1]  # human analogue 0.75, weak 0.5 (failures only), strong 0.5
+    result = selection_score(label, decided, agents)
+    assert result["groups"]["human_analogue"] == {"balanced_accuracy": 0.75, "episodes": 4}
+    assert result["groups"]["weak_agent"]["balanced_accuracy"] == 0.5
+    assert result["score"] == pytest.approx(0.5 * 0.75 + 0.25 * 0.5 + 0.25 * 0.5) and result["missing"] == []
+    alone = selection_score(label[:4], decided[:4], agents[:4])
+    assert alone["score"] == pytest.approx(0.75) and alone["missing"] == ["weak_agent", "strong_agent"]
+
+
 def test_temporal_shift_moves_an_eighth_of_the_channels_each_way():
     from training.evaluation.modeling import TemporalShift
 

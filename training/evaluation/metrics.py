@@ -71,3 +71,46 @@ def r_squared(actual: np.ndarray, predicted: np.ndarray) -> dict[str, float]:
     ss_tot = float(np.sum((actual - actual.mean()) ** 2))
     slope = float(np.polyfit(actual, predicted, 1)[0])
     return {"trend_line": float(r * r), "identity": 1.0 - ss_res / ss_tot, "slope": slope}
+
+
+SELECTION_WEIGHTS = {"human_analogue": 0.5, "weak_agent": 0.25, "strong_agent": 0.25}
+"""The paper's model-selection score weighs validation balanced accuracy 0.5 on human episodes, 0.25 on a weak
+agent's and 0.25 on a strong agent's (appendix "Evaluation models"). Ours has no human episodes; the nearest
+honest analogue (our definition, not the paper's) puts in the human share the scripted solvers that stand in
+for human players, of every quality (`scripted`, `noisy-*`, `wrong-object`), in the weak share the
+near-random ones (`random`, `idle`), and in the strong share trained agents' rollouts (`default` or a
+checkpoint)."""
+WEAK_AGENTS = ("random", "idle")
+
+
+def selection_group(agent: str) -> str:
+    """Returns the `SELECTION_WEIGHTS` group of a solver name."""
+    from training.evaluation.agents import SOLVER_AGENTS
+
+    if agent in WEAK_AGENTS:
+        return "weak_agent"
+    if agent in SOLVER_AGENTS:
+        return "human_analogue"
+    return "strong_agent"
+
+
+def selection_score(label: np.ndarray, decided: np.ndarray, agents: np.ndarray) -> dict:
+    """Returns the model-selection score (`SELECTION_WEIGHTS`): the weighted balanced accuracies of the
+    groups, with each group's own, over the groups present (weights renormalised; `missing` names the others)."""
+    label, decided, agents = np.asarray(label, bool), np.asarray(decided, bool), np.asarray(agents, str)
+    groups = np.array([selection_group(a) for a in agents.tolist()], dtype=str)
+    present = {}
+    for name in SELECTION_WEIGHTS:
+        mask = groups == name
+        if mask.any():
+            present[name] = {
+                "balanced_accuracy": balanced_accuracy(label[mask], decided[mask]),
+                "episodes": int(mask.sum()),
+            }
+    total = sum(SELECTION_WEIGHTS[g] for g in present)
+    score = (
+        sum(SELECTION_WEIGHTS[g] * v["balanced_accuracy"] for g, v in present.items()) / total
+        if total
+        else float("nan")
+    )
+    return {"score": score, "groups": present, "missing": [g for g in SELECTION_WEIGHTS if g not in present]}

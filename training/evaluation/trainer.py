@@ -21,7 +21,7 @@ import torch
 
 from training.evaluation.configuration import EvalModelConfig, preset
 from training.evaluation.data import Examples
-from training.evaluation.metrics import balanced_accuracy, best_threshold
+from training.evaluation.metrics import balanced_accuracy, best_threshold, selection_score
 from training.evaluation.modeling import EvalEnsemble, EvalModel, losses
 
 MODEL_FILE = "model.safetensors"
@@ -219,6 +219,7 @@ def _train(config: TrainEvalModelConfig, examples: Examples | None, progress: bo
         "train_successes": int(train_set.label.sum()),
         "threshold": threshold,
         "validation_balanced_accuracy": balanced_accuracy(val_set.label, probability >= threshold),
+        "validation_selection_score": selection_score(val_set.label, probability >= threshold, val_set.agent),
         "members": config.ensemble,
         "train_seconds": time.perf_counter() - start,
         "history": history,
@@ -363,6 +364,7 @@ def score(directory: str | Path, examples: Examples) -> dict:
         "accuracy": float(np.mean(decided == examples.label)),
         "r2_across_agents": r2["trend_line"],
         "r2_identity_across_agents": r2["identity"],
+        "selection_score": selection_score(examples.label, decided, examples.agent),
         "trend_slope": r2["slope"],
         "per_agent": per_agent,
         "reliability_bins": bins,
