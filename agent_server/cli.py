@@ -45,6 +45,14 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         "else scripted), default (bundled), scripted, random, idle, or a checkpoint dir",
     )
     parser.add_argument(
+        "--setter-prompts",
+        nargs="+",
+        default=None,
+        metavar="PROMPT",
+        help="prompts the agent setter draws among when you play the solver (default: every prompt a program "
+        'judges), e.g. --setter-prompts go lift "question about colour"',
+    )
+    parser.add_argument(
         "--reward-model",
         default="",
         help="reward-model checkpoint (RUN/reward_model/checkpoints/step_N of a GAIL run): viewers plot the "
@@ -89,6 +97,7 @@ def config_from_args(args: argparse.Namespace):
         zenoh_config=args.zenoh_config,
         policy=args.policy,
         setter_policy=args.setter_policy,
+        setter_prompts=tuple(args.setter_prompts) if args.setter_prompts else None,
         reward_model=args.reward_model,
         max_sessions=args.max_sessions,
         record_dir=args.record,

@@ -70,6 +70,10 @@ class ServerConfig:
     recorded) until this many seconds of play have passed since its last spoken line, or the solver has
     spoken since: a trained setter otherwise gives a new instruction every few seconds. 0 holds nothing
     back."""
+    setter_prompts: tuple[str, ...] | None = None
+    """The prompts an agent setter draws among when a person plays the solver and asks for none (`/new`
+    without a prompt), with the paper's weights among them; None: every prompt a program judges (a trained
+    setter: those it was trained on). Names of `sim.prompts.PROMPTS`, judged by a program."""
     seed: int = 0
     """Base seed: session k draws its room and policy seeds from `(seed, k)`; every seed is recorded."""
     server_id: str = ""
@@ -118,6 +122,15 @@ class ServerConfig:
                 f"ServerConfig.reward_model: {self.reward_model!r} holds no model.safetensors + config.json; "
                 "pass a reward-model checkpoint (RUN/reward_model/checkpoints/step_N of a `kind: gail` run)"
             )
+        if self.setter_prompts is not None:
+            from sim.prompts import PROMPTS, judgeable
+
+            bad = [p for p in self.setter_prompts if p not in PROMPTS or not judgeable(p)]
+            if bad or not self.setter_prompts:
+                raise ValueError(
+                    f"ServerConfig.setter_prompts: {bad or '(none)'}; allowed: prompts a program judges, "
+                    f"{[p for p in PROMPTS if judgeable(p)]}"
+                )
         for name in ("max_sessions", "control_hz"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 240:

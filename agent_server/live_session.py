@@ -219,7 +219,14 @@ class LiveSession:
         rng = np.random.default_rng(policy_seed)
         cue = " ".join(f"{p.rstrip('.')}." for p in (prompt, modifier) if p)  # as `sim.prompts.cue` writes it
         self._players = {
-            role: make_player(self._policy(role), role, rng, self.sim_config, cue if role == "setter" else "")
+            role: make_player(
+                self._policy(role),
+                role,
+                rng,
+                self.sim_config,
+                cue if role == "setter" else "",
+                self.config.setter_prompts,
+            )
             for role in ROLES
             if role not in self.human_roles
         }

@@ -12,14 +12,22 @@ from sim.prompts import MODIFIERS, PROMPTS, PromptChoice, cue_from_text, sample_
 from sim.scripted import ScriptedSetter, ScriptedSolver
 
 
-def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: SimConfig, prompt: str = ""):
+def make_player(
+    policy: str,
+    role: str,
+    rng: np.random.Generator,
+    sim_config: SimConfig,
+    prompt: str = "",
+    prompts: tuple[str, ...] | None = None,
+):
     """Returns a fresh player of `policy` for `role` (call once per episode).
 
     "default" is the bundled policy of the role (`training.policies`), a directory a trained checkpoint.
     An agent setter plays `prompt` when one is given (a scripted setter only a prompt it can read, see
-    `sim.prompts.cue_from_text`), else a language-game prompt drawn with the paper's weights among the
-    prompts a program can judge (a trained setter: among those it was trained on, when its provenance
-    names them); what it plays is its `prompt_text`, which the episode header records.
+    `sim.prompts.cue_from_text`), else a language-game prompt drawn with the paper's weights among
+    `prompts` (None: the prompts a program can judge; a trained setter: among those it was trained on,
+    when its provenance names them, and of those the ones in `prompts`); what it plays is its
+    `prompt_text`, which the episode header records.
     """
     if policy == "random":
         return RandomPlayer(rng)
@@ -35,11 +43,14 @@ def make_player(policy: str, role: str, rng: np.random.Generator, sim_config: Si
     if trained:
         from training.policies import load_policy, trained_prompts
 
-        text = agent_prompt(prompt).text if prompt else sample_prompt(rng, True, trained_prompts(policy, "setter")).text
+        pool = trained_prompts(policy, "setter")
+        if prompts is not None:
+            pool = tuple(p for p in (pool or prompts) if p in prompts) or prompts
+        text = agent_prompt(prompt).text if prompt else sample_prompt(rng, True, pool).text
         setter = load_policy(policy, seed=int(rng.integers(2**31 - 1)), role="setter")
         setter.reset(prompt=text)
     else:
-        choice = agent_prompt(prompt) if prompt else sample_prompt(rng, judgeable_only=True)
+        choice = agent_prompt(prompt) if prompt else sample_prompt(rng, judgeable_only=True, prompts=prompts)
         setter = ScriptedSetter(rng, sim_config=sim_config)
         setter.reset(choice.prompt, choice.modifier)
         text = choice.text

@@ -45,6 +45,14 @@ def register_cli(sub, bench) -> None:
         "scripted), default, scripted, random, idle, or a checkpoint dir",
     )
     play.add_argument(
+        "--setter-prompts",
+        nargs="+",
+        default=None,
+        metavar="PROMPT",
+        help="under --role solver: the prompts the embedded server's agent setter draws among (default: every "
+        "prompt a program judges)",
+    )
+    play.add_argument(
         "--reward-model",
         default="",
         help="the embedded server hosts this reward-model checkpoint: the viewer plots the solver's reward",
@@ -89,6 +97,7 @@ def _play(args: argparse.Namespace) -> int:
     if not endpoint:
         log_path = Path("out") / "play-server.log"
         extra = ("--setter-policy", args.setter_policy)
+        extra += ("--setter-prompts", *args.setter_prompts) if args.setter_prompts else ()
         extra += ("--reward-model", args.reward_model) if args.reward_model else ()
         server, endpoint = start_server(args.policy, args.record, log_path, extra)
         print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)

@@ -70,6 +70,24 @@ def test_a_given_prompt_is_what_the_setter_plays(checkpoint):
     assert cue_from_text("count") is not None
 
 
+def test_setter_prompts_restrict_what_an_agent_setter_draws(checkpoint):
+    chosen = ("go", "count")
+    texts = {PROMPTS[p] for p in chosen}
+    for seed in range(12):
+        scripted = make_player("scripted", "setter", np.random.default_rng(seed), SimConfig(), prompts=chosen)
+        assert any(scripted.prompt_text.startswith(t) for t in texts), scripted.prompt_text
+    # A trained setter draws among the prompts it was trained on that are also allowed.
+    (checkpoint / "provenance.json").write_text(json.dumps({"prompts": ["count", "lift"]}), encoding="utf-8")
+    for seed in range(5):
+        trained = make_player(
+            str(checkpoint), "setter", np.random.default_rng(seed), SimConfig(), prompts=chosen
+        )
+        assert trained.prompt_text.startswith(PROMPTS["count"])
+    assert ServerConfig(setter_prompts=chosen).setter_prompts == chosen
+    with pytest.raises(ValueError, match=r"ServerConfig.setter_prompts: \['freestyle activity', 'dance'\]"):
+        ServerConfig(setter_prompts=("go", "freestyle activity", "dance"))
+
+
 def test_scripted_and_random_setters_still_play(checkpoint):
     setter = make_player("scripted", "setter", np.random.default_rng(0), SimConfig())
     assert isinstance(setter, ScriptedSetter) and setter.prompt_text
