@@ -3,7 +3,7 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm word-scratch
+	answer-words-arm word-scratch paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -156,3 +156,17 @@ word-scratch: $(STAMP) ## the bundled recipe from scratch on one-word answers; p
 		--pair runs/scaling/n001000/probes_s2.json $(WORD_RUN)/probes_at3000_s2.json
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WORD_RUN)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WORD_RUN)/probes_s2.json
+
+# Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
+# with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed
+# on seeds 1 and 2 and paired with the 50-minute BGR·A arm as it was measured and with B·A (`make
+# finetune-long` makes both; each is 50 minutes on 2 cores, plus probes). The discriminator's D on
+# demonstrations and on the agent over the run is in its metrics.jsonl (`rm/d_demo`, `rm/d_agent`).
+PAPER_ARM := finetune_bgra_small_50min_paper
+paper-settings-arm: $(STAMP) ## the 50-minute BGR·A arm with the paper's four settings, paired with the arm before
+	$(call finetune,$(PAPER_ARM))
+	ckpt=runs/$(PAPER_ARM)/agent/checkpoints; $(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) \
+		--episodes 20 --seed 2 --json > runs/$(PAPER_ARM)/probes_s2.json
+	for base in finetune_bgra_small_50min finetune_ba_small_50min; do $(BIN)/playroom eval compare \
+		runs/$$base/probes.json runs/$(PAPER_ARM)/probes.json --pair runs/$$base/probes_s2.json \
+		runs/$(PAPER_ARM)/probes_s2.json || exit 1; done
