@@ -45,6 +45,11 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         "else scripted), default (bundled), scripted, random, idle, or a checkpoint dir",
     )
     parser.add_argument(
+        "--repeat-utterances",
+        action="store_true",
+        help="let a trained agent say again what it said since it last heard the other player (default: held)",
+    )
+    parser.add_argument(
         "--setter-prompts",
         nargs="+",
         default=None,
@@ -98,6 +103,7 @@ def config_from_args(args: argparse.Namespace):
         policy=args.policy,
         setter_policy=args.setter_policy,
         setter_prompts=tuple(args.setter_prompts) if args.setter_prompts else None,
+        repeat_utterances=args.repeat_utterances,
         reward_model=args.reward_model,
         max_sessions=args.max_sessions,
         record_dir=args.record,

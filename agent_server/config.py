@@ -70,6 +70,11 @@ class ServerConfig:
     recorded) until this many seconds of play have passed since its last spoken line, or the solver has
     spoken since: a trained setter otherwise gives a new instruction every few seconds. 0 holds nothing
     back."""
+    repeat_utterances: bool = False
+    """Whether a trained agent may say again an utterance it already said since it last heard the other
+    player (`training.agent.policy.Policy.say_repeats`). Off: the bundled solver otherwise repeats its answer
+    to a question 20-40 times in 10 s (`tools/answer_repeats.py`), which a person sees and the probes, which
+    end at the first answer, never measure. Ours, not the paper's; `--repeat-utterances` turns it on."""
     setter_prompts: tuple[str, ...] | None = None
     """The prompts an agent setter draws among when a person plays the solver and asks for none (`/new`
     without a prompt), with the paper's weights among them; None: every prompt a program judges (a trained

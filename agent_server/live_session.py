@@ -226,6 +226,7 @@ class LiveSession:
                 self.sim_config,
                 cue if role == "setter" else "",
                 self.config.setter_prompts,
+                self.config.repeat_utterances,
             )
             for role in ROLES
             if role not in self.human_roles

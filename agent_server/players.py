@@ -19,6 +19,7 @@ def make_player(
     sim_config: SimConfig,
     prompt: str = "",
     prompts: tuple[str, ...] | None = None,
+    say_repeats: bool = True,
 ):
     """Returns a fresh player of `policy` for `role` (call once per episode).
 
@@ -27,7 +28,8 @@ def make_player(
     `sim.prompts.cue_from_text`), else a language-game prompt drawn with the paper's weights among
     `prompts` (None: the prompts a program can judge; a trained setter: among those it was trained on,
     when its provenance names them, and of those the ones in `prompts`); what it plays is its
-    `prompt_text`, which the episode header records.
+    `prompt_text`, which the episode header records. A trained player says repeats only with `say_repeats`
+    (`Policy.say_repeats`).
     """
     if policy == "random":
         return RandomPlayer(rng)
@@ -38,7 +40,9 @@ def make_player(
         if trained:
             from training.policies import load_policy
 
-            return load_policy(policy, seed=int(rng.integers(2**31 - 1)))
+            solver = load_policy(policy, seed=int(rng.integers(2**31 - 1)))
+            solver.say_repeats = say_repeats
+            return solver
         return ScriptedSolver(rng, sim_config=sim_config)
     if trained:
         from training.policies import load_policy, trained_prompts
@@ -48,6 +52,7 @@ def make_player(
             pool = tuple(p for p in (pool or prompts) if p in prompts) or prompts
         text = agent_prompt(prompt).text if prompt else sample_prompt(rng, True, pool).text
         setter = load_policy(policy, seed=int(rng.integers(2**31 - 1)), role="setter")
+        setter.say_repeats = say_repeats
         setter.reset(prompt=text)
     else:
         choice = agent_prompt(prompt) if prompt else sample_prompt(rng, judgeable_only=True, prompts=prompts)

@@ -45,6 +45,11 @@ def register_cli(sub, bench) -> None:
         "scripted), default, scripted, random, idle, or a checkpoint dir",
     )
     play.add_argument(
+        "--repeat-utterances",
+        action="store_true",
+        help="the embedded server lets a trained agent say again what it said since it last heard you",
+    )
+    play.add_argument(
         "--setter-prompts",
         nargs="+",
         default=None,
@@ -98,6 +103,7 @@ def _play(args: argparse.Namespace) -> int:
         log_path = Path("out") / "play-server.log"
         extra = ("--setter-policy", args.setter_policy)
         extra += ("--setter-prompts", *args.setter_prompts) if args.setter_prompts else ()
+        extra += ("--repeat-utterances",) if args.repeat_utterances else ()
         extra += ("--reward-model", args.reward_model) if args.reward_model else ()
         server, endpoint = start_server(args.policy, args.record, log_path, extra)
         print(f"started the agent server on {endpoint} (log: {log_path})", flush=True)

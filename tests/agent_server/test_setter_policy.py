@@ -88,6 +88,14 @@ def test_setter_prompts_restrict_what_an_agent_setter_draws(checkpoint):
         ServerConfig(setter_prompts=("go", "freestyle activity", "dance"))
 
 
+def test_live_trained_players_hold_repeated_utterances_unless_asked(checkpoint):
+    assert ServerConfig().repeat_utterances is False
+    for role in ("solver", "setter"):
+        held = make_player(str(checkpoint), role, np.random.default_rng(0), SimConfig(), say_repeats=False)
+        free = make_player(str(checkpoint), role, np.random.default_rng(0), SimConfig())
+        assert held.say_repeats is False and free.say_repeats is True
+
+
 def test_scripted_and_random_setters_still_play(checkpoint):
     setter = make_player("scripted", "setter", np.random.default_rng(0), SimConfig())
     assert isinstance(setter, ScriptedSetter) and setter.prompt_text

@@ -85,6 +85,57 @@ def test_words_are_said_as_one_utterance(world):
     assert all(a.say == "" for a in _play(world, Policy(agent), steps=5))
 
 
+def _yes_sayer(seed=0):
+    """An agent that speaks on about half its steps, always the word "yes": its utterances are "yes",
+    "yes yes", ..., so the same one comes again and again."""
+    from sim import language
+
+    agent = _agent(seed)
+    yes = int(language.encode("yes", 1)[0])
+    last = agent.heads.word.mlp[-1]
+    with torch.no_grad():
+        agent.heads.lang_noop[-1].bias.zero_()
+        agent.heads.lang_noop[-1].weight.zero_()
+        last.weight.zero_()
+        last.bias.copy_(
+            50.0 * agent.heads.word.embedding.weight[yes] / agent.heads.word.embedding.weight[yes].norm()
+        )
+    return agent
+
+
+def test_utterances_without_a_new_word_are_held_until_the_other_player_speaks_and_the_agent_steps_the_same(
+    world,
+):
+    agent = _yes_sayer()
+
+    def play(say_repeats: bool, steps: int = 40, setter_at: int = 20):
+        obs = world.reset(seed=0)
+        policy = Policy(agent, seed=3, say_repeats=say_repeats)
+        said = []
+        for t in range(steps):
+            action = policy.act(obs["solver"])
+            said.append(action.say)
+            setter = AvatarAction(say="are you sure" if t == setter_at else "")
+            obs = world.step({"solver": action, "setter": setter})
+        return said, policy
+
+    free, _ = play(True)
+    held, policy = play(False)
+    utterances = [u for u in free if u]
+    assert len(utterances) > len(set(utterances[:10]))  # the agent repeats itself
+    expected, seen = [], set()
+    for t, u in enumerate(free):
+        if t == 21:  # the setter spoke at step 20: heard at 21, and repeats may be said again
+            seen.clear()
+        words = set(u.split())
+        expected.append("" if words <= seen else u)
+        seen |= words
+    assert (
+        held == expected
+        and policy.repeats_held == sum(1 for a, b in zip(free, held, strict=True) if a and not b) > 0
+    )
+
+
 def test_rgb_must_be_rendered():
     world = Playroom(SimConfig(rendered_roles=("setter",)))
     obs = world.reset(seed=0)

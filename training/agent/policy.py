@@ -22,6 +22,15 @@ hears something). Without this, a solver that waits ~200 steps for its instructi
 counters far outside anything it was trained on (measured: it then no-ops for the rest of the episode).
 `condense_noops=None` steps the memory every step (RL actors, whose unrolls keep every step).
 
+Repeats (ours, not the paper's): with `say_repeats=False` an utterance that adds no word to what the agent
+has said since it last heard the other player ("no" again, "no no" after "no") is not said (its
+`AvatarAction.say` is empty; `repeats_held` counts them). The
+agent itself is stepped exactly as before: it still sees its words (`prev_word`), only the environment does
+not hear the repeat. Demonstrations linger a second after the answer, and a clone answers again and again in
+that time (the bundled policy: 27.7 utterances in 10 s after a question, `tools/answer_repeats.py`); live
+sessions play with repeats held (`ServerConfig.repeat_utterances`), the probes end at the first answer and
+are unaffected.
+
 Sampling uses one seeded `torch.Generator`: the same seed, weights and observations give the same actions.
 `act_batch` steps several policies of one agent in one forward (lockstep episodes, rooms of an RL actor),
 each drawing from its own generator what it would draw alone.
@@ -149,6 +158,7 @@ class Policy:
         seed: int = 0,
         prompt: str = "",
         condense_noops: int | None = 2,
+        say_repeats: bool = True,
     ) -> None:
         if condense_noops is not None and condense_noops < 1:
             raise ValueError(
@@ -156,6 +166,9 @@ class Policy:
             )
         self.agent = agent.eval()
         self.condense_noops = condense_noops
+        self.say_repeats = say_repeats
+        """Whether an utterance that adds no word to those said since the agent last heard the other player
+        is said (see "Repeats" above)."""
         self.checkpoint_sha256 = checkpoint_sha256
         self.config = agent.config
         self.generator = torch.Generator()
@@ -184,6 +197,9 @@ class Policy:
         self.pending: list[int] = []
         self.first = True
         self.idle_run = 0  # idle steps in a row the memory has taken in (see "Idle steps" above)
+        self.said_since_heard: set[str] = set()
+        self.repeats_held = 0
+        """Utterances not said this episode because `say_repeats` is off and they were repeats."""
         self.last_internals: dict[str, float | tuple[float, ...]] = {}
         """What the heads gave for the last `act` (viewers plot it): see `internals`."""
 
@@ -206,6 +222,7 @@ class Policy:
         heard = bool(observation.heard)
         if heard:
             self.heard.extend(language.encode(observation.heard, language.MAX_WORDS))
+            self.said_since_heard.clear()
         inputs = AgentInputs(
             rgb=torch.from_numpy(np.ascontiguousarray(rgb))[None, None],
             prompt=torch.from_numpy(self.prompt)[None, None],
@@ -245,6 +262,12 @@ class Policy:
             self.pending.append(word)
         if self.pending and (not lang_op or len(self.pending) >= self.config.text_tokens):
             say, self.pending = language.decode(self.pending), []
+            if say and not self.say_repeats:
+                words = set(say.split())
+                if words <= self.said_since_heard:
+                    say, self.repeats_held = "", self.repeats_held + 1
+                else:
+                    self.said_since_heard |= words
         return AvatarAction(move=move, look=(dx, dy), grab=grab, say=say)
 
 
