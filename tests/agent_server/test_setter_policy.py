@@ -96,6 +96,18 @@ def test_live_trained_players_hold_repeated_utterances_unless_asked(checkpoint):
         assert held.say_repeats is False and free.say_repeats is True
 
 
+def test_a_live_solver_trained_at_15_hz_holds_each_action_two_steps(checkpoint):
+    from training.rl.action_repeat import RepeatingPlayer, write_action_repeat
+
+    assert not isinstance(
+        make_player(str(checkpoint), "solver", np.random.default_rng(0), SimConfig()), RepeatingPlayer
+    )
+    write_action_repeat(checkpoint, 2)
+    solver = make_player(str(checkpoint), "solver", np.random.default_rng(0), SimConfig(), say_repeats=False)
+    assert isinstance(solver, RepeatingPlayer) and solver.repeat == 2 and solver.say_repeats is False
+    assert solver.last_internals == {}  # before its first step; the viewers read it through the wrapper
+
+
 def test_scripted_and_random_setters_still_play(checkpoint):
     setter = make_player("scripted", "setter", np.random.default_rng(0), SimConfig())
     assert isinstance(setter, ScriptedSetter) and setter.prompt_text

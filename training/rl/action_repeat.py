@@ -98,6 +98,15 @@ class RepeatingPlayer:
     def checkpoint_sha256(self) -> str | None:
         return self.policy.checkpoint_sha256
 
+    @property
+    def last_internals(self) -> dict:
+        """The policy's heads at the step it last acted on (viewers plot them)."""
+        return self.policy.last_internals
+
+    @property
+    def say_repeats(self) -> bool:
+        return self.policy.say_repeats
+
     def reset(self, prompt: str = "", seed: int | None = None) -> None:
         """Starts an episode (the policy's `reset`); the first step is one the policy acts on."""
         self.policy.reset(prompt=prompt, seed=seed)
