@@ -6,8 +6,9 @@ setter`, `training/policies/default_setter/` (the bundled setter), with its prov
         --prompts go lift "position object" ...
 
 Writes `model.safetensors` and `config.json` (what `training.policies.load_policy("default", role=...)`
-reads) and `provenance.json`: the run's TrainConfig, the checkpoint step, the weights' SHA-256, the run's
-last metrics, the probe results passed with `--probes` (`playroom eval probes --json` output), the setter
+reads) and `provenance.json`: the run's TrainConfig, the checkpoint step, its frames (steps x batch x unroll),
+the hours it trained (over every resume, where the checkpoint records them), its precision, the data
+directories, the weights' SHA-256, the run's last metrics, the probe results passed with `--probes` (`playroom eval probes --json` output), the setter
 metrics passed with `--setter-metrics`, the prompts it was trained on (`--prompts`: a bundled setter
 is only given those, `training.policies.trained_prompts`) and, for a run that started from another policy's
 weights (`init_from`), that policy's weights' SHA-256 and provenance, read before anything is overwritten (a
@@ -58,9 +59,14 @@ def main(argv: list[str] | None = None) -> int:
     trainer = json.loads((checkpoint / "trainer.json").read_text(encoding="utf-8"))
     metrics = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
     upto = [m for m in metrics if m["step"] <= trainer["step"]]
+    trained_s = trainer.get("train_seconds")  # over every resume; absent in checkpoints older than it
     provenance = {
         "checkpoint": checkpoint.name,
         "step": trainer["step"],
+        "frames": int(trainer["step"]) * int(train_config["batch_size"]) * int(train_config["unroll"]),
+        "train_hours": round(float(trained_s) / 3600, 3) if trained_s is not None else None,
+        "precision": trainer.get("precision", "fp32"),
+        "data": {"directories": list(train_config.get("data", [])), "count": len(train_config.get("data", []))},
         "weights_sha256": file_sha256(dest / "model.safetensors"),
         "train_config": train_config,
         "last_metrics": upto[-1] if upto else None,
