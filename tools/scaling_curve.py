@@ -204,9 +204,11 @@ def plot(args: argparse.Namespace) -> None:
     (out / "scaling.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     if result["points"]:
         paper = result["paper"]["B.A_full_data"]
+        frames = {p["frames"] for p in result["points"]}
+        each = f", {frames.pop() / 1e6:.1f}M training frames each" if len(frames) == 1 else ""
         scaling_chart(
             out / "scaling.png",
-            "pooled probe success against demonstrations (fixed wording)",
+            f"pooled probe success against demonstrations{each} (fixed wording)",
             [(p["demos"], p["pooled"], *p["ci95"]) for p in result["points"]],
             {"paper B.A, 548K episodes": (paper["episodes"], paper["pooled"])},
         )
