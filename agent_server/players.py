@@ -38,13 +38,12 @@ def make_player(
     trained = policy not in ("scripted", "random", "idle")  # "default" or a checkpoint dir
     if role == "solver":
         if trained:
-            from training.policies import load_policy, policy_dir
-            from training.rl.action_repeat import at_trained_rate
+            from training.policies import load_player
 
-            solver = load_policy(policy, seed=int(rng.integers(2**31 - 1)))
-            solver.say_repeats = say_repeats
             # A checkpoint trained to hold each action n steps (a GAIL agent's 15 Hz) plays so, as in the probes.
-            return at_trained_rate(solver, policy_dir(policy))
+            solver = load_player(policy, seed=int(rng.integers(2**31 - 1)))
+            solver.say_repeats = say_repeats
+            return solver
         return ScriptedSolver(rng, sim_config=sim_config)
     if trained:
         from training.policies import load_policy, trained_prompts

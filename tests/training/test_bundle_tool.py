@@ -47,7 +47,7 @@ def test_a_fine_tuned_run_is_bundled_with_the_weights_and_provenance_it_started_
     assert provenance["weights_sha256"] == file_sha256(source / "model.safetensors") != source_sha
     assert provenance["init_from_weights_sha256"] == source_sha
     assert provenance["init_from_provenance"] == {"step": 17, "note": "stage 1"}
-    assert provenance["frames"] == 2 * 2 * 8 and provenance["train_hours"] > 0
+    assert provenance["frames"] == 2 * 2 * 8 and provenance["train_seconds"] > 0
     assert provenance["data"] == {"directories": [str(tmp_path / "demos" / session_of(0))], "count": 1}
     assert provenance["precision"] in ("fp32", "bf16")
     # A run from scratch has no lineage.

@@ -418,10 +418,17 @@ def test_the_paper_configs_use_the_papers_four_settings_and_the_measured_arms_ke
 
     from training.rl.config import config_kind
 
+    paper = Path("configs/experiments/finetune_bgra_small_50min_paper.yaml")  # issue 29's arm
     arms = [
-        p for p in sorted(Path("configs/experiments").glob("finetune_*.yaml")) if config_kind(p) == "gail"
+        p
+        for p in sorted(Path("configs/experiments").glob("finetune_*.yaml"))
+        if config_kind(p) == "gail" and p != paper
     ]
     assert len(arms) == 10
+    config = GailTrainConfig.from_yaml(paper)
+    disc = config.discriminator_config()
+    assert (config.action_repeat, config.stride_mode, config.vtrace_ratios) == (2, "skip", "per_head")
+    assert (disc.history, disc.history_stride, disc.carry_history, config.time_budget_s) == (9, 2, True, 3000)
     for path in arms:  # measured before issue 29: they reproduce what was measured
         config = GailTrainConfig.from_yaml(path)
         disc = config.discriminator_config()

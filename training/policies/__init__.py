@@ -59,6 +59,15 @@ def load_policy(name: str, seed: int = 0, role: str = "solver"):
     return Policy(agent, checkpoint_sha256=sha, seed=seed)
 
 
+def load_player(name: str, seed: int = 0, role: str = "solver"):
+    """Returns `load_policy(name, seed, role)` acting at the rate it was trained at: a checkpoint that records
+    an action repeat above 1 (a GAIL agent's 15 Hz, `training.rl.action_repeat`) holds each action that many
+    steps; any other is the policy itself."""
+    from training.rl.action_repeat import at_trained_rate
+
+    return at_trained_rate(load_policy(name, seed=seed, role=role), policy_dir(name, role))
+
+
 def trained_prompts(name: str, role: str = "setter") -> tuple[str, ...] | None:
     """Returns the prompts (`sim.prompts.PROMPTS` keys) a policy was trained on, when its
     `provenance.json` names them (`tools/bundle_policy.py --prompts`); None when it does not say."""

@@ -105,7 +105,12 @@ class RepeatingPlayer:
 
     @property
     def say_repeats(self) -> bool:
+        """The policy's `say_repeats` (set through the wrapper too)."""
         return self.policy.say_repeats
+
+    @say_repeats.setter
+    def say_repeats(self, value: bool) -> None:
+        self.policy.say_repeats = value
 
     def reset(self, prompt: str = "", seed: int | None = None) -> None:
         """Starts an episode (the policy's `reset`); the first step is one the policy acts on."""
