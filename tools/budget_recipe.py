@@ -32,12 +32,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import yaml
+from toolslib import bin_path as _bin
+from toolslib import probe_into
+from toolslib import run_command as _run
 
 ROOT = Path(__file__).resolve().parents[1]
 PROMPTS = ("go", "lift", "position object", "question about colour", "question about existence", "count")
@@ -47,15 +49,6 @@ SESSION_EPISODES = 25
 MAX_STEPS = 10_000_000
 """The step count given to the trainer: the time budget ends the run long before."""
 STATE = "budget.json"
-
-
-def _bin(name: str) -> str:
-    return str(Path(sys.executable).with_name(name))
-
-
-def _run(command: list[str], stdout=None, env=None) -> None:
-    print("+", " ".join(command), flush=True)
-    subprocess.run(command, check=True, stdout=stdout, env=env, cwd=ROOT)
 
 
 def _load(out: Path) -> dict:
@@ -168,17 +161,7 @@ def probe_and_bundle(args: argparse.Namespace, out: Path, state: dict, checkpoin
     """Probes the checkpoint on each probe seed (a probe file already written is kept) and copies it, with
     its provenance and the first seed's probes, to OUT/policy."""
     for seed in args.probe_seeds:
-        target = out / f"probes_s{seed}.json"
-        if target.is_file() and target.stat().st_size:
-            continue
-        partial = target.with_suffix(".json.tmp")
-        with open(partial, "w", encoding="utf-8") as sink:
-            _run(
-                [_bin("playroom"), "eval", "probes", "--solver", str(checkpoint)]
-                + ["--episodes", str(args.probe_episodes), "--seed", str(seed), "--json"],
-                stdout=sink,
-            )
-        partial.replace(target)
+        probe_into(_run, checkpoint, seed, args.probe_episodes, out / f"probes_s{seed}.json")
     bundle = [
         sys.executable,
         str(ROOT / "tools" / "bundle_policy.py"),

@@ -67,7 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         "train_seconds": round(float(trained_s), 1) if trained_s is not None else None,
         "train_hours": round(float(trained_s) / 3600, 2) if trained_s is not None else None,
         "precision": trainer.get("precision", "fp32"),
-        "data": {"directories": list(train_config.get("data", [])), "count": len(train_config.get("data", []))},
+        "data": {
+            "directories": list(train_config.get("data", [])),
+            "count": len(train_config.get("data", [])),
+        },
         "weights_sha256": file_sha256(dest / "model.safetensors"),
         "train_config": train_config,
         "last_metrics": upto[-1] if upto else None,

@@ -28,11 +28,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import yaml
+from toolslib import bin_path as _bin
+from toolslib import probe_into
+from toolslib import run_command as _run
 
 ROOT = Path(__file__).resolve().parents[1]
 PROMPTS = ("go", "lift", "position object", "question about colour", "question about existence", "count")
@@ -47,31 +48,12 @@ FRAME_PROBES = "probes_at"
 """Probe files of a point's earlier checkpoints: `probes_at00001000_s1.json` (step 1,000, probe seed 1)."""
 
 
-def _bin(name: str) -> str:
-    return str(Path(sys.executable).with_name(name))
-
-
-def _run(command: list[str], stdout=None, env=None) -> None:
-    print("+", " ".join(command), flush=True)
-    subprocess.run(command, check=True, stdout=stdout, env=env, cwd=ROOT)
-
-
 def _point_dir(out: Path, demos: int) -> Path:
     return out / f"n{demos:06d}"
 
 
 def _probe(checkpoint: Path, seed: int, episodes: int, target: Path) -> None:
-    """Plays the probes of `checkpoint` into `target`, unless a probe file is already there."""
-    if target.is_file() and target.stat().st_size:
-        return
-    partial = target.with_suffix(".json.tmp")
-    with open(partial, "w", encoding="utf-8") as sink:
-        _run(
-            [_bin("playroom"), "eval", "probes", "--solver", str(checkpoint)]
-            + ["--episodes", str(episodes), "--seed", str(seed), "--json"],
-            stdout=sink,
-        )
-    partial.replace(target)
+    probe_into(_run, checkpoint, seed, episodes, target)
 
 
 def run(args: argparse.Namespace) -> None:

@@ -4,21 +4,16 @@ is given, and how every phase resumes. The commands it runs (`playroom generate`
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 import yaml
-
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "budget_recipe.py"
+from tools_testlib import load_tool
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("budget_recipe", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("budget_recipe")
 
 
 class Clock:

@@ -3,20 +3,15 @@ a model the sessions judge and the report read."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
-
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "bundle_eval_model.py"
+from tools_testlib import load_tool
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("bundle_eval_model", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("bundle_eval_model")
 
 
 def _trained(tmp_path) -> Path:

@@ -3,11 +3,10 @@ that fine-tuned another policy (a second stage replaces the directory it started
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import torch
+from tools_testlib import load_tool
 
 from training.agent.configuration import make_config
 from training.agent.modeling import Agent
@@ -15,14 +14,9 @@ from training.agent.policy import file_sha256, save_agent
 from training.agent.trainer import TrainConfig, train
 from training.generate import GenerateConfig, generate, session_of
 
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "bundle_policy.py"
-
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("bundle_policy", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("bundle_policy")
 
 
 def test_a_fine_tuned_run_is_bundled_with_the_weights_and_provenance_it_started_from(tmp_path):

@@ -3,21 +3,16 @@ and the demonstration counts it accepts."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import cv2
 import pytest
-
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "scaling_curve.py"
+from tools_testlib import load_tool
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("scaling_curve", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("scaling_curve")
 
 
 def _probes(path: Path, counts: list[int]) -> None:
