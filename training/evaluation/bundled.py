@@ -2,7 +2,7 @@
 an evaluation model: "auto" (the bundled one if there is one, else none), "default" (the bundled one, or a
 clear error), "none", or a directory written by `playroom eval model train`.
 
-`judge` gives unjudged recorded episodes the model's verdict: `playroom eval sessions` and `playroom eval
+`Judge` gives unjudged recorded episodes the model's verdict: `playroom eval sessions` and `playroom eval
 report` use it for episodes that have neither ratings, a live verdict nor a task check (freestyle, or a
 typed instruction no program reads).
 """
