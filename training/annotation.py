@@ -234,17 +234,8 @@ def annotation_setup(
     elif episode_type == "joint-offline":
         setter = make_player(setter_policy or policy, "setter", setter_rng, prompt, modifier)
         solver = make_player(policy, "solver", solver_rng)
-        if hasattr(setter, "verdict"):
-
-            def judge_scripted(scene):
-                verdict = setter.verdict(scene)
-                return (
-                    (False, None, "waiting")
-                    if verdict is None
-                    else (verdict.done, verdict.success, verdict.reason)
-                )
-
-            judge = latched(judge_scripted, stop_at_verdict)
+        if hasattr(setter, "judge"):  # the scripted setter judges its own game
+            judge = latched(setter.judge, stop_at_verdict)
         else:
             judge = latched(InstructionJudge(), stop_at_verdict)
         roles = {"setter": role_info(setter), "solver": role_info(solver)}

@@ -250,17 +250,11 @@ def play_language_game(
         )
         episode = session.start_episode(start)
 
-    def judge(scene):
-        verdict = setter.verdict(scene)
-        if verdict is None:
-            return False, None, "waiting"
-        return verdict.done, verdict.success, verdict.reason
-
     max_steps = int(max_seconds * world.config.control_hz)
     linger = round(linger_s * world.config.control_hz)
     players = {"setter": setter, "solver": solver}
     # Freestyle has no program judge (people rate it): it plays the paper's full 2 minutes, verdict None.
-    judged = judge if judgeable(choice.prompt) else None
+    judged = setter.judge if judgeable(choice.prompt) else None
     outcome = run_episode(world, players, max_steps, judged, episode, episode_id, observations, linger)
     if episode is not None:
         episode.end(outcome.end_message(episode_id, verdict=outcome.success))  # the scripted setter judged

@@ -95,6 +95,14 @@ class ScriptedSetter:
             return None
         return self.task.check(scene)
 
+    def judge(self, scene: SceneState) -> tuple[bool, bool | None, str]:
+        """Returns `verdict` as an offline episode's judge takes it: (done, success, state), with state
+        "waiting" before the instruction is said."""
+        verdict = self.verdict(scene)
+        return (
+            (False, None, "waiting") if verdict is None else (verdict.done, verdict.success, verdict.reason)
+        )
+
     # ---------------------------------------------------------------------------------------- memory
     def _remember(self, observation, scene: SceneState) -> None:
         self.seen["object"].update(observation.visible)

@@ -248,13 +248,7 @@ def play_example(config: GenerateExamplesConfig, episode_id: int) -> tuple[dict 
         setter.reset(choice.prompt, choice.modifier or None)
         source = f"game:{choice.prompt}"
 
-        def inner(scene):
-            verdict = setter.verdict(scene)
-            return (
-                (False, None, "waiting")
-                if verdict is None
-                else (verdict.done, verdict.success, verdict.reason)
-            )
+        inner = setter.judge
     else:
         kind = PROBE_SOURCES[int(source_rng.integers(len(PROBE_SOURCES)))]
         spec, task = make_probe(kind, source_rng)
