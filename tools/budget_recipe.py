@@ -37,15 +37,10 @@ import time
 from pathlib import Path
 
 import yaml
+from toolslib import PROBE_KINDS, PROBE_PROMPTS, ROOT, SESSION_EPISODES, probe_into
 from toolslib import bin_path as _bin
-from toolslib import probe_into
 from toolslib import run_command as _run
 
-ROOT = Path(__file__).resolve().parents[1]
-PROMPTS = ("go", "lift", "position object", "question about colour", "question about existence", "count")
-"""The six probe games (as `tools/scaling_curve.py`)."""
-SESSION_EPISODES = 25
-"""Episodes per generated session (training.generate.SESSION_EPISODES)."""
 MAX_STEPS = 10_000_000
 """The step count given to the trainer: the time budget ends the run long before."""
 STATE = "budget.json"
@@ -98,7 +93,16 @@ def generate(args: argparse.Namespace, out: Path, state: dict) -> int:
         began = clock()
         _run(
             [_bin("playroom"), "generate", "--episodes", str(target), "--out", str(out / "demos")]
-            + ["--workers", str(cores), "--seed", str(args.seed), "--answers", "word", "--prompts", *PROMPTS]
+            + [
+                "--workers",
+                str(cores),
+                "--seed",
+                str(args.seed),
+                "--answers",
+                "word",
+                "--prompts",
+                *PROBE_PROMPTS,
+            ]
         )
         last = clock() - began
         gen["spent_s"] += last
@@ -153,8 +157,10 @@ def train(args: argparse.Namespace, out: Path, state: dict, episodes: int) -> Pa
 
 
 def _trained_s(checkpoints: Path) -> float:
+    from training.agent.trainer import trainer_seconds
+
     last = checkpoints / (checkpoints / "last").read_text().strip()
-    return float(json.loads((last / "trainer.json").read_text(encoding="utf-8")).get("train_seconds", 0.0))
+    return trainer_seconds(json.loads((last / "trainer.json").read_text(encoding="utf-8")))
 
 
 def probe_and_bundle(args: argparse.Namespace, out: Path, state: dict, checkpoint: Path) -> None:
@@ -188,8 +194,7 @@ def probe_and_bundle(args: argparse.Namespace, out: Path, state: dict, checkpoin
 
 def _rates(path: Path) -> dict:
     result = json.loads(path.read_text(encoding="utf-8"))
-    kinds = ("colour", "existence", "count", "go", "lift", "position")
-    return {k: result[k]["success"] for k in kinds if k in result}
+    return {k: result[k]["success"] for k in PROBE_KINDS if k in result}
 
 
 def run(args: argparse.Namespace) -> dict:

@@ -31,19 +31,15 @@ import os
 from pathlib import Path
 
 import yaml
+from toolslib import PROBE_KINDS, PROBE_PROMPTS, ROOT, SESSION_EPISODES, probe_into
 from toolslib import bin_path as _bin
-from toolslib import probe_into
 from toolslib import run_command as _run
 
-ROOT = Path(__file__).resolve().parents[1]
-PROMPTS = ("go", "lift", "position object", "question about colour", "question about existence", "count")
-KINDS = ("colour", "existence", "count", "go", "lift", "position")
+PROMPTS, KINDS = PROBE_PROMPTS, PROBE_KINDS
 PAPER_BA_ROW = {"colour": 0.43, "existence": 0.69, "count": 0.34, "go": 0.47, "lift": 0.55, "position": 0.19}
 """The paper's B·A probe row (its probe-task table), the full dataset."""
 PAPER_EPISODES = {"1": 548_000, "1/2": 274_000, "1/4": 137_000, "1/8": 68_000, "1/16": 34_000}
 """The paper's dataset sizes per fraction (appendix "Scaling Experiments")."""
-SESSION_EPISODES = 25
-"""Episodes per generated session (training.generate.SESSION_EPISODES)."""
 FRAME_PROBES = "probes_at"
 """Probe files of a point's earlier checkpoints: `probes_at00001000_s1.json` (step 1,000, probe seed 1)."""
 

@@ -8,6 +8,19 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+PROBE_PROMPTS = (
+    "go",
+    "lift",
+    "position object",
+    "question about colour",
+    "question about existence",
+    "count",
+)
+"""The six probe games, as `playroom generate --prompts` names them."""
+PROBE_KINDS = ("colour", "existence", "count", "go", "lift", "position")
+"""The probe tasks, as `playroom eval probes --json` keys them."""
+SESSION_EPISODES = 25
+"""Episodes per generated session (training.generate.SESSION_EPISODES)."""
 
 
 def bin_path(name: str) -> str:
