@@ -36,6 +36,8 @@ from sim.world import Playroom
 
 log = logging.getLogger("agent_server")
 VIEWS = ("solver", "setter", "overhead")
+MAX_QUEUED_LINES = 16
+"""Lines a person may have waiting to be said at once (`LiveSession.say`); one is said each step."""
 _REASONS = {True: "success", False: "failure", None: "abort"}
 
 
@@ -133,10 +135,20 @@ class LiveSession:
 
     # ------------------------------------------------------------------------------- inputs
     def say(self, role: str, text: str) -> int:
-        """Queues an utterance for the next step; returns the step whose action carries it."""
+        """Queues an utterance; returns the step whose action carries it.
+
+        Each line is its own utterance, said one per step in the order typed: two lines that reach the
+        server within one step are heard on two steps, never run together into one line. At most
+        `MAX_QUEUED_LINES` wait at a time (ValueError beyond), so a flood cannot build a backlog."""
         with self._lock:
-            self._said[role].append(text)
-            return self._next_action
+            waiting = self._said[role]
+            if len(waiting) >= MAX_QUEUED_LINES:
+                raise ValueError(
+                    f"Say.text: {len(waiting)} lines of {role!r} are still waiting to be said "
+                    f"(at most {MAX_QUEUED_LINES}, one a step); say it again in a moment"
+                )
+            waiting.append(text)
+            return self._next_action + len(waiting) - 1
 
     def judging(self, role: str, text: str) -> dict[str, str]:
         """Says what the task check will make of `text` said by `role` (on the stepper thread): {"judging":
@@ -317,8 +329,7 @@ class LiveSession:
         with self._lock:
             # Inputs queued from now on ride on the next step's action.
             self._next_action = self.world.step_count + 1
-            said = " ".join(self._said[role])
-            self._said[role] = []
+            said = self._said[role].pop(0) if self._said[role] else ""
             action, left = self._teleop.get(role, (NOOP, 0))
             if left > 0:
                 self._teleop[role] = (AvatarAction(action.move, action.look), left - 1)
