@@ -3,7 +3,7 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm word-scratch paper-settings-arm
+	answer-words-arm word-scratch word-long paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -156,6 +156,26 @@ word-scratch: $(STAMP) ## the bundled recipe from scratch on one-word answers; p
 		--pair runs/scaling/n001000/probes_s2.json $(WORD_RUN)/probes_at3000_s2.json
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WORD_RUN)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WORD_RUN)/probes_s2.json
+
+# The same run trained on to WORD_LONG_STEPS (15,000: 6.0M frames, twice the bundled policy's), in a run directory
+# of its own that starts from word-scratch's last checkpoint (the learning rate is constant, so going on is the
+# same as having asked for more steps): does this recipe gain from frames beyond 3M? ~1.6 h more on 2 idle AMX
+# cores, resumable. Its last checkpoint is probed and paired with word-scratch's 7,500 steps and with the
+# bundled policy.
+WORD_LONG := runs/scratch_small_ba_w_long
+WORD_LONG_STEPS ?= 15000
+word-long: word-scratch ## word-scratch trained on to 15,000 steps (6.0M frames), paired with its 7,500
+	test -f $(WORD_LONG)/checkpoints/last || { mkdir -p $(WORD_LONG)/checkpoints \
+		&& cp -r $(WORD_RUN)/checkpoints/step_00007500 $(WORD_LONG)/checkpoints/ \
+		&& cp $(WORD_RUN)/train_config.json $(WORD_RUN)/metrics.jsonl $(WORD_LONG)/ \
+		&& printf step_00007500 > $(WORD_LONG)/checkpoints/last; }
+	test -f $(WORD_LONG)/FINISHED || { OMP_NUM_THREADS=2 $(BIN)/playroom train --resume $(WORD_LONG) \
+		--steps $(WORD_LONG_STEPS) && touch $(WORD_LONG)/FINISHED; }
+	for s in 1 2; do $(call probes,$(WORD_LONG),$$s,s$$s,) || exit 1; done
+	$(BIN)/playroom eval compare $(WORD_RUN)/probes_s1.json $(WORD_LONG)/probes_s1.json \
+		--pair $(WORD_RUN)/probes_s2.json $(WORD_LONG)/probes_s2.json
+	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WORD_LONG)/probes_s1.json \
+		--pair runs/baseline/probes_s2.json $(WORD_LONG)/probes_s2.json
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed
