@@ -48,8 +48,9 @@ chromium: ## Debian's Chromium for the browser tests, when missing (apt-get inst
 play: $(STAMP) ## a live session with the bundled agent: terminal prompt and Rerun web viewer
 	$(BIN)/playroom play
 
-lint: $(STAMP) ## ruff and the import-linter contracts (the dependency rule)
+lint: $(STAMP) ## ruff (lint and format check) and the import-linter contracts (the dependency rule)
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/lint-imports
 
 test: $(STAMP) chromium lint ## lint, then the test suite without the slow tests

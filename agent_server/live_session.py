@@ -176,7 +176,9 @@ class LiveSession:
     def new_episode(self, request: live.NewEpisode, room: RoomSpec | None = None) -> dict[str, str]:
         """Ends the current episode (abort) and starts another in `room` (from `room_for`; None: the next
         drawn one), on the stepper thread; a prompt an agent setter cannot play is refused first."""
-        if request.prompt and "setter" not in ({request.human_role} if request.human_role else self.human_roles):
+        if request.prompt and "setter" not in (
+            {request.human_role} if request.human_role else self.human_roles
+        ):
             agent_prompt(request.prompt)  # raises ValueError naming the prompts it can play
         self._end_episode(None, None, reason="abort")
         if request.human_role:

@@ -162,7 +162,10 @@ class Viewer:
                 self._rec.set_sinks(rr.GrpcSink(server_url), rr.FileSink(path), default_blueprint=layout)
             else:
                 server_url = self._rec.serve_relay(
-                    grpc_port=grpc_port, default_blueprint=layout, server_memory_limit=limit, newest_first=True
+                    grpc_port=grpc_port,
+                    default_blueprint=layout,
+                    server_memory_limit=limit,
+                    newest_first=True,
                 )
             rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=server_url)
             # Without the welcome screen the page goes straight to the session (it also stops the page
@@ -215,8 +218,10 @@ class Viewer:
         next_at = 0.0
         while True:
             with self._cond:
-                while not self._closing and not self._events and (
-                    self._step is None or time.monotonic() < next_at
+                while (
+                    not self._closing
+                    and not self._events
+                    and (self._step is None or time.monotonic() < next_at)
                 ):
                     self._cond.wait(None if self._step is None else max(0.0, next_at - time.monotonic()))
                 events, self._events = list(self._events), collections.deque()

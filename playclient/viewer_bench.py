@@ -37,7 +37,12 @@ STAMP_CELLS = 20
 STAMP_ROWS_FRACTION = 0.05
 """Height of the stamp as a fraction of the frame's height."""
 LAG_SAMPLE_HZ = 10.0
-CHROMIUM_ARGS = ("--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist")
+CHROMIUM_ARGS = (
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+)
 """Headless Chromium as on a machine without GPU acceleration in the browser: WebGL through SwiftShader."""
 VIEWPORT = (1280, 800)
 SCREENCAST_SIZE = (640, 400)
@@ -200,7 +205,9 @@ def run_viewer_bench(
             say(f"session {session.session_id} playing; opening {viewer.url} in {open_after_s:.0f} s")
             time.sleep(open_after_s)
             with sync_playwright() as pw:
-                browser = pw.chromium.launch(executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS))
+                browser = pw.chromium.launch(
+                    executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS)
+                )
                 page = browser.new_page(viewport={"width": VIEWPORT[0], "height": VIEWPORT[1]})
                 page.add_init_script(MUTED_CONSOLE)
 
@@ -285,4 +292,3 @@ def run_viewer_bench(
     if log:
         say(f"first frame {result['first_frame_s']} s, lag p95 {result['lag_s_p95']} s")
     return result
-

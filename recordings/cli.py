@@ -255,7 +255,9 @@ def _rating_batch(args: argparse.Namespace, out: str) -> int:
             include_stubs=args.include_stubs,
         )
         if not config.include_stubs:
-            chosen = [e for e in episodes if config.episode_ids is None or e.start.episode_id in config.episode_ids]
+            chosen = [
+                e for e in episodes if config.episode_ids is None or e.start.episode_id in config.episode_ids
+            ]
             stubs = sum(is_stub(e, config.fps) for e in chosen)
             if stubs:
                 print(

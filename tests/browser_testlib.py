@@ -35,8 +35,7 @@ def chromium_path() -> str:
     if path is None:
         looked = os.environ.get("PLAYROOM_CHROMIUM") or ", ".join(CANDIDATES)
         pytest.skip(
-            f"{NO_BROWSER}: no Chromium at {looked}; "
-            "run `make chromium` as root (apt-get install chromium)"
+            f"{NO_BROWSER}: no Chromium at {looked}; run `make chromium` as root (apt-get install chromium)"
         )
     return path
 

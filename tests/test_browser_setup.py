@@ -62,5 +62,7 @@ def test_the_summary_names_the_browser_tests_that_did_not_run(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     summary = done.stdout
     assert "browser tests NOT run" in summary
-    assert f"1 browser test skipped: no Chromium at {tmp_path / 'no-chromium'}; run `make chromium`" in summary
+    assert (
+        f"1 browser test skipped: no Chromium at {tmp_path / 'no-chromium'}; run `make chromium`" in summary
+    )
     assert "test_page.py::test_opens_a_page" in summary and "test_without_a_browser" not in summary

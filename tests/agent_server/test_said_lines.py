@@ -47,7 +47,9 @@ def test_a_flood_of_lines_is_refused_by_name_and_what_waits_is_still_said():
     try:
         for n in range(MAX_QUEUED_LINES):
             session.say("setter", f"go to the bed {n}")
-        with pytest.raises(ValueError, match=rf"Say.text: {MAX_QUEUED_LINES} lines of 'setter' are still waiting"):
+        with pytest.raises(
+            ValueError, match=rf"Say.text: {MAX_QUEUED_LINES} lines of 'setter' are still waiting"
+        ):
             session.say("setter", "one too many")
         for _ in range(MAX_QUEUED_LINES + 2):
             session._step()

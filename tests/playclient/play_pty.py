@@ -26,7 +26,13 @@ class PlayInPty:
     def __init__(self, cwd: Path, *args: str) -> None:
         master, slave = pty.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 200, 0, 0))
-        env = {**os.environ, "HOME": str(cwd), "TERM": "xterm", "PYTHONUNBUFFERED": "1", "PROMPT_TOOLKIT_NO_CPR": "1"}
+        env = {
+            **os.environ,
+            "HOME": str(cwd),
+            "TERM": "xterm",
+            "PYTHONUNBUFFERED": "1",
+            "PROMPT_TOOLKIT_NO_CPR": "1",
+        }
         command = [sys.executable, "-m", "playroom_cli.main", "play", *args]
         self.process = subprocess.Popen(
             command, cwd=cwd, stdin=slave, stdout=slave, stderr=slave, env=env, start_new_session=True
@@ -51,7 +57,9 @@ class PlayInPty:
             if found:
                 return found
             if time.monotonic() > deadline or self.process.poll() is not None and not self._pending():
-                raise AssertionError(f"no {pattern!r} within {timeout_s} s; the terminal showed:\n{self.text}")
+                raise AssertionError(
+                    f"no {pattern!r} within {timeout_s} s; the terminal showed:\n{self.text}"
+                )
             self._read(0.2)
 
     def _pending(self) -> bool:

@@ -97,8 +97,12 @@ def test_the_first_episode_is_announced_at_connect_as_later_ones_are():
     commands = Commands(session, out=lambda line: None)
     assert commands.connect_line() is None  # a server that does not say
     start, _, _ = synthetic_episode("s-001", 0, 1, seed=0)
-    start = replace(start, room_seed=7, prompt="Ask the other player to lift something.", modifier="yellow duck")
+    start = replace(
+        start, room_seed=7, prompt="Ask the other player to lift something.", modifier="yellow duck"
+    )
     session.joined_episode = {"room_seed": "7", "prompt": start.prompt, "modifier": start.modifier}
     line = commands.connect_line()
     assert line == episode_start_line(start, 120.0)
-    assert line == "[episode 0 in room 7, 120 s; prompt: Ask the other player to lift something. / yellow duck]"
+    assert (
+        line == "[episode 0 in room 7, 120 s; prompt: Ask the other player to lift something. / yellow duck]"
+    )

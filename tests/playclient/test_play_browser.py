@@ -54,4 +54,6 @@ def test_make_play_shows_the_solver_view_in_chromium(tmp_path):
         play.expect(r"agent server stopped", timeout_s=60)
     finally:
         play.close()
-    assert shown is not None, f"no solver frame in the page within {SHOW_WITHIN_S} s; see {tmp_path}/viewer.png"
+    assert shown is not None, (
+        f"no solver frame in the page within {SHOW_WITHIN_S} s; see {tmp_path}/viewer.png"
+    )

@@ -115,7 +115,9 @@ def test_play_runs_a_script_against_its_own_server(tmp_path):
     # The first episode is announced at connect (its EpisodeStart went out before the client subscribed),
     # the next one when it starts.
     out = result.stdout
-    assert out.index("[episode 0 in room 3, 120 s]") < out.index("episode 0 saved") < out.index("[episode 1 in")
+    assert (
+        out.index("[episode 0 in room 3, 120 s]") < out.index("episode 0 saved") < out.index("[episode 1 in")
+    )
     (session_dir,) = [p for p in record.iterdir() if p.is_dir()]
     episodes = list(SessionReader(session_dir))
     assert [e.end.reason for e in episodes] == ["success", "abort"]

@@ -15,7 +15,9 @@ def test_a_typed_instruction_is_heard_and_answered_on_one_line(tmp_path):
     try:
         play.expect(r"setter>", timeout_s=120)
         play.type("go to the bed 😀")
-        play.expect(r'solver hears: "go to the bed" \| judging: go near the bed \| \(1 emoji or symbol left out\)')
+        play.expect(
+            r'solver hears: "go to the bed" \| judging: go near the bed \| \(1 emoji or symbol left out\)'
+        )
         play.type("/pause")
         play.expect(r"\bpaused\b")
         play.type("/quit")

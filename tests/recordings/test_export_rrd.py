@@ -51,7 +51,9 @@ def test_rrd_holds_views_chat_actions_and_task_checks(tmp_path):
 def test_the_header_says_no_prompt_for_free_play(tmp_path):
     ((text,),) = _column(_export(tmp_path / "a", 3, prompt="", modifier=""), "/episode", "TextDocument:text")
     assert "- prompt: no prompt\n" in text and "****" not in text
-    ((text,),) = _column(_export(tmp_path / "b", 3, prompt="Ask for a duck."), "/episode", "TextDocument:text")
+    ((text,),) = _column(
+        _export(tmp_path / "b", 3, prompt="Ask for a duck."), "/episode", "TextDocument:text"
+    )
     assert "- prompt: **Ask for a duck.** yellow duck\n" in text
 
 
