@@ -159,6 +159,12 @@ class LiveSession:
             return {"judging": f"still the first instruction: {self._task_text}"}
         # Only whether a check builds matters here; once said, `_set_task` builds it from the line's own step.
         scene = self.world.scene(self._obs)
+        with self._lock:
+            waiting = list(self._said[role])
+        for earlier in waiting:  # typed before this one and not yet said: the first that builds a check wins
+            check = instruction_check(scene, earlier, action_step=0, control_hz=self.config.control_hz)
+            if check.task is not None:
+                return {"judging": f"still the first instruction: {_wording(check.instruction)}"}
         check = instruction_check(scene, text, action_step=0, control_hz=self.config.control_hz)
         if check.instruction is None:
             return {"not_judged": "no instruction the check can read: judged by you"}

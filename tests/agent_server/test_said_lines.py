@@ -58,3 +58,16 @@ def test_a_flood_of_lines_is_refused_by_name_and_what_waits_is_still_said():
         session.say("setter", "and now this")  # the queue drained: lines are taken again
     finally:
         session.close()
+
+
+def test_a_line_typed_behind_one_that_builds_a_check_is_previewed_as_not_judged_first():
+    session, _ = _session()
+    try:
+        session._step()
+        first = session.judging("setter", "go to the bed")
+        assert first.get("judging") == "go near the bed", first
+        session.say("setter", "go to the bed")
+        second = session.judging("setter", "lift the robot")  # typed before the step said the first
+        assert second == {"judging": "still the first instruction: go near the bed"}, second
+    finally:
+        session.close()
