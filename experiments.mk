@@ -3,7 +3,7 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm word-scratch word-long paper-settings-arm
+	answer-words-arm word-scratch word-long dagger-vs-bc paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -176,6 +176,25 @@ word-long: word-scratch ## word-scratch trained on to 15,000 steps (6.0M frames)
 		--pair $(WORD_RUN)/probes_s2.json $(WORD_LONG)/probes_s2.json
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WORD_LONG)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WORD_LONG)/probes_s2.json
+
+# DAgger against BC at equal CPU time (configs/experiments/dagger_from_w.yaml): B·A + DAgger from the one-word
+# run's 7,500 steps, given as many seconds of training as word-long took from there to its kept step 12,000
+# (tools/train_seconds.py; ~55 min on 2 idle cores), against that step-12,000 BC checkpoint; both probed on
+# seeds 1 and 2 and paired. ~1 h of training (Ray, on 2 cores) and ~20 min of probes, after word-long.
+DAGGER_RUN := runs/dagger_from_w
+DAGGER_BC := $(WORD_LONG)/checkpoints/step_00012000
+dagger-vs-bc: word-long ## B·A + DAgger from the one-word run, against its BC going on for as long
+	budget=$$($(BIN)/python tools/train_seconds.py $(WORD_RUN)/checkpoints/step_00007500 $(DAGGER_BC)) || exit 1; \
+	test -f $(DAGGER_RUN)/FINISHED || { if test -f $(DAGGER_RUN)/agent/checkpoints/last; then \
+		src="--resume $(DAGGER_RUN)"; else src=configs/experiments/dagger_from_w.yaml; fi; \
+		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget $$budget && touch $(DAGGER_RUN)/FINISHED; }
+	ckpt=$(DAGGER_RUN)/agent/checkpoints; for s in 1 2; do test -s $(DAGGER_RUN)/probes_s$$s.json || \
+		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 --seed $$s --json \
+		> $(DAGGER_RUN)/probes_s$$s.json || exit 1; done
+	for s in 1 2; do test -s $(DAGGER_RUN)/bc_probes_s$$s.json || $(BIN)/playroom eval probes \
+		--solver $(DAGGER_BC) --episodes 20 --seed $$s --json > $(DAGGER_RUN)/bc_probes_s$$s.json || exit 1; done
+	$(BIN)/playroom eval compare $(DAGGER_RUN)/bc_probes_s1.json $(DAGGER_RUN)/probes_s1.json \
+		--pair $(DAGGER_RUN)/bc_probes_s2.json $(DAGGER_RUN)/probes_s2.json
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

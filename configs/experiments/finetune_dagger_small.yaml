@@ -11,7 +11,8 @@
 # with 2,000 online actors, appendix "Actors"); no probe actor during training.
 # Pinned to the settings this arm was measured with, before issue 29 made the paper's the defaults:
 # a 30 Hz agent (action_repeat 1), one V-trace ratio for the whole action (vtrace_ratios joint), and the
-# reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false).
+# reward model's 8-slot buffer cut at each unroll start (history 8, carry_history false); and before the
+# expert's answers became one word, its phrase answers (dagger_answers phrase).
 base: ../train/dagger_small.yaml
 data: [runs/demos3/session-0000, runs/demos3/session-0001, runs/demos3/session-0002, runs/demos3/session-0003, runs/demos3/session-0004, runs/demos3/session-0005, runs/demos3/session-0006, runs/demos3/session-0007, runs/demos3/session-0008, runs/demos3/session-0009, runs/demos3/session-0010, runs/demos3/session-0011]
 out: runs/finetune_dagger_small
@@ -20,6 +21,7 @@ steps: 100000
 time_budget_s: 900
 action_repeat: 1
 vtrace_ratios: joint
+dagger_answers: phrase
 discriminator_overrides: {history: 8, carry_history: false}
 probe_every: 0
 checkpoint_every: 50

@@ -203,3 +203,12 @@ def test_a_reward_model_start_that_does_not_fit_is_refused_before_ray_starts(ses
     with pytest.raises(ValueError, match="reward_init_from: .*mmt_mlp"):  # small agent, tiny reward model
         train_gail(_config(session, run, reward_init_from="training/policies/default"))
     assert not run.exists()
+
+
+def test_a_generate_output_directory_stands_for_its_sessions(session, tmp_path):
+    # As in BC configs: `data: [runs/demos_w]` reads every session `playroom generate` wrote there.
+    from training.rl.distributed import DatasetActor
+
+    whole = DatasetActor(_config(session.parent, tmp_path / "a"), seed=0)
+    one = DatasetActor(_config(session, tmp_path / "b"), seed=0)
+    assert len(whole.solver) == len(one.solver) > 0

@@ -533,3 +533,20 @@ def test_bf16_learners_compute_the_same_losses_on_the_same_weights(episodes, unr
         demo = _demo_batch(episodes, 2, model.config.context_steps)
         rm[bf16] = reward_learner_step(model, optimizer, demo, online, torch.Generator().manual_seed(0), bf16)
     assert rm[True]["rm/total"] == pytest.approx(rm[False]["rm/total"], rel=0.03)
+
+
+def test_the_dagger_expert_words_its_answers_as_configured():
+    from sim.scripted import config as scripted_config
+    from training.rl import config
+    from training.rl.interactive import _ExpertLabels
+
+    assert config.ANSWER_FORMS == scripted_config.ANSWER_FORMS
+    assert GailTrainConfig(data=("x",), out="y").dagger_answers == "word"
+    with pytest.raises(ValueError, match="GailTrainConfig.dagger_answers: 'essay'; allowed: phrase, word"):
+        GailTrainConfig(data=("x",), out="y", dagger_answers="essay")
+    for form in ("word", "phrase"):
+        expert = _ExpertLabels(np.random.default_rng(0), form)
+        assert expert.solver.config.answer_form == form
+    # Measured with phrase answers before the field existed: the arm keeps them.
+    pinned = GailTrainConfig.from_yaml("configs/experiments/finetune_dagger_small.yaml")
+    assert pinned.dagger_answers == "phrase"

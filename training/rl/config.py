@@ -28,6 +28,9 @@ KIND = "gail"
 STRIDE_MODES = ("skip", "merge")
 """`stride_mode` values, the paper's first: `recordings.unroll.STRIDE_MODES`, repeated so that this module
 imports nothing of the data pipeline (a test keeps the two equal)."""
+ANSWER_FORMS = ("phrase", "word")
+"""`dagger_answers` values: `sim.scripted.config.ANSWER_FORMS`, repeated so that the parser does not import the
+simulator (a test keeps the two equal)."""
 VTRACE_RATIOS = ("per_head", "joint")
 """`vtrace_ratios` values (`training.rl.interactive.LearnerConfig`): a ratio per policy head (the paper's),
 or one for the whole action."""
@@ -61,6 +64,11 @@ class GailTrainConfig(RunConfig):
     dagger: bool = False
     """Online solvers' states get scripted-expert BC labels (DAgger; beyond the paper). The expert must
     understand the instruction, so pair it with setter replay."""
+    dagger_answers: str = "word"
+    """How the DAgger expert words its answers (`sim.scripted.SolverConfig.answer_form`): "word", the answer
+    alone, as `playroom generate` says them by default; "phrase" ("it is red"), as the demonstrations before
+    `--answers word` did (an agent cloned from phrases answered with a phrase's lead word,
+    docs/experiments/solver-competence.md, "Answer words")."""
     batch_size: int = 8
     """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
     betas: tuple[float, float] = (0.0, 0.999)
@@ -135,6 +143,10 @@ class GailTrainConfig(RunConfig):
             raise ValueError(
                 f"GailTrainConfig.stride_mode: 'merge' merges step pairs, but action_repeat is "
                 f"{self.action_repeat}; use action_repeat 1 or 2, or stride_mode 'skip'"
+            )
+        if self.dagger_answers not in ANSWER_FORMS:
+            raise ValueError(
+                f"GailTrainConfig.dagger_answers: {self.dagger_answers!r}; allowed: {', '.join(ANSWER_FORMS)}"
             )
         if self.vtrace_ratios not in VTRACE_RATIOS:
             raise ValueError(

@@ -123,10 +123,11 @@ class DatasetActor:
         from recordings.reader import SessionReader
         from recordings.unroll import UnrollConfig
         from training.agent.data import UnrollDataset
+        from training.agent.trainer import session_dirs
 
         self.config, self.seed = config, seed
         text = config.agent.get("text_tokens", 16)
-        episodes = [e for d in config.data for e in SessionReader(d)]
+        episodes = [e for d in session_dirs(config.data) for e in SessionReader(d)]
         # Strided as the agent acts (appendix "GAIL Data Processing": "we strided the data and used every
         # other observation and original action"), BC and the reward model's positives alike.
         stride = {"stride": config.action_repeat, "stride_mode": config.stride_mode}
@@ -184,15 +185,17 @@ class OnlineRayActor:
         from recordings.reader import SessionReader
         from training.agent.configuration import make_config
         from training.agent.modeling import Agent
+        from training.agent.trainer import session_dirs
         from training.rl.discriminator import Discriminator
         from training.rl.interactive import ActorConfig, OnlineActor
 
-        demos = [e for d in config.data for e in SessionReader(d)] if setter_replay else None
+        demos = [e for d in session_dirs(config.data) for e in SessionReader(d)] if setter_replay else None
         actor = ActorConfig(
             unroll=config.unroll,
             episode_steps=config.episode_steps,
             setter_replay=setter_replay,
             dagger=config.dagger,
+            dagger_answers=config.dagger_answers,
             seed=config.seed * 1000 + index,
             envs=config.actor_envs,
             action_repeat=config.action_repeat,

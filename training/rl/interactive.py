@@ -111,6 +111,8 @@ class ActorConfig:
     """Replay a demonstration's room and setter actions instead of running the agent as setter."""
     dagger: bool = False
     """Label the agent's own solver states with a scripted expert's actions."""
+    dagger_answers: str = "word"
+    """How the expert words its answers (`GailTrainConfig.dagger_answers`)."""
     seed: int = 0
     """Seeds rooms, prompts, demonstration choice and the agent's sampling."""
     envs: int = 1
@@ -170,10 +172,10 @@ class SetterReplay:
 class _ExpertLabels:
     """A scripted expert solver watching the agent's states; its words are smeared one per step."""
 
-    def __init__(self, rng: np.random.Generator) -> None:
+    def __init__(self, rng: np.random.Generator, answers: str = "word") -> None:
         from sim.scripted import ScriptedSolver, SolverConfig
 
-        config = SolverConfig(noise_probability=0.0, glance_probability=0.0)
+        config = SolverConfig(noise_probability=0.0, glance_probability=0.0, answer_form=answers)
         self.solver = ScriptedSolver(rng, config)
         self.words: list[str] = []
 
@@ -202,7 +204,11 @@ class _Room:
         self.world = Playroom(SimConfig())
         self.solver = Policy(agent, seed=config.seed, condense_noops=None)
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
-        self.expert = _ExpertLabels(np.random.default_rng(seq.spawn(1)[0])) if config.dagger else None
+        self.expert = (
+            _ExpertLabels(np.random.default_rng(seq.spawn(1)[0]), config.dagger_answers)
+            if config.dagger
+            else None
+        )
         self.steps: list[dict] = []
         self.context: dict[str, np.ndarray] | None = None
         """The discriminator's inputs of the steps before `steps[0]` (`context_tail`), once one is cut."""
