@@ -51,7 +51,7 @@ def test_playroom_train_dispatches_on_kind(tmp_path):
 
 @pytest.mark.slow
 def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
-    from training.rl.distributed import resume_gail, train_gail
+    from training.rl.distributed import _bf16, resume_gail, train_gail
 
     run = tmp_path / "run"
     config = _config(session, run)
@@ -80,6 +80,8 @@ def test_a_short_ray_job_trains_checkpoints_and_resumes(session, tmp_path):
         (run / "reward_model" / "checkpoints" / "step_00000003" / "trainer.json").read_text()
     )
     assert trainer["step"] == 3
+    # the precision recorded is the one the learners computed in (it was always "fp32" before)
+    assert trainer["precision"] == ("bf16" if _bf16(config) else "fp32")
     lines = (run / "agent" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(line)["step"] for line in lines] == [1, 2, 3]
     for name in ("agent", "reward_model"):  # the seconds trained go on across the resume

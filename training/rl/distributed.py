@@ -273,7 +273,15 @@ class _Learner:
 
         config = self.config
         return save_checkpoint(
-            self.root, self.step, self.module, self.optimizer, (0, 0), config.keep_checkpoints, 0, seconds
+            self.root,
+            self.step,
+            self.module,
+            self.optimizer,
+            (0, 0),
+            config.keep_checkpoints,
+            0,
+            seconds,
+            precision="bf16" if _bf16(config) else "fp32",
         )
 
     def _train(self, server, learn_step, queues: tuple[str, ...]) -> list[dict]:
