@@ -1,0 +1,82 @@
+"""What the DAgger expert labels on an agent's own states: how often it has an instruction, a plan, a move,
+a grab, in the online unrolls of one setter-replay actor (as `make dagger-vs-bc` trains on them).
+
+    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--json]
+
+plays `--unrolls` unrolls of 50 agent steps at 30 Hz in one room, the agent from CHECKPOINT, the setters
+replaying the first `--demos` episodes of DATA (a `playroom generate` directory), and prints the counts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+
+def label_counts(unrolls: list[dict[str, np.ndarray]]) -> dict[str, int]:
+    """Returns the steps, move labels (not no-op), grab labels and word labels (not PAD) of `unrolls`."""
+    from training.agent.inputs import PAD_ID
+
+    return {
+        "steps": sum(len(u["expert_move"]) for u in unrolls),
+        "move": sum(int((u["expert_move"] != 0).sum()) for u in unrolls),
+        "grab": sum(int(u["expert_grab"].sum()) for u in unrolls),
+        "word": sum(int((u["expert_word"] != PAD_ID).sum()) for u in unrolls),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("checkpoint", help="an agent checkpoint directory")
+    parser.add_argument("data", help="a `playroom generate` output directory (the setters replayed)")
+    parser.add_argument("--unrolls", type=int, default=24)
+    parser.add_argument("--seed", type=int, default=11)
+    parser.add_argument("--demos", type=int, default=60, help="episodes of DATA to replay setters from")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+
+    import torch
+
+    from recordings.reader import SessionReader
+    from training.agent.policy import load_agent
+    from training.agent.trainer import session_dirs
+    from training.rl.discriminator import Discriminator
+    from training.rl.discriminator_config import DISCRIMINATOR_PRESETS
+    from training.rl.interactive import ActorConfig, OnlineActor
+
+    torch.set_num_threads(1)
+    agent, _ = load_agent(args.checkpoint)
+    demos = []
+    for directory in session_dirs((args.data,)):
+        demos.extend(SessionReader(directory))
+        if len(demos) >= args.demos:
+            break
+    if not demos:
+        print(f"{args.data}: no recorded episodes", file=sys.stderr)
+        return 2
+    config = ActorConfig(
+        unroll=50, dagger=True, setter_replay=True, action_repeat=1, seed=args.seed, dagger_answers="word"
+    )
+    actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
+    room, phases = actor.rooms[0], {"instruction": 0, "plan": 0}
+    label = room.expert.label
+
+    def counted(observation, scene):
+        out = label(observation, scene)  # the solver's state after this step's label
+        phases["instruction"] += room.expert.solver.instruction is not None
+        phases["plan"] += room.expert.solver._plan is not None
+        return out
+
+    room.expert.label = counted
+    unrolls = [actor.unroll() for _ in range(args.unrolls)]
+    actor.close()
+    result = {**label_counts(unrolls), **phases, "episodes_ended": actor.episodes, "seed": args.seed}
+    print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
