@@ -29,6 +29,7 @@ from training.rl.interactive import (
     DemoBatch,
     LearnerConfig,
     OnlineActor,
+    SetterReplay,
     _pad_actions,
     agent_learner_step,
     demo_context,
@@ -550,3 +551,21 @@ def test_the_dagger_expert_words_its_answers_as_configured():
     # Measured with phrase answers before the field existed: the arm keeps them.
     pinned = GailTrainConfig.from_yaml("configs/experiments/finetune_dagger_small.yaml")
     assert pinned.dagger_answers == "phrase"
+
+
+def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(episodes):
+    agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
+    recording = min(len(SetterReplay(e)) for e in episodes)
+    limit = recording + 40
+    for ends, want in ((True, recording), (False, limit)):
+        config = ActorConfig(setter_replay=True, episode_steps=limit, replay_ends_with_recording=ends)
+        actor = OnlineActor(config, agent, model, [min(episodes, key=lambda e: len(SetterReplay(e)))])
+        room = actor.rooms[0]
+        assert room.limit == want
+        if not ends:  # past its recording the replayed setter stands still and the episode goes on
+            room.setter.t = room.episode_step = recording
+            actor._step()
+            actor._step()
+            assert room.episode_step == recording + 2 * config.action_repeat and actor.episodes == 0
+        actor.close()
+    assert GailTrainConfig(data=("x",), out="y").replay_ends_with_recording

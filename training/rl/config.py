@@ -69,6 +69,11 @@ class GailTrainConfig(RunConfig):
     alone, as `playroom generate` says them by default; "phrase" ("it is red"), as the demonstrations before
     `--answers word` did (an agent cloned from phrases answered with a phrase's lead word,
     docs/experiments/solver-competence.md, "Answer words")."""
+    replay_ends_with_recording: bool = True
+    """A setter-replay episode ends where its demonstration ended (True, as setter replay here always did),
+    or runs on to `episode_steps` with the replayed setter silent (False; ours, for DAgger: an agent slower
+    than its demonstrator is otherwise cut off before the expert labels its grab or its answer,
+    docs/experiments/solver-competence.md, "DAgger against BC at equal CPU time"). Unmeasured."""
     batch_size: int = 8
     """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
     betas: tuple[float, float] = (0.0, 0.999)

@@ -196,6 +196,7 @@ class OnlineRayActor:
             setter_replay=setter_replay,
             dagger=config.dagger,
             dagger_answers=config.dagger_answers,
+            replay_ends_with_recording=config.replay_ends_with_recording,
             seed=config.seed * 1000 + index,
             envs=config.actor_envs,
             action_repeat=config.action_repeat,

@@ -106,13 +106,17 @@ class ActorConfig:
     """Steps per unroll T (paper: 50)."""
     episode_steps: int = 900
     """Observation steps before an interactive episode ends (30 s; the paper's limit is 120 s, shortened so a
-    CPU actor finishes episodes); a replayed episode also ends with its recording."""
+    CPU actor finishes episodes); a replayed episode also ends with its recording, unless
+    `replay_ends_with_recording` is False."""
     setter_replay: bool = False
     """Replay a demonstration's room and setter actions instead of running the agent as setter."""
     dagger: bool = False
     """Label the agent's own solver states with a scripted expert's actions."""
     dagger_answers: str = "word"
     """How the expert words its answers (`GailTrainConfig.dagger_answers`)."""
+    replay_ends_with_recording: bool = True
+    """A replayed episode ends with its recording (True) or runs to `episode_steps`, the replayed setter silent
+    after its recording (`GailTrainConfig.replay_ends_with_recording`)."""
     seed: int = 0
     """Seeds rooms, prompts, demonstration choice and the agent's sampling."""
     envs: int = 1
@@ -224,7 +228,9 @@ class _Room:
             episode = self.demonstrations[int(self.rng.integers(len(self.demonstrations)))]
             self.observations = self.world.reset(RoomSpec.from_json(episode.start.roomspec_json))
             self.setter = SetterReplay(episode)
-            self.limit = min(len(self.setter), self.config.episode_steps)
+            self.limit = self.config.episode_steps
+            if self.config.replay_ends_with_recording:
+                self.limit = min(len(self.setter), self.limit)
         else:
             self.observations = self.world.reset(sample_room(seed))
             choice = sample_prompt(self.rng, prompts=self.config.setter_prompts)
