@@ -3,7 +3,7 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm word-scratch word-long dagger-vs-bc paper-settings-arm
+	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -183,18 +183,29 @@ word-long: word-scratch ## word-scratch trained on to 15,000 steps (6.0M frames)
 # seeds 1 and 2 and paired. ~1 h of training (Ray, on 2 cores) and ~20 min of probes, after word-long.
 DAGGER_RUN := runs/dagger_from_w
 DAGGER_BC := $(WORD_LONG)/checkpoints/step_00012000
-dagger-vs-bc: word-long ## B·A + DAgger from the one-word run, against its BC going on for as long
+# $(call dagger_arm,CONFIG,RUN): trains CONFIG into RUN for the budget (resuming RUN where it stopped), probes
+# its last checkpoint and the BC checkpoint (once, into $(DAGGER_RUN)/bc_probes_s*.json) and pairs them.
+define dagger_arm
 	budget=$$($(BIN)/python tools/train_seconds.py $(WORD_RUN)/checkpoints/step_00007500 $(DAGGER_BC)) || exit 1; \
-	test -f $(DAGGER_RUN)/FINISHED || { if test -f $(DAGGER_RUN)/agent/checkpoints/last; then \
-		src="--resume $(DAGGER_RUN)"; else src=configs/experiments/dagger_from_w.yaml; fi; \
-		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget $$budget && touch $(DAGGER_RUN)/FINISHED; }
-	ckpt=$(DAGGER_RUN)/agent/checkpoints; for s in 1 2; do test -s $(DAGGER_RUN)/probes_s$$s.json || \
+	test -f $(2)/FINISHED || { if test -f $(2)/agent/checkpoints/last; then \
+		src="--resume $(2)"; else src=$(1); fi; \
+		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget $$budget && touch $(2)/FINISHED; }
+	ckpt=$(2)/agent/checkpoints; for s in 1 2; do test -s $(2)/probes_s$$s.json || \
 		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 --seed $$s --json \
-		> $(DAGGER_RUN)/probes_s$$s.json || exit 1; done
-	for s in 1 2; do test -s $(DAGGER_RUN)/bc_probes_s$$s.json || $(BIN)/playroom eval probes \
-		--solver $(DAGGER_BC) --episodes 20 --seed $$s --json > $(DAGGER_RUN)/bc_probes_s$$s.json || exit 1; done
-	$(BIN)/playroom eval compare $(DAGGER_RUN)/bc_probes_s1.json $(DAGGER_RUN)/probes_s1.json \
-		--pair $(DAGGER_RUN)/bc_probes_s2.json $(DAGGER_RUN)/probes_s2.json
+		> $(2)/probes_s$$s.json || exit 1; done
+	mkdir -p $(DAGGER_RUN); for s in 1 2; do test -s $(DAGGER_RUN)/bc_probes_s$$s.json || $(BIN)/playroom eval \
+		probes --solver $(DAGGER_BC) --episodes 20 --seed $$s --json > $(DAGGER_RUN)/bc_probes_s$$s.json || exit 1; done
+	$(BIN)/playroom eval compare $(DAGGER_RUN)/bc_probes_s1.json $(2)/probes_s1.json \
+		--pair $(DAGGER_RUN)/bc_probes_s2.json $(2)/probes_s2.json
+endef
+dagger-vs-bc: word-long ## B·A + DAgger from the one-word run, against its BC going on for as long
+	$(call dagger_arm,configs/experiments/dagger_from_w.yaml,$(DAGGER_RUN))
+
+# The same, the replayed episodes running on past their recordings (configs/experiments/dagger_from_w_runon.yaml:
+# `replay_ends_with_recording: false`), so that the expert's labels reach the grab; paired with the same BC
+# checkpoint. ~1.3 h on 2 cores, resumable.
+dagger-runon-vs-bc: word-long ## DAgger with replayed episodes run on past their recordings, against the same BC
+	$(call dagger_arm,configs/experiments/dagger_from_w_runon.yaml,runs/dagger_from_w_runon)
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -569,3 +570,8 @@ def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(
             assert room.episode_step == recording + 2 * config.action_repeat and actor.episodes == 0
         actor.close()
     assert GailTrainConfig(data=("x",), out="y").replay_ends_with_recording
+    # `make dagger-runon-vs-bc`'s arm is `make dagger-vs-bc`'s but for this field (and where it is written)
+    measured = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w.yaml")
+    runon = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_runon.yaml")
+    assert not runon.replay_ends_with_recording
+    assert replace(runon, out=measured.out, replay_ends_with_recording=True) == measured
