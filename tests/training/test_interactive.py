@@ -556,11 +556,12 @@ def test_the_dagger_expert_words_its_answers_as_configured():
 
 def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(episodes):
     agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
-    recording = min(len(SetterReplay(e)) for e in episodes)
+    shortest = min(episodes, key=lambda e: len(SetterReplay(e)))
+    recording = len(SetterReplay(shortest))
     limit = recording + 40
     for ends, want in ((True, recording), (False, limit)):
         config = ActorConfig(setter_replay=True, episode_steps=limit, replay_ends_with_recording=ends)
-        actor = OnlineActor(config, agent, model, [min(episodes, key=lambda e: len(SetterReplay(e)))])
+        actor = OnlineActor(config, agent, model, [shortest])
         room = actor.rooms[0]
         assert room.limit == want
         if not ends:  # past its recording the replayed setter stands still and the episode goes on
