@@ -3,7 +3,8 @@
 # overlays in configs/experiments/. `make help` lists them.
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
-	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc paper-settings-arm
+	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
+	paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -206,6 +207,11 @@ dagger-vs-bc: word-long ## B·A + DAgger from the one-word run, against its BC g
 # checkpoint. ~1.3 h on 2 cores, resumable.
 dagger-runon-vs-bc: word-long ## DAgger with replayed episodes run on past their recordings, against the same BC
 	$(call dagger_arm,configs/experiments/dagger_from_w_runon.yaml,runs/dagger_from_w_runon)
+
+# And the online solver playing as in the probes, its idle runs condensed and left out of the unrolls
+# (configs/experiments/dagger_from_w_condense.yaml: `online_condense_noops: 2`); ~1.3 h, resumable.
+dagger-condense-vs-bc: word-long ## DAgger run on, the online solver's idle runs condensed as in the probes
+	$(call dagger_arm,configs/experiments/dagger_from_w_condense.yaml,runs/dagger_from_w_condense)
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

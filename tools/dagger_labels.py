@@ -1,10 +1,14 @@
 """What the DAgger expert labels on an agent's own states: how often it has an instruction, a plan, a move,
 a grab, in the online unrolls of one setter-replay actor (as `make dagger-vs-bc` trains on them).
 
-    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--json]
+    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on] [--condense] [--json]
 
 plays `--unrolls` unrolls of 50 agent steps at 30 Hz in one room, the agent from CHECKPOINT, the setters
 replaying the first `--demos` episodes of DATA (a `playroom generate` directory), and prints the counts.
+`--run-on` runs a replayed episode on past its recording with the setter silent
+(`replay_ends_with_recording: false`, as `configs/experiments/dagger_from_w_runon.yaml`); without it an
+episode ends with its recording, the default. `--condense` plays the solver as in the probes, its idle runs
+condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll records.
 """
 
 from __future__ import annotations
@@ -35,6 +39,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--unrolls", type=int, default=24)
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--demos", type=int, default=60, help="episodes of DATA to replay setters from")
+    parser.add_argument(
+        "--run-on", action="store_true", help="replayed episodes run on past their recordings, setter silent"
+    )
+    parser.add_argument(
+        "--condense", action="store_true", help="the solver's idle runs condensed as in the probes"
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
 
@@ -58,14 +68,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.data}: no recorded episodes", file=sys.stderr)
         return 2
     config = ActorConfig(
-        unroll=50, dagger=True, setter_replay=True, action_repeat=1, seed=args.seed, dagger_answers="word"
+        unroll=50,
+        dagger=True,
+        setter_replay=True,
+        action_repeat=1,
+        seed=args.seed,
+        dagger_answers="word",
+        replay_ends_with_recording=not args.run_on,
+        condense_noops=2 if args.condense else None,
     )
     actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
-    room, phases = actor.rooms[0], {"instruction": 0, "plan": 0}
+    room, phases = actor.rooms[0], {"played": 0, "instruction": 0, "plan": 0}
     label = room.expert.label
 
     def counted(observation, scene):
         out = label(observation, scene)  # the solver's state after this step's label
+        phases["played"] += 1  # agent steps labelled; `steps` counts those the unrolls recorded
         phases["instruction"] += room.expert.solver.instruction is not None
         phases["plan"] += room.expert.solver._plan is not None
         return out
@@ -74,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     unrolls = [actor.unroll() for _ in range(args.unrolls)]
     actor.close()
     result = {**label_counts(unrolls), **phases, "episodes_ended": actor.episodes, "seed": args.seed}
+    result["replay_ends_with_recording"] = not args.run_on
+    result["condense_noops"] = 2 if args.condense else None
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
     return 0
 

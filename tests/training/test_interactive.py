@@ -576,3 +576,60 @@ def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(
     runon = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_runon.yaml")
     assert not runon.replay_ends_with_recording
     assert replace(runon, out=measured.out, replay_ends_with_recording=True) == measured
+    # `make dagger-condense-vs-bc`'s is the run-on arm's but for condensing (and where it is written)
+    condense = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_condense.yaml")
+    assert replace(condense, out=runon.out, online_condense_noops=None) == runon
+    assert condense.online_condense_noops == 2
+
+
+def _idle_agent():
+    """A tiny agent whose no-op heads mostly say "no-op" (each acts with p ~ 0.12): it idles in runs, as
+    an undertrained clone does."""
+    torch.manual_seed(0)
+    agent = Agent(TINY)
+    with torch.no_grad():
+        for head in (agent.heads.look_noop, agent.heads.key_noop, agent.heads.lang_noop):
+            head[-1].weight.zero_()
+            head[-1].bias.copy_(torch.tensor([1.0, -1.0]))
+    return agent
+
+
+def test_a_condensing_actor_leaves_the_condensed_idle_steps_out_of_its_unrolls(episodes):
+    """With `condense_noops` the solver plays as in the probes (its memory skips idle runs past their
+    second step) and those steps are not recorded; the expert still watches every step; a learner replaying
+    an unroll from its recorded state ends in the memory the actor had."""
+    model = Discriminator(DISCRIMINATOR_PRESETS["tiny"])
+    played = {}
+    for condense in (None, 2):
+        agent = _idle_agent()
+        config = ActorConfig(
+            unroll=T, episode_steps=400, setter_replay=True, dagger=True, seed=2, condense_noops=condense
+        )
+        actor = OnlineActor(config, agent, model, episodes)
+        room, seen = actor.rooms[0], []
+        label = room.expert.label
+        room.expert.label = lambda o, s, label=label, seen=seen: seen.append(1) or label(o, s)
+        a, b = actor.unroll(), actor.unroll()
+        played[condense] = len(seen)
+        assert room.world.step_count == 2 * len(seen)  # the expert labelled every agent step
+        for key in ("rgb", "other", "prev_word", "step_features", "first"):
+            np.testing.assert_array_equal(a[key][T], b[key][0])  # the bootstrap step begins the next unroll
+        assert not b["first"].any()  # one episode: the memory carries from a into b
+        batch = stack_unrolls([a])
+        first_t = type(batch.inputs)(*(x[:, :T] for x in batch.inputs))
+        state = agent(first_t, batch.state).state
+        torch.testing.assert_close(state.h[0], torch.from_numpy(b["h"]), rtol=0, atol=1e-6)
+        actor.close()
+    assert played[None] == 2 * T + 1  # every agent step recorded
+    assert played[2] > played[None]  # more steps played than recorded: the condensed ones
+
+
+def test_online_condensing_is_for_dagger_without_rl_and_validates():
+    assert GailTrainConfig(data=("x",), out="y").online_condense_noops is None
+    GailTrainConfig(data=("x",), out="y", rl=False, dagger=True, setter_replay=1.0, online_condense_noops=2)
+    with pytest.raises(ValueError, match="online_condense_noops: needs rl: false"):
+        GailTrainConfig(data=("x",), out="y", online_condense_noops=2)
+    with pytest.raises(ValueError, match="online_condense_noops: 0; need None or a positive integer"):
+        GailTrainConfig(data=("x",), out="y", rl=False, dagger=True, online_condense_noops=0)
+    with pytest.raises(ValueError, match="ActorConfig.condense_noops: True"):
+        ActorConfig(condense_noops=True)

@@ -197,6 +197,9 @@ class Policy:
         self.pending: list[int] = []
         self.first = True
         self.idle_run = 0  # idle steps in a row the memory has taken in (see "Idle steps" above)
+        self.kept = True
+        """Whether the last step was taken into the memory (False: an idle step condensed away, one the
+        training data never shows; an online actor leaves those out of its unrolls)."""
         self.said_since_heard: set[str] = set()
         self.repeats_held = 0
         """Utterances not said this episode because `say_repeats` is off and they were repeats."""
@@ -248,7 +251,9 @@ class Policy:
         if idle and self.condense_noops is not None and self.idle_run >= self.condense_noops:
             # A step the training data never shows: sample from it, remember nothing (pending words were
             # flushed on the run's first step).
+            self.kept = False
             return AvatarAction()
+        self.kept = True
         self.idle_run = self.idle_run + 1 if idle else 0
         self.state = AgentState(state.h[row : row + 1], state.c[row : row + 1])
         self.first = False

@@ -74,6 +74,13 @@ class GailTrainConfig(RunConfig):
     or runs on to `episode_steps` with the replayed setter silent (False; ours, for DAgger: an agent slower
     than its demonstrator is otherwise cut off before the expert labels its grab or its answer,
     docs/experiments/solver-competence.md, "DAgger against BC at equal CPU time"). Unmeasured."""
+    online_condense_noops: int | None = None
+    """Idle steps in a row an online solver's memory takes in (`ActorConfig.condense_noops`): None, every
+    step (as RL needs: V-trace and the reward model see every step); 2, as the agent plays live and in the
+    probes (`training.agent.policy.Policy`), the steps condensed away left out of the online unrolls as BC's
+    preprocessing leaves them out of demonstrations. Ours, for DAgger (`rl: false` only): an agent stepped
+    every step idles far outside its training data, and the expert labels states the probes never reach
+    (docs/experiments/solver-competence.md, "What the expert labels")."""
     batch_size: int = 8
     """B: unrolls per BC batch and per RL batch, 2 x B in all (paper: 192)."""
     betas: tuple[float, float] = (0.0, 0.999)
@@ -176,6 +183,17 @@ class GailTrainConfig(RunConfig):
             raise ValueError(
                 "GailTrainConfig: bc, rl and dagger are all false; nothing would train the agent"
             )
+        if self.online_condense_noops is not None:
+            n = self.online_condense_noops
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise ValueError(
+                    f"GailTrainConfig.online_condense_noops: {n!r}; need None or a positive integer"
+                )
+            if self.rl:
+                raise ValueError(
+                    "GailTrainConfig.online_condense_noops: needs rl: false (V-trace and the reward model "
+                    "see every online step); set it to null or rl to false"
+                )
         if not self.stall_timeout_s >= 0:
             raise ValueError(
                 f"GailTrainConfig.stall_timeout_s: {self.stall_timeout_s!r}; need seconds >= 0 (0: no limit)"

@@ -197,6 +197,7 @@ class OnlineRayActor:
             dagger=config.dagger,
             dagger_answers=config.dagger_answers,
             replay_ends_with_recording=config.replay_ends_with_recording,
+            condense_noops=config.online_condense_noops,
             seed=config.seed * 1000 + index,
             envs=config.actor_envs,
             action_repeat=config.action_repeat,

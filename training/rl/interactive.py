@@ -117,6 +117,11 @@ class ActorConfig:
     replay_ends_with_recording: bool = True
     """A replayed episode ends with its recording (True) or runs to `episode_steps`, the replayed setter silent
     after its recording (`GailTrainConfig.replay_ends_with_recording`)."""
+    condense_noops: int | None = None
+    """Idle steps in a row the solver's memory takes in (`Policy.condense_noops`): None, every step, each
+    recorded; a number, as the agent plays live and in the probes, and the steps it condenses away are left
+    out of the unrolls (as `recordings.unroll.condense_noops` leaves them out of demonstrations), so rooms
+    fill their unrolls at different paces (`GailTrainConfig.online_condense_noops`)."""
     seed: int = 0
     """Seeds rooms, prompts, demonstration choice and the agent's sampling."""
     envs: int = 1
@@ -136,6 +141,9 @@ class ActorConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"ActorConfig.{name}: {value!r}; need a positive integer")
+        n = self.condense_noops
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+            raise ValueError(f"ActorConfig.condense_noops: {n!r}; need None or a positive integer")
         if self.setter_prompts is not None:
             from sim.prompts import PROMPTS
 
@@ -206,7 +214,7 @@ class _Room:
         seq = np.random.SeedSequence([config.seed, 0x5E77E5] + ([index] if index else []))
         self.rng = np.random.default_rng(seq)
         self.world = Playroom(SimConfig())
-        self.solver = Policy(agent, seed=config.seed, condense_noops=None)
+        self.solver = Policy(agent, seed=config.seed, condense_noops=config.condense_noops)
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = (
             _ExpertLabels(np.random.default_rng(seq.spawn(1)[0]), config.dagger_answers)
@@ -304,7 +312,8 @@ class OnlineActor:
                     expert_grab=np.bool_(grab),
                     expert_word=np.int64(word),
                 )
-            room.steps.append(record)
+            if room.solver.kept:  # a condensed idle step is not in the unroll (the expert still saw it)
+                room.steps.append(record)
             room.heard = {"solver": "", "setter": ""}
             solver_action, agent_setter = actions[row], setter_actions.get(id(room))
             for k in range(self.config.action_repeat):
@@ -324,13 +333,13 @@ class OnlineActor:
                         room.heard[role] = with_heard(room.observations[role], room.heard[role]).heard
 
     def unroll(self) -> dict[str, np.ndarray]:
-        """Returns the next unroll of T + 1 solver steps, rewards filled in; every room plays T steps
-        whenever none is left, so `envs` unrolls come from each round."""
-        if not self.ready:
-            T = self.config.unroll
-            while len(self.rooms[0].steps) < T + 1:
-                self._step()
-            self.ready = [self._cut(room) for room in self.rooms]
+        """Returns the next unroll of T + 1 solver steps, rewards filled in; whenever none is left the rooms
+        play on until one has T + 1 recorded steps, and every room that has is cut. Every step is recorded
+        unless `condense_noops` is set, so then `envs` unrolls come from each round of T steps."""
+        T = self.config.unroll
+        while not self.ready:
+            self._step()
+            self.ready = [self._cut(room) for room in self.rooms if len(room.steps) >= T + 1]
         return self.ready.pop(0)
 
     def _cut(self, room: _Room) -> dict[str, np.ndarray]:
