@@ -1,14 +1,16 @@
 """What the DAgger expert labels on an agent's own states: how often it has an instruction, a plan, a move,
 a grab, in the online unrolls of one setter-replay actor (as `make dagger-vs-bc` trains on them).
 
-    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on] [--condense] [--json]
+    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on] [--condense] [--trace] [--json]
 
 plays `--unrolls` unrolls of 50 agent steps at 30 Hz in one room, the agent from CHECKPOINT, the setters
 replaying the first `--demos` episodes of DATA (a `playroom generate` directory), and prints the counts.
 `--run-on` runs a replayed episode on past its recording with the setter silent
 (`replay_ends_with_recording: false`, as `configs/experiments/dagger_from_w_runon.yaml`); without it an
 episode ends with its recording, the default. `--condense` plays the solver as in the probes, its idle runs
-condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll records.
+condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll records. `--trace` adds each episode's instruction kind and the expert's
+skills in order with their steps (e.g. `_lift/fetch/navigate` 551, `_lift/fetch/grab` 90): how far into its
+plan the agent's states took it.
 """
 
 from __future__ import annotations
@@ -32,6 +34,26 @@ def label_counts(unrolls: list[dict[str, np.ndarray]]) -> dict[str, int]:
     }
 
 
+def skill_of(plan) -> str:
+    """Returns the nested generator names of a scripted solver's running plan below its top ("-": none)."""
+    names = []
+    while plan is not None and hasattr(plan, "gi_code"):
+        names.append(plan.gi_code.co_name)
+        plan = plan.gi_yieldfrom
+    return "/".join(names[1:]) or "-"
+
+
+def runs(values: list[str]) -> list[list]:
+    """Returns `values` as [value, count] runs, in order."""
+    out: list[list] = []
+    for v in values:
+        if out and out[-1][0] == v:
+            out[-1][1] += 1
+        else:
+            out.append([v, 1])
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("checkpoint", help="an agent checkpoint directory")
@@ -45,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--condense", action="store_true", help="the solver's idle runs condensed as in the probes"
     )
+    parser.add_argument("--trace", action="store_true", help="each episode's expert skills in order")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
 
@@ -79,13 +102,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
     room, phases = actor.rooms[0], {"played": 0, "instruction": 0, "plan": 0}
-    label = room.expert.label
+    label, trace = room.expert.label, []  # trace: (episode, instruction kind, skill) per agent step
 
     def counted(observation, scene):
         out = label(observation, scene)  # the solver's state after this step's label
+        solver = room.expert.solver
         phases["played"] += 1  # agent steps labelled; `steps` counts those the unrolls recorded
-        phases["instruction"] += room.expert.solver.instruction is not None
-        phases["plan"] += room.expert.solver._plan is not None
+        phases["instruction"] += solver.instruction is not None
+        phases["plan"] += solver._plan is not None
+        kind = solver.instruction.kind if solver.instruction is not None else "-"
+        skill = skill_of(solver._plan) if solver._plan is not None else ("done" if solver._started else "-")
+        trace.append((actor.episodes, kind, skill))
         return out
 
     room.expert.label = counted
@@ -94,6 +121,15 @@ def main(argv: list[str] | None = None) -> int:
     result = {**label_counts(unrolls), **phases, "episodes_ended": actor.episodes, "seed": args.seed}
     result["replay_ends_with_recording"] = not args.run_on
     result["condense_noops"] = 2 if args.condense else None
+    if args.trace:
+        episodes = sorted({e for e, _, _ in trace})
+        result["episodes"] = [
+            {
+                "instruction": [k for k, _ in runs([k for e, k, _ in trace if e == episode and k != "-"])],
+                "skills": runs([s for e, _, s in trace if e == episode]),
+            }
+            for episode in episodes
+        ]
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
     return 0
 

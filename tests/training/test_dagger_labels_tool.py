@@ -24,3 +24,24 @@ def test_labels_are_counted_over_unrolls_no_ops_and_pads_left_out():
     ]
     assert tool.label_counts(unrolls) == {"steps": 6, "move": 3, "grab": 1, "word": 1}
     assert tool.label_counts([]) == {"steps": 0, "move": 0, "grab": 0, "word": 0}
+
+
+def test_a_trace_names_the_nested_skills_and_folds_them_into_runs():
+    tool = load_tool("dagger_labels")
+
+    def navigate():
+        yield 1
+        yield 2
+
+    def fetch():
+        yield from navigate()
+
+    def lift():
+        yield from fetch()
+
+    plan = lift()
+    next(plan)
+    assert tool.skill_of(plan) == "fetch/navigate"  # below the plan's own top
+    assert tool.skill_of(None) == "-"
+    assert tool.runs(["-", "-", "a", "a", "a", "-"]) == [["-", 2], ["a", 3], ["-", 1]]
+    assert tool.runs([]) == []
