@@ -4,7 +4,7 @@
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
 	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
-	paper-settings-arm
+	dagger-answers-vs-bc paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -212,6 +212,11 @@ dagger-runon-vs-bc: word-long ## DAgger with replayed episodes run on past their
 # (configs/experiments/dagger_from_w_condense.yaml: `online_condense_noops: 2`); ~1.3 h, resumable.
 dagger-condense-vs-bc: word-long ## DAgger run on, the online solver's idle runs condensed as in the probes
 	$(call dagger_arm,configs/experiments/dagger_from_w_condense.yaml,runs/dagger_from_w_condense)
+
+# And the expert labelling its answer until the agent has said it
+# (configs/experiments/dagger_from_w_answers.yaml: `dagger_answer_until_said: true`); ~1.3 h, resumable.
+dagger-answers-vs-bc: word-long ## DAgger condensed and run on, the expert's answer labelled until said
+	$(call dagger_arm,configs/experiments/dagger_from_w_answers.yaml,runs/dagger_from_w_answers)
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

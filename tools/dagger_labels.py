@@ -1,16 +1,19 @@
 """What the DAgger expert labels on an agent's own states: how often it has an instruction, a plan, a move,
 a grab, in the online unrolls of one setter-replay actor (as `make dagger-vs-bc` trains on them).
 
-    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on] [--condense] [--trace] [--json]
+    python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on]
+        [--condense] [--answer-until-said] [--trace] [--json]
 
 plays `--unrolls` unrolls of 50 agent steps at 30 Hz in one room, the agent from CHECKPOINT, the setters
 replaying the first `--demos` episodes of DATA (a `playroom generate` directory), and prints the counts.
 `--run-on` runs a replayed episode on past its recording with the setter silent
 (`replay_ends_with_recording: false`, as `configs/experiments/dagger_from_w_runon.yaml`); without it an
 episode ends with its recording, the default. `--condense` plays the solver as in the probes, its idle runs
-condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll records. `--trace` adds each episode's instruction kind and the expert's
-skills in order with their steps (e.g. `_lift/fetch/navigate` 551, `_lift/fetch/grab` 90): how far into its
-plan the agent's states took it.
+condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll
+records. `--answer-until-said` has the expert label its answer until the agent has said it
+(`dagger_answer_until_said: true`). `--trace` adds each episode's instruction kind and the expert's skills
+in order with their steps (e.g. `_lift/fetch/navigate` 551, `_lift/fetch/grab` 90): how far into its plan
+the agent's states took it.
 """
 
 from __future__ import annotations
@@ -67,6 +70,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--condense", action="store_true", help="the solver's idle runs condensed as in the probes"
     )
+    parser.add_argument(
+        "--answer-until-said",
+        action="store_true",
+        help="the expert labels its answer until the agent says it",
+    )
     parser.add_argument("--trace", action="store_true", help="each episode's expert skills in order")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
@@ -99,6 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         dagger_answers="word",
         replay_ends_with_recording=not args.run_on,
         condense_noops=2 if args.condense else None,
+        dagger_answer_until_said=args.answer_until_said,
     )
     actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
     room, phases = actor.rooms[0], {"played": 0, "instruction": 0, "plan": 0}
@@ -121,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     result = {**label_counts(unrolls), **phases, "episodes_ended": actor.episodes, "seed": args.seed}
     result["replay_ends_with_recording"] = not args.run_on
     result["condense_noops"] = 2 if args.condense else None
+    result["dagger_answer_until_said"] = args.answer_until_said
     if args.trace:
         episodes = sorted({e for e, _, _ in trace})
         result["episodes"] = [

@@ -14,9 +14,11 @@ import torch
 
 from recordings.reader import SessionReader
 from recordings.unroll import UnrollConfig
+from sim import language
 from training.agent.configuration import TINY, make_config
 from training.agent.data import UnrollDataset, collate
 from training.agent.heads import action_log_prob
+from training.agent.inputs import PAD_ID
 from training.agent.modeling import Agent
 from training.generate import GenerateConfig, generate, session_of
 from training.rl.config import GailTrainConfig
@@ -554,6 +556,61 @@ def test_the_dagger_expert_words_its_answers_as_configured():
     assert pinned.dagger_answers == "phrase"
 
 
+class _AnsweringSolver:
+    """Stands in for the expert's scripted solver: an instruction from step 1, the answer said at step 3."""
+
+    role = "solver"
+
+    def __init__(self):
+        self.instruction = None
+        self.question = object()
+
+    def reset(self):
+        self.instruction = None
+
+    def act(self, observation, scene):
+        from sim.actions import AvatarAction
+
+        if scene.step >= 1:
+            self.instruction = self.question
+        return AvatarAction(say="red" if scene.step == 3 else "")
+
+
+def _expert_words(until_said, agent_says_at=None, new_question_at=None):
+    from types import SimpleNamespace
+
+    from training.rl.interactive import _ExpertLabels
+
+    expert = _ExpertLabels(np.random.default_rng(0), "word", until_said)
+    expert.solver = _AnsweringSolver()
+    words, transcript = [], []
+    for step in range(8):
+        if step == agent_says_at:
+            transcript.append((step, "solver", "it is red"))
+        if step == new_question_at:
+            expert.solver.question = object()
+        words.append(expert.label(None, SimpleNamespace(step=step, transcript=tuple(transcript)))[3])
+    return ["red" if w == language.word_id("red") else "-" if w == PAD_ID else w for w in words]
+
+
+def test_the_dagger_expert_answers_until_the_agent_has_said_it_when_configured():
+    assert _expert_words(False) == ["-", "-", "-", "red", "-", "-", "-", "-"]  # once, as its plan says it
+    assert _expert_words(True) == ["-", "-", "-", "red", "red", "red", "red", "red"]
+    assert _expert_words(True, agent_says_at=5) == ["-", "-", "-", "red", "red", "-", "-", "-"]
+    assert _expert_words(True, agent_says_at=2) == [
+        "-",
+        "-",
+        "-",
+        "red",
+        "red",
+        "red",
+        "red",
+        "red",
+    ]  # before
+    assert _expert_words(True, new_question_at=6) == ["-", "-", "-", "red", "red", "red", "-", "-"]
+    assert not GailTrainConfig(data=("x",), out="y").dagger_answer_until_said
+
+
 def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(episodes):
     agent, model = Agent(TINY), Discriminator(DISCRIMINATOR_PRESETS["tiny"])
     shortest = min(episodes, key=lambda e: len(SetterReplay(e)))
@@ -580,6 +637,8 @@ def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(
     condense = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_condense.yaml")
     assert replace(condense, out=runon.out, online_condense_noops=None) == runon
     assert condense.online_condense_noops == 2
+    answers = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_answers.yaml")
+    assert replace(answers, out=condense.out, dagger_answer_until_said=False) == condense
 
 
 def _idle_agent():

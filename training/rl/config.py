@@ -69,6 +69,11 @@ class GailTrainConfig(RunConfig):
     alone, as `playroom generate` says them by default; "phrase" ("it is red"), as the demonstrations before
     `--answers word` did (an agent cloned from phrases answered with a phrase's lead word,
     docs/experiments/solver-competence.md, "Answer words")."""
+    dagger_answer_until_said: bool = False
+    """The DAgger expert labels its answer on every step from when its plan answers until the agent has
+    said it (True), or once, as its plan says it (False, as before). Ours: an agent that missed the moment
+    to answer otherwise gets no answer label for the rest of the episode
+    (docs/experiments/solver-competence.md, "What the expert labels"). Unmeasured."""
     replay_ends_with_recording: bool = True
     """A setter-replay episode ends where its demonstration ended (True, as setter replay here always did),
     or runs on to `episode_steps` with the replayed setter silent (False; ours, for DAgger: an agent slower

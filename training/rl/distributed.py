@@ -196,6 +196,7 @@ class OnlineRayActor:
             setter_replay=setter_replay,
             dagger=config.dagger,
             dagger_answers=config.dagger_answers,
+            dagger_answer_until_said=config.dagger_answer_until_said,
             replay_ends_with_recording=config.replay_ends_with_recording,
             condense_noops=config.online_condense_noops,
             seed=config.seed * 1000 + index,

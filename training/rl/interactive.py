@@ -114,6 +114,9 @@ class ActorConfig:
     """Label the agent's own solver states with a scripted expert's actions."""
     dagger_answers: str = "word"
     """How the expert words its answers (`GailTrainConfig.dagger_answers`)."""
+    dagger_answer_until_said: bool = False
+    """The expert labels its answer again on every step until the agent has said it
+    (`GailTrainConfig.dagger_answer_until_said`); False: once, when its plan answers."""
     replay_ends_with_recording: bool = True
     """A replayed episode ends with its recording (True) or runs to `episode_steps`, the replayed setter silent
     after its recording (`GailTrainConfig.replay_ends_with_recording`)."""
@@ -182,21 +185,43 @@ class SetterReplay:
 
 
 class _ExpertLabels:
-    """A scripted expert solver watching the agent's states; its words are smeared one per step."""
+    """A scripted expert solver watching the agent's states; its words are smeared one per step.
 
-    def __init__(self, rng: np.random.Generator, answers: str = "word") -> None:
+    The expert's plan says its answer once, as in a demonstration, and is then done, whether or not the
+    agent answered. With `until_said` it labels the answer again, word by word, on every step from then
+    until the agent has said all of its words (the transcript's solver utterances since the expert
+    answered) or a new instruction comes."""
+
+    def __init__(self, rng: np.random.Generator, answers: str = "word", until_said: bool = False) -> None:
         from sim.scripted import ScriptedSolver, SolverConfig
 
         config = SolverConfig(noise_probability=0.0, glance_probability=0.0, answer_form=answers)
         self.solver = ScriptedSolver(rng, config)
-        self.words: list[str] = []
+        self.until_said = until_said
+        self.reset()
 
     def reset(self) -> None:
         self.solver.reset()
-        self.words = []
+        self.words: list[str] = []
+        self.answer: tuple[int, str] | None = None  # (step, text) of the expert's last utterance
+        self.instruction = None
+
+    def _agent_said(self, scene) -> bool:
+        step, text = self.answer
+        said = set()
+        for at, who, words in scene.transcript:
+            if at >= step and who == self.solver.role:
+                said.update(words.split())
+        return set(text.split()) <= said
 
     def label(self, observation, scene) -> tuple[int, tuple[float, float], bool, int]:
         action = AvatarAction.parse(self.solver.act(observation, scene))
+        if self.solver.instruction is not self.instruction:  # a new instruction: a new answer, if any
+            self.instruction, self.answer = self.solver.instruction, None
+        if action.say:
+            self.answer = (scene.step, action.say)
+        elif self.until_said and self.answer and not self.words and not self._agent_said(scene):
+            self.words.extend(self.answer[1].split())
         self.words.extend(action.say.split())
         word = language.word_id(self.words.pop(0)) if self.words else PAD_ID
         return action.move, action.look, action.grab, word
@@ -217,7 +242,9 @@ class _Room:
         self.solver = Policy(agent, seed=config.seed, condense_noops=config.condense_noops)
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = (
-            _ExpertLabels(np.random.default_rng(seq.spawn(1)[0]), config.dagger_answers)
+            _ExpertLabels(
+                np.random.default_rng(seq.spawn(1)[0]), config.dagger_answers, config.dagger_answer_until_said
+            )
             if config.dagger
             else None
         )
