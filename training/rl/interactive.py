@@ -361,8 +361,8 @@ class OnlineActor:
 
     def unroll(self) -> dict[str, np.ndarray]:
         """Returns the next unroll of T + 1 solver steps, rewards filled in; whenever none is left the rooms
-        play on until one has T + 1 recorded steps, and every room that has is cut. Every step is recorded
-        unless `condense_noops` is set, so then `envs` unrolls come from each round of T steps."""
+        play on until one has T + 1 recorded steps, and every room that has is cut. Unless `condense_noops` is
+        set every step is recorded, so the rooms fill together and `envs` unrolls come from each round."""
         T = self.config.unroll
         while not self.ready:
             self._step()
