@@ -19,6 +19,7 @@ the agent's states took it.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 
@@ -48,13 +49,7 @@ def skill_of(plan) -> str:
 
 def runs(values: list[str]) -> list[list]:
     """Returns `values` as [value, count] runs, in order."""
-    out: list[list] = []
-    for v in values:
-        if out and out[-1][0] == v:
-            out[-1][1] += 1
-        else:
-            out.append([v, 1])
-    return out
+    return [[value, len(list(run))] for value, run in itertools.groupby(values)]
 
 
 def main(argv: list[str] | None = None) -> int:
