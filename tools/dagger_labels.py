@@ -39,12 +39,13 @@ def label_counts(unrolls: list[dict[str, np.ndarray]]) -> dict[str, int]:
 
 
 def skill_of(plan) -> str:
-    """Returns the nested generator names of a scripted solver's running plan below its top ("-": none)."""
+    """Returns the nested generator names of a scripted solver's running plan below its top (the top's own
+    name where nothing runs below it; "-": no plan)."""
     names = []
     while plan is not None and hasattr(plan, "gi_code"):
         names.append(plan.gi_code.co_name)
         plan = plan.gi_yieldfrom
-    return "/".join(names[1:]) or "-"
+    return "/".join(names[1:] or names) or "-"
 
 
 def runs(values: list[str]) -> list[list]:
@@ -105,15 +106,12 @@ def main(argv: list[str] | None = None) -> int:
         dagger_answer_until_said=args.answer_until_said,
     )
     actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
-    room, phases = actor.rooms[0], {"played": 0, "instruction": 0, "plan": 0}
-    label, trace = room.expert.label, []  # trace: (episode, instruction kind, skill) per agent step
+    room = actor.rooms[0]
+    label, trace = room.expert.label, []  # (episode, instruction kind, skill) per agent step labelled
 
     def counted(observation, scene):
         out = label(observation, scene)  # the solver's state after this step's label
         solver = room.expert.solver
-        phases["played"] += 1  # agent steps labelled; `steps` counts those the unrolls recorded
-        phases["instruction"] += solver.instruction is not None
-        phases["plan"] += solver._plan is not None
         kind = solver.instruction.kind if solver.instruction is not None else "-"
         skill = skill_of(solver._plan) if solver._plan is not None else ("done" if solver._started else "-")
         trace.append((actor.episodes, kind, skill))
@@ -122,10 +120,16 @@ def main(argv: list[str] | None = None) -> int:
     room.expert.label = counted
     unrolls = [actor.unroll() for _ in range(args.unrolls)]
     actor.close()
-    result = {**label_counts(unrolls), **phases, "episodes_ended": actor.episodes, "seed": args.seed}
-    result["replay_ends_with_recording"] = not args.run_on
-    result["condense_noops"] = 2 if args.condense else None
-    result["dagger_answer_until_said"] = args.answer_until_said
+    result = {
+        **label_counts(unrolls),  # over the steps the unrolls recorded; the rest over every step played
+        "played": len(trace),
+        "instruction": sum(kind != "-" for _, kind, _ in trace),
+        "plan": sum(skill not in ("-", "done") for _, _, skill in trace),
+        "episodes_ended": actor.episodes,
+        "seed": args.seed,
+    }
+    for field in ("replay_ends_with_recording", "condense_noops", "dagger_answer_until_said"):
+        result[field] = getattr(config, field)
     if args.trace:
         episodes = sorted({e for e, _, _ in trace})
         result["episodes"] = [

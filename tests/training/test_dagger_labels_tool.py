@@ -43,5 +43,8 @@ def test_a_trace_names_the_nested_skills_and_folds_them_into_runs():
     next(plan)
     assert tool.skill_of(plan) == "fetch/navigate"  # below the plan's own top
     assert tool.skill_of(None) == "-"
+    alone = navigate()
+    next(alone)
+    assert tool.skill_of(alone) == "navigate"  # nothing below the top: the top itself, not "no plan"
     assert tool.runs(["-", "-", "a", "a", "a", "-"]) == [["-", 2], ["a", 3], ["-", 1]]
     assert tool.runs([]) == []
