@@ -57,6 +57,11 @@ class SolverConfig:
     ends at its first no-op, so a phrase's lead words alone ("it", "there") are answers of the wrong kind."""
     max_attempts: int = 4
     """Tries at a placement before giving up (a dropped object that rolled away is fetched again)."""
+    grab_on_sight: bool = False
+    """Fetching an object: grab it as soon as it is the grasp target (outlined, within reach) on the way to
+    it, instead of walking on to about 0.8 m and aiming there. Ours. Off by default, so seeds recorded before
+    it play the same episodes; DAgger's expert turns it on (`GailTrainConfig.dagger_grab_on_sight`), so that
+    a clone with the object under its reticle from further out is told to grab it, not to walk on."""
 
     def __post_init__(self) -> None:
         for name in ("reaction_delay_steps", "noise_steps", "glance_steps", "answer_delay_steps"):

@@ -35,6 +35,8 @@ class Body:
         self.scene: SceneState | None = None
         self.hold_m = hold_range_m[1]
         """Hold distance of the object in hand, as the world fixed it at the grab."""
+        self.grab_on_sight = False
+        """`fetch` grabs its object as soon as it is the grasp target (`SolverConfig.grab_on_sight`)."""
         self._grid: OccupancyGrid | None = None
         self._grid_key = None
 
@@ -151,6 +153,25 @@ def grab(body: Body, index: int, max_steps: int = 90) -> Skill:
     return body.obs.held == index
 
 
+def _grabbing_on_sight(body: Body, skill: Skill, index: int) -> Skill:
+    """Runs `skill`, but grabs instead of its step whenever object `index` is the grasp target; returns
+    whether the object is held (the skill's own result is dropped). A grab that did not take (the step's
+    actions were someone else's, as when the expert only labels) leaves the skill to go on from there."""
+    while body.obs.held != index:
+        if body.obs.held < 0 and body.obs.grasp_target == index:
+            yield AvatarAction(grab=True)
+            continue
+        try:
+            action = next(skill)
+        except StopIteration:
+            return False
+        yield action
+    close = getattr(skill, "close", None)
+    if close is not None:
+        close()
+    return True
+
+
 def fetch(body: Body, index: int, attempts: int = 4, radius_m: float = 0.8) -> Skill:
     """Walks to an object and grabs it from about `radius_m` away on the first try (the hold distance is
     the grab distance: a far grab holds it far out, low enough to reach the floor); returns whether it is
@@ -160,7 +181,8 @@ def fetch(body: Body, index: int, attempts: int = 4, radius_m: float = 0.8) -> S
             break
         o = body.scene.objects[index]
         radius = radius_m if attempt == 0 else float(body.rng.uniform(0.45, 1.1))
-        yield from navigate(body, Goal.point(o.centre_m[0], o.centre_m[1], radius), ignore={index})
+        walk = navigate(body, Goal.point(o.centre_m[0], o.centre_m[1], radius), ignore={index})
+        yield from (_grabbing_on_sight(body, walk, index) if body.grab_on_sight else walk)
         if (yield from grab(body, index)):
             break
         move = strafe(float(body.rng.uniform(-math.pi, math.pi)))  # try another angle

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
-from sim_rooms import hand_room
+from sim_rooms import hand_room, one_object_room
 
 from sim import Playroom, SimConfig
+from sim.actions import AvatarAction
 from sim.instructions import Instruction, Ref
 from sim.relations import distance_to, is_under, rests_on
 from sim.room_spec import FurnitureSpec, ObjectSpec
@@ -19,7 +21,11 @@ from sim.scripted.navigation import Goal, OccupancyGrid, plan_path
 DUCK = ObjectSpec("rubber duck", "red", "medium", (6.5, 3.0, 0.001), 0.3, "floor")
 BALL = ObjectSpec("football", "blue", "medium", (1.0, 6.5, 0.001), 0.3, "floor")
 DUCK2 = ObjectSpec("rubber duck", "yellow", "medium", (3.0, 5.0, 0.001), 0.0, "floor")
-CONFIGS = {"perfect": SolverConfig.perfect(), "default": SolverConfig()}
+CONFIGS = {
+    "perfect": SolverConfig.perfect(),
+    "default": SolverConfig(),
+    "grab_on_sight": SolverConfig(grab_on_sight=True),
+}
 
 
 @pytest.fixture(scope="module")
@@ -107,6 +113,78 @@ def test_lift_takes_the_named_colour_not_the_nearer_distractor(world):
         world, spec, Instruction("lift", target=Ref("object", "rubber duck", "red")), SolverConfig()
     )
     assert scene.avatars["solver"].held == 0 and scene.objects[0].centre_m[2] > 1.0
+
+
+def _first_fetch_action(world, config):
+    """The solver's first action on "lift the duck" with the duck already its grasp target 1.6 m ahead."""
+    obs = world.reset(one_object_room("rubber duck", distance_m=1.6))
+    for _ in range(30):  # look down until the duck is under the reticle
+        if obs["solver"].grasp_target == 0:
+            break
+        obs = world.step({"solver": AvatarAction(look=(0.0, -0.5))})
+    assert obs["solver"].grasp_target == 0
+    solver = ScriptedSolver(np.random.default_rng(3), config)
+    solver.instruct(Instruction("lift", target=Ref("object", "rubber duck")))
+    return solver.act(obs["solver"], world.scene(obs))
+
+
+def test_grab_on_sight_grabs_from_where_it_stands_instead_of_walking_on(world):
+    assert not SolverConfig().grab_on_sight
+    walk = _first_fetch_action(world, SolverConfig.perfect())
+    assert not walk.grab and walk.move != 0  # walks on to about 0.8 m first
+    sight = _first_fetch_action(world, replace(SolverConfig.perfect(), grab_on_sight=True))
+    assert sight.grab
+
+
+class _Walk:
+    """A skill that yields numbered moves and records how far it got."""
+
+    def __init__(self, steps):
+        self.steps, self.taken, self.closed = steps, 0, False
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        if self.taken == self.steps:
+            raise StopIteration(True)
+        self.taken += 1
+        return AvatarAction(move=1)
+
+    def close(self):
+        self.closed = True
+
+
+def _drive(targets, held_after_grab):
+    """Runs `_grabbing_on_sight` over a body whose grasp target is `targets[t]` at step t; a grab takes only
+    if `held_after_grab`. Returns (actions, result, the walk)."""
+    from types import SimpleNamespace
+
+    from sim.scripted.skills import _grabbing_on_sight
+
+    body = SimpleNamespace(obs=SimpleNamespace(held=-1, grasp_target=targets[0]))
+    walk = _Walk(len(targets))
+    skill, actions = _grabbing_on_sight(body, walk, 0), []
+    try:
+        action = next(skill)
+        for t in range(1, 100):
+            actions.append(action)
+            held = 0 if action.grab and held_after_grab else body.obs.held
+            body.obs = SimpleNamespace(held=held, grasp_target=targets[min(t, len(targets) - 1)])
+            action = skill.send(None)
+    except StopIteration as stop:
+        return actions, stop.value, walk
+    raise AssertionError("never ended")
+
+
+def test_grabbing_on_sight_takes_over_the_walk_only_while_the_object_is_the_target():
+    actions, held, walk = _drive([-1, -1, 0, 0, -1, -1], held_after_grab=True)
+    assert [a.grab for a in actions] == [False, False, True] and held and walk.closed
+    # A grab that does not take (the agent's action, not the expert's, was played): grab is labelled while
+    # the object is the target, and the walk goes on from where it was when it is not.
+    actions, held, walk = _drive([-1, 0, 0, 1, -1, -1], held_after_grab=False)
+    assert [a.grab for a in actions] == [False, True, True] + [False] * 5 and not held
+    assert walk.taken == walk.steps
 
 
 @pytest.mark.parametrize(

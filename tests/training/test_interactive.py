@@ -639,6 +639,20 @@ def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(
     assert condense.online_condense_noops == 2
     answers = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_answers.yaml")
     assert replace(answers, out=condense.out, dagger_answer_until_said=False) == condense
+    # `make dagger-sight-vs-bundled`'s starts from the bundled policy and has the expert grab on sight
+    sight = GailTrainConfig.from_yaml("configs/experiments/dagger_from_default_sight.yaml")
+    assert sight.init_from == "training/policies/default" and sight.dagger_grab_on_sight
+    assert replace(sight, out=answers.out, init_from=answers.init_from, dagger_grab_on_sight=False) == answers
+
+
+def test_the_dagger_expert_grabs_on_sight_when_configured():
+    from training.rl.interactive import _ExpertLabels
+
+    assert not GailTrainConfig(data=("x",), out="y").dagger_grab_on_sight
+    assert not ActorConfig().dagger_grab_on_sight
+    for on in (False, True):
+        expert = _ExpertLabels(np.random.default_rng(0), "word", grab_on_sight=on)
+        assert expert.solver.config.grab_on_sight is on and expert.solver._body.grab_on_sight is on
 
 
 def _idle_agent():

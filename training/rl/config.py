@@ -74,6 +74,12 @@ class GailTrainConfig(RunConfig):
     said it (True), or once, as its plan says it (False, as before). Ours: an agent that missed the moment
     to answer otherwise gets no answer label for the rest of the episode
     (docs/experiments/solver-competence.md, "What the expert labels"). Unmeasured."""
+    dagger_grab_on_sight: bool = False
+    """The DAgger expert, fetching an object, labels a grab whenever that object is the agent's grasp target
+    (True; `sim.scripted.SolverConfig.grab_on_sight`), or walks on to about 0.8 m and aims there first
+    (False, as the demonstrations do). Ours: a clone that has the object under its reticle from 1-2 m is
+    otherwise told to walk on, and the grab label never comes (docs/experiments/solver-competence.md,
+    "What the expert labels")."""
     replay_ends_with_recording: bool = True
     """A setter-replay episode ends where its demonstration ended (True, as setter replay here always did),
     or runs on to `episode_steps` with the replayed setter silent (False; ours, for DAgger: an agent slower

@@ -117,6 +117,9 @@ class ActorConfig:
     dagger_answer_until_said: bool = False
     """The expert labels its answer again on every step until the agent has said it
     (`GailTrainConfig.dagger_answer_until_said`); False: once, when its plan answers."""
+    dagger_grab_on_sight: bool = False
+    """The expert, fetching, labels a grab whenever its object is the grasp target
+    (`GailTrainConfig.dagger_grab_on_sight`, `sim.scripted.SolverConfig.grab_on_sight`)."""
     replay_ends_with_recording: bool = True
     """A replayed episode ends with its recording (True) or runs to `episode_steps`, the replayed setter silent
     after its recording (`GailTrainConfig.replay_ends_with_recording`)."""
@@ -192,10 +195,18 @@ class _ExpertLabels:
     until the agent has said all of its words (the transcript's solver utterances since the expert
     answered) or a new instruction comes."""
 
-    def __init__(self, rng: np.random.Generator, answers: str = "word", until_said: bool = False) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        answers: str = "word",
+        until_said: bool = False,
+        grab_on_sight: bool = False,
+    ) -> None:
         from sim.scripted import ScriptedSolver, SolverConfig
 
-        config = SolverConfig(noise_probability=0.0, glance_probability=0.0, answer_form=answers)
+        config = SolverConfig(
+            noise_probability=0.0, glance_probability=0.0, answer_form=answers, grab_on_sight=grab_on_sight
+        )
         self.solver = ScriptedSolver(rng, config)
         self.until_said = until_said
         self.reset()
@@ -243,7 +254,10 @@ class _Room:
         self.setter_policy = Policy(agent, seed=config.seed + 1, condense_noops=None)
         self.expert = (
             _ExpertLabels(
-                np.random.default_rng(seq.spawn(1)[0]), config.dagger_answers, config.dagger_answer_until_said
+                np.random.default_rng(seq.spawn(1)[0]),
+                config.dagger_answers,
+                config.dagger_answer_until_said,
+                config.dagger_grab_on_sight,
             )
             if config.dagger
             else None
