@@ -4,7 +4,7 @@
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
 	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
-	dagger-answers-vs-bc dagger-sight-vs-bundled paper-settings-arm
+	dagger-answers-vs-bc dagger-watch-vs-bundled paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -218,26 +218,26 @@ dagger-condense-vs-bc: word-long ## DAgger run on, the online solver's idle runs
 dagger-answers-vs-bc: word-long ## DAgger condensed and run on, the expert's answer labelled until said
 	$(call dagger_arm,configs/experiments/dagger_from_w_answers.yaml,runs/dagger_from_w_answers)
 
-# DAgger from the bundled policy itself (configs/experiments/dagger_from_default_sight.yaml): the answers arm's
-# settings (run on, condensed, the answer labelled until said) and the expert labelling a grab whenever the
-# object it fetches is the agent's grasp target (`dagger_grab_on_sight`), from training/policies/default on
-# runs/demos_w for 3,600 s of training; its last checkpoint probed and paired with the bundled policy
-# (runs/baseline, probed as `make one-change-arms` does). ~1 h of training (Ray, on 2 cores) and ~25 min of
-# probes after ~12 min of generation; resumable (the budget counts across resumes).
-SIGHT_RUN := runs/dagger_default_sight
-dagger-sight-vs-bundled: $(STAMP) ## DAgger from the bundled policy, the expert grabbing on sight; paired with it
-	$(BIN)/playroom generate --episodes 1000 --out runs/demos_w --workers $(WORKERS) --seed 41 --answers word \
-		--prompts $(DEMO_PROMPTS)
-	test -f $(SIGHT_RUN)/FINISHED || { if test -f $(SIGHT_RUN)/agent/checkpoints/last; then \
-		src="--resume $(SIGHT_RUN)"; else src=configs/experiments/dagger_from_default_sight.yaml; fi; \
-		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget 3600 && touch $(SIGHT_RUN)/FINISHED; }
-	ckpt=$(SIGHT_RUN)/agent/checkpoints; for s in 1 2; do test -s $(SIGHT_RUN)/probes_s$$s.json || \
+# DAgger from the bundled policy itself (configs/experiments/dagger_from_default_watch.yaml): the answers arm's
+# settings (run on, condensed, the answer labelled until said), the expert and the demonstrations fetching by
+# watching (`dagger_fetch: watch`; runs/demos_watch, runs/demos_w's 1,000 episodes played with `--fetch
+# watch`), from training/policies/default for 3,600 s of training; its last checkpoint probed and paired with
+# the bundled policy (runs/baseline, probed as `make one-change-arms` does). ~15 min of generation, ~1 h of
+# training (Ray, on 2 cores) and ~25 min of probes; resumable (the budget counts across resumes).
+WATCH_RUN := runs/dagger_default_watch
+dagger-watch-vs-bundled: $(STAMP) ## DAgger from the bundled policy, expert and data fetching by watching; paired
+	$(BIN)/playroom generate --episodes 1000 --out runs/demos_watch --workers $(WORKERS) --seed 41 --answers word \
+		--fetch watch --prompts $(DEMO_PROMPTS)
+	test -f $(WATCH_RUN)/FINISHED || { if test -f $(WATCH_RUN)/agent/checkpoints/last; then \
+		src="--resume $(WATCH_RUN)"; else src=configs/experiments/dagger_from_default_watch.yaml; fi; \
+		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget 3600 && touch $(WATCH_RUN)/FINISHED; }
+	ckpt=$(WATCH_RUN)/agent/checkpoints; for s in 1 2; do test -s $(WATCH_RUN)/probes_s$$s.json || \
 		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 --seed $$s --json \
-		> $(SIGHT_RUN)/probes_s$$s.json || exit 1; done
+		> $(WATCH_RUN)/probes_s$$s.json || exit 1; done
 	mkdir -p runs/baseline; for s in 1 2; do test -s runs/baseline/probes_s$$s.json || $(BIN)/playroom eval \
 		probes --solver default --episodes 20 --seed $$s --json > runs/baseline/probes_s$$s.json || exit 1; done
-	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(SIGHT_RUN)/probes_s1.json \
-		--pair runs/baseline/probes_s2.json $(SIGHT_RUN)/probes_s2.json
+	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WATCH_RUN)/probes_s1.json \
+		--pair runs/baseline/probes_s2.json $(WATCH_RUN)/probes_s2.json
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

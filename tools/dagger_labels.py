@@ -2,7 +2,7 @@
 a grab, in the online unrolls of one setter-replay actor (as `make dagger-vs-bc` trains on them).
 
     python tools/dagger_labels.py CHECKPOINT DATA [--unrolls 24] [--seed 11] [--demos 60] [--run-on]
-        [--condense] [--answer-until-said] [--grab-on-sight] [--trace] [--json]
+        [--condense] [--answer-until-said] [--fetch watch] [--trace] [--json]
 
 plays `--unrolls` unrolls of 50 agent steps at 30 Hz in one room, the agent from CHECKPOINT, the setters
 replaying the first `--demos` episodes of DATA (a `playroom generate` directory), and prints the counts.
@@ -11,8 +11,8 @@ replaying the first `--demos` episodes of DATA (a `playroom generate` directory)
 episode ends with its recording, the default. `--condense` plays the solver as in the probes, its idle runs
 condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll
 records. `--answer-until-said` has the expert label its answer until the agent has said it
-(`dagger_answer_until_said: true`); `--grab-on-sight` has it label a grab whenever the object it is fetching
-is the agent's grasp target (`dagger_grab_on_sight: true`). `--trace` adds each episode's instruction kind and the expert's skills
+(`dagger_answer_until_said: true`); `--fetch watch` has it keep the object it fetches in view and label a grab
+whenever that object is the agent's grasp target (`dagger_fetch: watch`). `--trace` adds each episode's instruction kind and the expert's skills
 in order with their steps (e.g. `_lift/fetch/navigate` 551, `_lift/fetch/grab` 90): how far into its plan
 the agent's states took it.
 """
@@ -73,9 +73,9 @@ def main(argv: list[str] | None = None) -> int:
         help="the expert labels its answer until the agent says it",
     )
     parser.add_argument(
-        "--grab-on-sight",
-        action="store_true",
-        help="the expert labels a grab whenever the object it fetches is the grasp target",
+        "--fetch",
+        default="walk-then-aim",
+        help="how the expert fetches: walk-then-aim (as the demonstrations) or watch",
     )
     parser.add_argument("--trace", action="store_true", help="each episode's expert skills in order")
     parser.add_argument("--json", action="store_true")
@@ -110,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
         replay_ends_with_recording=not args.run_on,
         condense_noops=2 if args.condense else None,
         dagger_answer_until_said=args.answer_until_said,
-        dagger_grab_on_sight=args.grab_on_sight,
+        dagger_fetch=args.fetch,
     )
     actor = OnlineActor(config, agent, Discriminator(DISCRIMINATOR_PRESETS["tiny"]), demos[: args.demos])
     room = actor.rooms[0]
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
         "replay_ends_with_recording",
         "condense_noops",
         "dagger_answer_until_said",
-        "dagger_grab_on_sight",
+        "dagger_fetch",
     ):
         result[field] = getattr(config, field)
     if args.trace:

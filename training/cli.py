@@ -32,6 +32,13 @@ def register_cli(sub, bench) -> None:
         "phrase ('it is red', 'there are three', or the word; the same episodes otherwise; sets made "
         "before this option)",
     )
+    gen.add_argument(
+        "--fetch",
+        default="walk-then-aim",
+        help="how the scripted solver gets an object to pick up: walk-then-aim (to ~0.8 m looking ahead, then "
+        "aim; the default, as every set before this option) or watch (the object kept in view, grabbed on "
+        "sight)",
+    )
     gen.set_defaults(handler=_generate)
 
     ev = sub.add_parser("eval", help="evaluate agents")
@@ -154,6 +161,7 @@ def _generate(args: argparse.Namespace) -> int:
             replay=args.replay,
             stop_at_verdict=args.stop_at_verdict,
             answer_form=args.answers,
+            fetch=args.fetch,
         )
     except ValueError as exc:
         print(f"playroom generate: {exc}", file=sys.stderr)

@@ -73,6 +73,9 @@ class GenerateConfig:
     episodes otherwise, and what every set before this option was). "word" by default since a clone of
     phrase answers often says only their lead words ("it", "there"): arm `w` against `d`, existence +0.30
     (docs/experiments/solver-competence.md, "Answer words")."""
+    fetch: str = "walk-then-aim"
+    """How the scripted solver gets an object it is to pick up (`SolverConfig.fetch`): "walk-then-aim" (every
+    set before this option) or "watch" (the object kept in view on the way, grabbed on sight)."""
 
     def __post_init__(self) -> None:
         from training.annotation import EPISODE_TYPES, OFFLINE_TYPES
@@ -91,10 +94,12 @@ class GenerateConfig:
             raise ValueError(f"GenerateConfig.episodes: {self.episodes}; need at least 1")
         if self.workers < 1:
             raise ValueError(f"GenerateConfig.workers: {self.workers}; need at least 1")
-        from sim.scripted.config import ANSWER_FORMS
+        from sim.scripted.config import ANSWER_FORMS, FETCH_STYLES
 
         if self.answer_form not in ANSWER_FORMS:
             raise ValueError(f"--answers {self.answer_form!r}; allowed: {', '.join(ANSWER_FORMS)}")
+        if self.fetch not in FETCH_STYLES:
+            raise ValueError(f"--fetch {self.fetch!r}; allowed: {', '.join(FETCH_STYLES)}")
         if not 0.0 <= self.linger_s <= self.max_seconds:
             raise ValueError(f"GenerateConfig.linger_s: {self.linger_s}; need seconds in [0, max_seconds]")
         if self.prompts is not None:
@@ -115,10 +120,11 @@ def run_options(config: GenerateConfig) -> dict:
     }
     if config.episode_type == "human-demonstration":  # the scripted solver speaks only in these
         options["answers"] = config.answer_form
+        options["fetch"] = config.fetch
     return options
 
 
-_BEFORE_MANIFEST_KEY = {"answers": "phrase"}
+_BEFORE_MANIFEST_KEY = {"answers": "phrase", "fetch": "walk-then-aim"}
 """What a manifest written before an option was recorded means by its absence."""
 
 
@@ -208,9 +214,11 @@ def play_language_game(
     session=None,
     linger_s: float = 0.0,
     answer_form: str = "phrase",
+    fetch: str = "walk-then-aim",
 ) -> dict:
     """Plays one scripted language game (recording it into `session` if given), going on `linger_s` after
-    the setter's verdict, the solver wording its answers in `answer_form`; returns a summary."""
+    the setter's verdict, the solver wording its answers in `answer_form` and fetching objects as `fetch`
+    says; returns a summary."""
     from recordings.capture import role_info, start_message
     from sim.prompts import judgeable, sample_prompt
     from sim.room_scene import scene_of_room
@@ -234,7 +242,7 @@ def play_language_game(
         )
     observations = world.reset(room)
     setter = ScriptedSetter(setter_rng)
-    solver = ScriptedSolver(solver_rng, SolverConfig(answer_form=answer_form))
+    solver = ScriptedSolver(solver_rng, SolverConfig(answer_form=answer_form, fetch=fetch))
     setter.reset(choice.prompt, choice.modifier or None)
     solver.reset()
     episode = None
@@ -307,6 +315,7 @@ def _generate_session(args: tuple[GenerateConfig, str, list[int]]) -> list[dict]
                         session,
                         config.linger_s,
                         config.answer_form,
+                        config.fetch,
                     )
                 )
                 continue

@@ -22,6 +22,8 @@ def _check_probability(owner: str, name: str, value: float) -> None:
 
 ANSWER_FORMS = ("phrase", "word")
 """`SolverConfig.answer_form`'s values."""
+FETCH_STYLES = ("walk-then-aim", "watch")
+"""`SolverConfig.fetch`'s values."""
 
 
 @dataclass(frozen=True)
@@ -57,11 +59,13 @@ class SolverConfig:
     ends at its first no-op, so a phrase's lead words alone ("it", "there") are answers of the wrong kind."""
     max_attempts: int = 4
     """Tries at a placement before giving up (a dropped object that rolled away is fetched again)."""
-    grab_on_sight: bool = False
-    """Fetching an object: grab it as soon as it is the grasp target (outlined, within reach) on the way to
-    it, instead of walking on to about 0.8 m and aiming there. Ours. Off by default, so seeds recorded before
-    it play the same episodes; DAgger's expert turns it on (`GailTrainConfig.dagger_grab_on_sight`), so that
-    a clone with the object under its reticle from further out is told to grab it, not to walk on."""
+    fetch: str = "walk-then-aim"
+    """How the solver gets an object it is to pick up. "walk-then-aim" (every set recorded before this
+    option): it walks to about 0.8 m looking ahead, so a floor object leaves the bottom of its 60-degree view
+    about 1.9 m out and the last metre is walked blind, then looks down, aims and grabs; a clone has to
+    remember where the object went. "watch" (ours): it keeps the object in view as it walks, the view
+    pitched toward it, and grabs it as soon as it is the grasp target (outlined, within reach), so every
+    step of the approach shows what the next action is about."""
 
     def __post_init__(self) -> None:
         for name in ("reaction_delay_steps", "noise_steps", "glance_steps", "answer_delay_steps"):
@@ -82,6 +86,8 @@ class SolverConfig:
             raise ValueError(
                 f"SolverConfig.answer_form: {self.answer_form!r}; allowed: {', '.join(ANSWER_FORMS)}"
             )
+        if self.fetch not in FETCH_STYLES:
+            raise ValueError(f"SolverConfig.fetch: {self.fetch!r}; allowed: {', '.join(FETCH_STYLES)}")
         if self.recognise_steps < 1:
             raise ValueError(f"SolverConfig.recognise_steps: {self.recognise_steps!r}; need at least 1")
 

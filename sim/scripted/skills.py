@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 
 import numpy as np
 
@@ -35,8 +36,8 @@ class Body:
         self.scene: SceneState | None = None
         self.hold_m = hold_range_m[1]
         """Hold distance of the object in hand, as the world fixed it at the grab."""
-        self.grab_on_sight = False
-        """`fetch` grabs its object as soon as it is the grasp target (`SolverConfig.grab_on_sight`)."""
+        self.watch_fetch = False
+        """`fetch` keeps its object in view and grabs it on sight (`SolverConfig.fetch` "watch")."""
         self._grid: OccupancyGrid | None = None
         self._grid_key = None
 
@@ -153,22 +154,22 @@ def grab(body: Body, index: int, max_steps: int = 90) -> Skill:
     return body.obs.held == index
 
 
-def _grabbing_on_sight(body: Body, skill: Skill, index: int) -> Skill:
-    """Runs `skill`, but grabs instead of its step whenever object `index` is the grasp target; returns
-    whether the object is held (the skill's own result is dropped). A grab that did not take (the step's
-    actions were someone else's, as when the expert only labels) leaves the skill to go on from there."""
+def _watching(body: Body, walk: Skill, index: int) -> Skill:
+    """Runs `walk` (toward object `index`) with the view pitched to keep the object in it, and grabs instead
+    of its step whenever the object is the grasp target; returns whether the object is held (the walk's own
+    result is dropped). A grab that did not take (the step's actions were someone else's, as when the expert
+    only labels an agent's states) leaves the walk to go on from there."""
     while body.obs.held != index:
         if body.obs.held < 0 and body.obs.grasp_target == index:
             yield AvatarAction(grab=True)
             continue
         try:
-            action = next(skill)
+            action = next(walk)
         except StopIteration:
             return False
-        yield action
-    close = getattr(skill, "close", None)
-    if close is not None:
-        close()
+        (_, dy), _ = body.motor.aim(body.obs.pose, body.scene.objects[index].centre_m)
+        yield replace(action, look=(action.look[0], dy))
+    walk.close()
     return True
 
 
@@ -182,7 +183,7 @@ def fetch(body: Body, index: int, attempts: int = 4, radius_m: float = 0.8) -> S
         o = body.scene.objects[index]
         radius = radius_m if attempt == 0 else float(body.rng.uniform(0.45, 1.1))
         walk = navigate(body, Goal.point(o.centre_m[0], o.centre_m[1], radius), ignore={index})
-        yield from (_grabbing_on_sight(body, walk, index) if body.grab_on_sight else walk)
+        yield from (_watching(body, walk, index) if body.watch_fetch else walk)
         if (yield from grab(body, index)):
             break
         move = strafe(float(body.rng.uniform(-math.pi, math.pi)))  # try another angle

@@ -58,7 +58,7 @@ class ScriptedSolver:
         sim_config = sim_config or SimConfig()
         self.motor = Motor.of(sim_config)
         self._body = Body(self.role, self.motor, rng, sim_config.hold_distance_m)
-        self._body.grab_on_sight = self.config.grab_on_sight
+        self._body.watch_fetch = self.config.fetch == "watch"
         self.reset()
 
     def reset(self) -> None:

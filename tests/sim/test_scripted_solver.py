@@ -24,7 +24,7 @@ DUCK2 = ObjectSpec("rubber duck", "yellow", "medium", (3.0, 5.0, 0.001), 0.0, "f
 CONFIGS = {
     "perfect": SolverConfig.perfect(),
     "default": SolverConfig(),
-    "grab_on_sight": SolverConfig(grab_on_sight=True),
+    "watch": SolverConfig(fetch="watch"),
 }
 
 
@@ -128,12 +128,38 @@ def _first_fetch_action(world, config):
     return solver.act(obs["solver"], world.scene(obs))
 
 
-def test_grab_on_sight_grabs_from_where_it_stands_instead_of_walking_on(world):
-    assert not SolverConfig().grab_on_sight
+def test_watching_grabs_from_where_it_stands_instead_of_walking_on(world):
+    assert SolverConfig().fetch == "walk-then-aim"
     walk = _first_fetch_action(world, SolverConfig.perfect())
     assert not walk.grab and walk.move != 0  # walks on to about 0.8 m first
-    sight = _first_fetch_action(world, replace(SolverConfig.perfect(), grab_on_sight=True))
-    assert sight.grab
+    assert _first_fetch_action(world, replace(SolverConfig.perfect(), fetch="watch")).grab
+
+
+def _approach(world, config):
+    """Lifts the red duck; returns (steps to the grab that took, distance then, share of the steps from the
+    instruction to the grab with the duck in view)."""
+    obs = world.reset(hand_room(objects=(DUCK, BALL)))
+    solver = ScriptedSolver(np.random.default_rng(3), config)
+    solver.instruct(Instruction("lift", target=Ref("object", "rubber duck")))
+    seen = []
+    for step in range(1800):
+        scene = world.scene(obs)
+        seen.append(0 in obs["solver"].visible)
+        action = solver.act(obs["solver"], scene)
+        obs = world.step({"solver": action})
+        if action.grab and world.scene(obs).avatars["solver"].held == 0:
+            cam = scene.avatars["solver"].camera_pos_m
+            return step, math.dist(cam, scene.objects[0].centre_m), sum(seen) / len(seen)
+    raise AssertionError("never grabbed the duck")
+
+
+def test_watching_keeps_the_object_in_view_and_grabs_it_sooner(world):
+    walk_steps, walk_m, walk_seen = _approach(world, SolverConfig.perfect())
+    steps, m, seen = _approach(world, replace(SolverConfig.perfect(), fetch="watch"))
+    assert steps < walk_steps and m > walk_m and seen > walk_seen
+    assert seen > 0.9  # (the grab is from up to the reach, 2 m, to the surface the grasp ray hits)
+    with pytest.raises(ValueError, match="SolverConfig.fetch: 'run'; allowed: walk-then-aim, watch"):
+        SolverConfig(fetch="run")
 
 
 class _Walk:
@@ -156,30 +182,35 @@ class _Walk:
 
 
 def _drive(targets, held_after_grab):
-    """Runs `_grabbing_on_sight` over a body whose grasp target is `targets[t]` at step t; a grab takes only
-    if `held_after_grab`. Returns (actions, result, the walk)."""
+    """Runs `_watching` over a body whose grasp target is `targets[t]` at step t and whose aim at the object
+    says look (0.3, -0.4); a grab takes only if `held_after_grab`. Returns (actions, result, the walk)."""
     from types import SimpleNamespace
 
-    from sim.scripted.skills import _grabbing_on_sight
+    from sim.scripted.skills import _watching
 
-    body = SimpleNamespace(obs=SimpleNamespace(held=-1, grasp_target=targets[0]))
+    body = SimpleNamespace(
+        obs=SimpleNamespace(held=-1, grasp_target=targets[0], pose=None),
+        motor=SimpleNamespace(aim=lambda pose, point: ((0.3, -0.4), 0.0)),
+        scene=SimpleNamespace(objects=[SimpleNamespace(centre_m=(1.0, 1.0, 0.1))]),
+    )
     walk = _Walk(len(targets))
-    skill, actions = _grabbing_on_sight(body, walk, 0), []
+    skill, actions = _watching(body, walk, 0), []
     try:
         action = next(skill)
         for t in range(1, 100):
             actions.append(action)
             held = 0 if action.grab and held_after_grab else body.obs.held
-            body.obs = SimpleNamespace(held=held, grasp_target=targets[min(t, len(targets) - 1)])
+            body.obs = SimpleNamespace(held=held, grasp_target=targets[min(t, len(targets) - 1)], pose=None)
             action = skill.send(None)
     except StopIteration as stop:
         return actions, stop.value, walk
     raise AssertionError("never ended")
 
 
-def test_grabbing_on_sight_takes_over_the_walk_only_while_the_object_is_the_target():
+def test_watching_pitches_the_walk_and_grabs_only_while_the_object_is_the_target():
     actions, held, walk = _drive([-1, -1, 0, 0, -1, -1], held_after_grab=True)
     assert [a.grab for a in actions] == [False, False, True] and held and walk.closed
+    assert [(a.move, a.look) for a in actions[:2]] == [(1, (0.0, -0.4))] * 2  # the walk's move, pitched
     # A grab that does not take (the agent's action, not the expert's, was played): grab is labelled while
     # the object is the target, and the walk goes on from where it was when it is not.
     actions, held, walk = _drive([-1, 0, 0, 1, -1, -1], held_after_grab=False)

@@ -171,3 +171,30 @@ def test_word_answers_play_the_same_episodes_with_only_the_answer_word(tmp_path)
     assert generate(dataclasses.replace(before, answer_form="phrase"), progress=False) == []
     with pytest.raises(ValueError, match="--answers 'short'; allowed: phrase, word"):
         GenerateConfig(out=str(tmp_path), episodes=1, answer_form="short")
+
+
+def test_fetch_by_watching_is_recorded_and_a_run_resumes_only_as_it_was_played(tmp_path):
+    prompts = ("lift", "position object")
+    played = {}
+    for fetch in ("walk-then-aim", "watch"):
+        config = GenerateConfig(out=str(tmp_path / fetch), episodes=2, seed=7, prompts=prompts, fetch=fetch)
+        played[fetch] = generate(config, progress=False)
+        assert json.loads((tmp_path / fetch / RUN_MANIFEST).read_text())["fetch"] == fetch
+    assert all(r["success"] for r in played["watch"]), played["watch"]
+    # The same rooms and instructions, played another way (watching grabs sooner).
+    assert [r["prompt"] for r in played["watch"]] == [r["prompt"] for r in played["walk-then-aim"]]
+    assert (
+        _tables(tmp_path / "watch")[0]["solver.look"].to_pylist()
+        != _tables(tmp_path / "walk-then-aim")[0]["solver.look"].to_pylist()
+    )
+    with pytest.raises(RunMismatch, match="--fetch watch: .* --fetch walk-then-aim"):
+        generate(GenerateConfig(out=str(tmp_path / "walk-then-aim"), episodes=2, seed=7, prompts=prompts,
+                                fetch="watch"), progress=False)  # fmt: skip
+    manifest = tmp_path / "walk-then-aim" / RUN_MANIFEST
+    recorded = json.loads(manifest.read_text())
+    del recorded["fetch"]  # a set from before the option fetched walking, then aiming
+    manifest.write_text(json.dumps(recorded))
+    before = GenerateConfig(out=str(tmp_path / "walk-then-aim"), episodes=2, seed=7, prompts=prompts)
+    assert generate(before, progress=False) == []
+    with pytest.raises(ValueError, match="--fetch 'run'; allowed: walk-then-aim, watch"):
+        GenerateConfig(out=str(tmp_path), episodes=1, fetch="run")

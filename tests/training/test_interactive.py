@@ -639,20 +639,31 @@ def test_a_replayed_episode_ends_with_its_recording_unless_configured_to_run_on(
     assert condense.online_condense_noops == 2
     answers = GailTrainConfig.from_yaml("configs/experiments/dagger_from_w_answers.yaml")
     assert replace(answers, out=condense.out, dagger_answer_until_said=False) == condense
-    # `make dagger-sight-vs-bundled`'s starts from the bundled policy and has the expert grab on sight
-    sight = GailTrainConfig.from_yaml("configs/experiments/dagger_from_default_sight.yaml")
-    assert sight.init_from == "training/policies/default" and sight.dagger_grab_on_sight
-    assert replace(sight, out=answers.out, init_from=answers.init_from, dagger_grab_on_sight=False) == answers
+    # `make dagger-watch-vs-bundled`'s starts from the bundled policy, the expert fetching as its data does
+    watch = GailTrainConfig.from_yaml("configs/experiments/dagger_from_default_watch.yaml")
+    assert watch.init_from == "training/policies/default" and watch.dagger_fetch == "watch"
+    assert watch.data == ("runs/demos_watch",)
+    assert replace(
+        watch, out=answers.out, init_from=answers.init_from, dagger_fetch="walk-then-aim", data=answers.data
+    ) == replace(answers, time_budget_s=watch.time_budget_s)
 
 
-def test_the_dagger_expert_grabs_on_sight_when_configured():
+def test_the_dagger_expert_fetches_as_configured():
+    from sim.scripted import config as scripted_config
+    from training.rl import config
     from training.rl.interactive import _ExpertLabels
 
-    assert not GailTrainConfig(data=("x",), out="y").dagger_grab_on_sight
-    assert not ActorConfig().dagger_grab_on_sight
-    for on in (False, True):
-        expert = _ExpertLabels(np.random.default_rng(0), "word", grab_on_sight=on)
-        assert expert.solver.config.grab_on_sight is on and expert.solver._body.grab_on_sight is on
+    assert config.FETCH_STYLES == scripted_config.FETCH_STYLES
+    assert GailTrainConfig(data=("x",), out="y").dagger_fetch == "walk-then-aim"
+    assert ActorConfig().dagger_fetch == "walk-then-aim"
+    with pytest.raises(
+        ValueError, match="GailTrainConfig.dagger_fetch: 'run'; allowed: walk-then-aim, watch"
+    ):
+        GailTrainConfig(data=("x",), out="y", dagger_fetch="run")
+    for fetch in config.FETCH_STYLES:
+        expert = _ExpertLabels(np.random.default_rng(0), "word", fetch=fetch)
+        assert expert.solver.config.fetch == fetch
+        assert expert.solver._body.watch_fetch is (fetch == "watch")
 
 
 def _idle_agent():

@@ -31,6 +31,8 @@ imports nothing of the data pipeline (a test keeps the two equal)."""
 ANSWER_FORMS = ("phrase", "word")
 """`dagger_answers` values: `sim.scripted.config.ANSWER_FORMS`, repeated so that the parser does not import the
 simulator (a test keeps the two equal)."""
+FETCH_STYLES = ("walk-then-aim", "watch")
+"""`dagger_fetch` values: `sim.scripted.config.FETCH_STYLES`, repeated as `ANSWER_FORMS` is."""
 VTRACE_RATIOS = ("per_head", "joint")
 """`vtrace_ratios` values (`training.rl.interactive.LearnerConfig`): a ratio per policy head (the paper's),
 or one for the whole action."""
@@ -74,12 +76,11 @@ class GailTrainConfig(RunConfig):
     said it (True), or once, as its plan says it (False, as before). Ours: an agent that missed the moment
     to answer otherwise gets no answer label for the rest of the episode
     (docs/experiments/solver-competence.md, "What the expert labels"). Unmeasured."""
-    dagger_grab_on_sight: bool = False
-    """The DAgger expert, fetching an object, labels a grab whenever that object is the agent's grasp target
-    (True; `sim.scripted.SolverConfig.grab_on_sight`), or walks on to about 0.8 m and aims there first
-    (False, as the demonstrations do). Ours: a clone that has the object under its reticle from 1-2 m is
-    otherwise told to walk on, and the grab label never comes (docs/experiments/solver-competence.md,
-    "What the expert labels")."""
+    dagger_fetch: str = "walk-then-aim"
+    """How the DAgger expert gets an object it is to pick up (`sim.scripted.SolverConfig.fetch`):
+    "walk-then-aim", as every demonstration set before `playroom generate --fetch` (to about 0.8 m looking
+    ahead, the last metre blind, then aim); "watch" (ours), the object kept in view on the way and grabbed
+    as soon as it is the agent's grasp target. Pair it with demonstrations of the same style."""
     replay_ends_with_recording: bool = True
     """A setter-replay episode ends where its demonstration ended (True, as setter replay here always did),
     or runs on to `episode_steps` with the replayed setter silent (False; ours, for DAgger: an agent slower
@@ -166,6 +167,10 @@ class GailTrainConfig(RunConfig):
             raise ValueError(
                 f"GailTrainConfig.stride_mode: 'merge' merges step pairs, but action_repeat is "
                 f"{self.action_repeat}; use action_repeat 1 or 2, or stride_mode 'skip'"
+            )
+        if self.dagger_fetch not in FETCH_STYLES:
+            raise ValueError(
+                f"GailTrainConfig.dagger_fetch: {self.dagger_fetch!r}; allowed: {', '.join(FETCH_STYLES)}"
             )
         if self.dagger_answers not in ANSWER_FORMS:
             raise ValueError(

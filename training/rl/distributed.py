@@ -197,7 +197,7 @@ class OnlineRayActor:
             dagger=config.dagger,
             dagger_answers=config.dagger_answers,
             dagger_answer_until_said=config.dagger_answer_until_said,
-            dagger_grab_on_sight=config.dagger_grab_on_sight,
+            dagger_fetch=config.dagger_fetch,
             replay_ends_with_recording=config.replay_ends_with_recording,
             condense_noops=config.online_condense_noops,
             seed=config.seed * 1000 + index,

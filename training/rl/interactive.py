@@ -117,9 +117,8 @@ class ActorConfig:
     dagger_answer_until_said: bool = False
     """The expert labels its answer again on every step until the agent has said it
     (`GailTrainConfig.dagger_answer_until_said`); False: once, when its plan answers."""
-    dagger_grab_on_sight: bool = False
-    """The expert, fetching, labels a grab whenever its object is the grasp target
-    (`GailTrainConfig.dagger_grab_on_sight`, `sim.scripted.SolverConfig.grab_on_sight`)."""
+    dagger_fetch: str = "walk-then-aim"
+    """How the expert gets an object it is to pick up (`GailTrainConfig.dagger_fetch`)."""
     replay_ends_with_recording: bool = True
     """A replayed episode ends with its recording (True) or runs to `episode_steps`, the replayed setter silent
     after its recording (`GailTrainConfig.replay_ends_with_recording`)."""
@@ -200,13 +199,11 @@ class _ExpertLabels:
         rng: np.random.Generator,
         answers: str = "word",
         until_said: bool = False,
-        grab_on_sight: bool = False,
+        fetch: str = "walk-then-aim",
     ) -> None:
         from sim.scripted import ScriptedSolver, SolverConfig
 
-        config = SolverConfig(
-            noise_probability=0.0, glance_probability=0.0, answer_form=answers, grab_on_sight=grab_on_sight
-        )
+        config = SolverConfig(noise_probability=0.0, glance_probability=0.0, answer_form=answers, fetch=fetch)
         self.solver = ScriptedSolver(rng, config)
         self.until_said = until_said
         self.reset()
@@ -257,7 +254,7 @@ class _Room:
                 np.random.default_rng(seq.spawn(1)[0]),
                 config.dagger_answers,
                 config.dagger_answer_until_said,
-                config.dagger_grab_on_sight,
+                config.dagger_fetch,
             )
             if config.dagger
             else None
