@@ -11,10 +11,11 @@ replaying the first `--demos` episodes of DATA (a `playroom generate` directory)
 episode ends with its recording, the default. `--condense` plays the solver as in the probes, its idle runs
 condensed past their second step (`online_condense_noops: 2`), and counts only the steps an unroll
 records. `--answer-until-said` has the expert label its answer until the agent has said it
-(`dagger_answer_until_said: true`); `--fetch watch` has it keep the object it fetches in view and label a grab
-whenever that object is the agent's grasp target (`dagger_fetch: watch`). `--trace` adds each episode's instruction kind and the expert's skills
-in order with their steps (e.g. `_lift/fetch/navigate` 551, `_lift/fetch/grab` 90): how far into its plan
-the agent's states took it.
+(`dagger_answer_until_said: true`); `--fetch watch` has it keep the object it fetches in view and label a
+grab whenever that object is the agent's grasp target (`dagger_fetch: watch`). `--trace` adds each
+episode's instruction kind and the expert's skills in order with their steps (e.g. `_lift/fetch/navigate`
+551, `_lift/fetch/grab` 90; `_lift/fetch/_watching` when watching): how far into its plan the agent's states
+took it.
 """
 
 from __future__ import annotations
