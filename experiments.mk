@@ -220,17 +220,18 @@ dagger-answers-vs-bc: word-long ## DAgger condensed and run on, the expert's ans
 
 # DAgger from the bundled policy itself (configs/experiments/dagger_from_default_watch.yaml): the answers arm's
 # settings (run on, condensed, the answer labelled until said), the expert and the demonstrations fetching by
-# watching (`dagger_fetch: watch`; runs/demos_watch, runs/demos_w's 1,000 episodes played with `--fetch
-# watch`), from training/policies/default for 3,600 s of training; its last checkpoint probed and paired with
-# the bundled policy (runs/baseline, probed as `make one-change-arms` does). ~15 min of generation, ~1 h of
-# training (Ray, on 2 cores) and ~25 min of probes; resumable (the budget counts across resumes).
+# watching (`dagger_fetch: watch`; runs/demos_watch, the rooms and prompts of runs/demos_w played with
+# `--fetch watch`), from training/policies/default for the config's 3,600 s of training; its last checkpoint
+# probed and paired with the bundled policy (runs/baseline, probed as `make one-change-arms` does). ~20 min
+# of generation, ~1 h of training (Ray, on 2 cores) and ~25 min of probes; resumable (the budget counts
+# across resumes).
 WATCH_RUN := runs/dagger_default_watch
 dagger-watch-vs-bundled: $(STAMP) ## DAgger from the bundled policy, expert and data fetching by watching; paired
 	$(BIN)/playroom generate --episodes 1000 --out runs/demos_watch --workers $(WORKERS) --seed 41 --answers word \
 		--fetch watch --prompts $(DEMO_PROMPTS)
 	test -f $(WATCH_RUN)/FINISHED || { if test -f $(WATCH_RUN)/agent/checkpoints/last; then \
 		src="--resume $(WATCH_RUN)"; else src=configs/experiments/dagger_from_default_watch.yaml; fi; \
-		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src --time-budget 3600 && touch $(WATCH_RUN)/FINISHED; }
+		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src && touch $(WATCH_RUN)/FINISHED; }
 	ckpt=$(WATCH_RUN)/agent/checkpoints; for s in 1 2; do test -s $(WATCH_RUN)/probes_s$$s.json || \
 		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 --seed $$s --json \
 		> $(WATCH_RUN)/probes_s$$s.json || exit 1; done
