@@ -4,7 +4,7 @@
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
 	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
-	dagger-answers-vs-bc dagger-watch-vs-bundled paper-settings-arm
+	dagger-answers-vs-bc dagger-watch-vs-bundled watch-scratch paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -239,6 +239,27 @@ dagger-watch-vs-bundled: $(STAMP) ## DAgger from the bundled policy, expert and 
 		probes --solver default --episodes 20 --seed $$s --json > runs/baseline/probes_s$$s.json || exit 1; done
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WATCH_RUN)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WATCH_RUN)/probes_s2.json
+
+# Fetching by watching cloned from scratch (configs/experiments/scratch_small_ba_watch.yaml): the one-word
+# recipe on runs/demos_watch, the rooms and prompts of runs/demos_w with the expert fetching by watching. Its
+# 3,000-step milestone is probed and paired with word-scratch's (runs/scratch_small_ba_w/probes_at3000_s*.json,
+# made by `make word-scratch`; skipped, saying so, where that has not run), its last checkpoint with the
+# bundled policy. ~2 s a step in float32 on 2 cores (~4 h for 7,500 steps), less with native bf16; resumable.
+WATCH_SCRATCH := runs/scratch_small_ba_watch
+watch-scratch: $(STAMP) ## the one-word recipe from scratch on watching demonstrations; paired at 3,000 steps and at its end
+	$(BIN)/playroom generate --episodes 1000 --out runs/demos_watch --workers $(WORKERS) --seed 41 --answers word \
+		--fetch watch --prompts $(DEMO_PROMPTS)
+	$(call stage,configs/experiments/scratch_small_ba_watch.yaml,$(WATCH_SCRATCH))
+	for s in 1 2; do test -s $(WATCH_SCRATCH)/probes_at3000_s$$s.json || $(BIN)/playroom eval probes --solver \
+		$(WATCH_SCRATCH)/checkpoints/step_00003000 --episodes 20 --seed $$s --json \
+		> $(WATCH_SCRATCH)/probes_at3000_s$$s.json || exit 1; done
+	for s in 1 2; do $(call probes,$(WATCH_SCRATCH),$$s,s$$s,) || exit 1; done
+	if test -s $(WORD_RUN)/probes_at3000_s2.json; then $(BIN)/playroom eval compare \
+		$(WORD_RUN)/probes_at3000_s1.json $(WATCH_SCRATCH)/probes_at3000_s1.json --pair \
+		$(WORD_RUN)/probes_at3000_s2.json $(WATCH_SCRATCH)/probes_at3000_s2.json; \
+		else echo "pairing at 3,000 steps: run make word-scratch first"; fi
+	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WATCH_SCRATCH)/probes_s1.json \
+		--pair runs/baseline/probes_s2.json $(WATCH_SCRATCH)/probes_s2.json
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

@@ -274,7 +274,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     epoch, position = cursor
     order = _permutation(config.seed, epoch, len(dataset))
     start = time.perf_counter() - (trainer_seconds(trainer) if trainer is not None else 0.0)
-    bar = _progress(config.steps, step, progress)
+    bar = _progress(config.steps, step, progress, "fp32" if low_precision is None else "bf16")
     while step < config.steps:
         indices = []
         while len(indices) < config.batch_size:
@@ -400,10 +400,13 @@ def _evaluate(config: TrainConfig, agent: Agent, checkpoint: Path, validation, h
     return out
 
 
-def _progress(total: int, done: int, enabled: bool):
+def _progress(total: int, done: int, enabled: bool, precision: str):
+    """The progress bar, named with the precision it trains in (`precision: auto` trains in float32 on a CPU
+    without native bf16, so a user sees which one a run got)."""
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=done, desc="train", unit="step", disable=not enabled, dynamic_ncols=True)
+    desc = f"train ({precision})"
+    return tqdm(total=total, initial=done, desc=desc, unit="step", disable=not enabled, dynamic_ncols=True)
 
 
 class _MetricsLog:
