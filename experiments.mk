@@ -244,7 +244,7 @@ dagger-watch-vs-bundled: $(STAMP) ## DAgger from the bundled policy, expert and 
 # recipe on runs/demos_watch, the rooms and prompts of runs/demos_w with the expert fetching by watching. Its
 # 3,000-step milestone is probed and paired with word-scratch's (runs/scratch_small_ba_w/probes_at3000_s*.json,
 # made by `make word-scratch`; skipped, saying so, where that has not run), its last checkpoint with the
-# bundled policy. ~2 s a step in float32 on 2 cores (~4 h for 7,500 steps), less with native bf16; resumable.
+# bundled policy. ~1.6 s a step in float32 on 2 cores (~3.3 h for 7,500 steps), less with native bf16; resumable.
 WATCH_SCRATCH := runs/scratch_small_ba_watch
 watch-scratch: $(STAMP) ## the one-word recipe from scratch on watching demonstrations; paired at 3,000 steps and at its end
 	$(BIN)/playroom generate --episodes 1000 --out runs/demos_watch --workers $(WORKERS) --seed 41 --answers word \

@@ -1,5 +1,6 @@
 # Fetching by watching, cloned from scratch (docs/experiments/solver-competence.md, "Fetching by watching
-# from scratch"): the one-word recipe (scratch_small_ba_w.yaml) with one change, the demonstrations' fetch.
+# from scratch, 3,000 steps"): the one-word recipe (scratch_small_ba_w.yaml) with one change, the
+# demonstrations' fetch.
 # runs/demos_watch has the rooms and prompts of runs/demos_w (seed 41, one-word answers) with the expert
 # fetching by watching (`--fetch watch`: the gaze pitched toward the object on every step of the walk, the
 # grab as soon as it is the grasp target); the setter reacts to the solver, so the actions are not the same.

@@ -227,6 +227,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     device = resolve_device(config.device)
     agent.to(device)
     low_precision = resolve_precision(config.precision, device)
+    precision = "fp32" if low_precision is None else "bf16"
     optimizer = torch.optim.Adam(agent.parameters(), lr=config.lr, betas=(config.beta1, config.beta2))
     if trainer is not None:
         tensors = load_file(str(checkpoint / "optimizer.safetensors"))
@@ -274,7 +275,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     epoch, position = cursor
     order = _permutation(config.seed, epoch, len(dataset))
     start = time.perf_counter() - (trainer_seconds(trainer) if trainer is not None else 0.0)
-    bar = _progress(config.steps, step, progress, "fp32" if low_precision is None else "bf16")
+    bar = _progress(config.steps, step, progress, precision)
     while step < config.steps:
         indices = []
         while len(indices) < config.batch_size:
@@ -313,7 +314,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             checkpoint = save_checkpoint(
                 run, step, agent, optimizer, (epoch, position), config.keep_checkpoints,
                 config.keep_every, time.perf_counter() - start, memory if config.carry_memory else None,
-                "fp32" if low_precision is None else "bf16",
+                precision,
             )  # fmt: skip
             if evaluate:
                 line = (line or {"step": step}) | _evaluate(config, agent, checkpoint, validation, held_out)
