@@ -83,6 +83,9 @@ class ProbeResult:
     saw_referent: bool | None = None
     """Whether the solver ever saw the X after the instruction (None where that cannot be told:
     landmarks, or no X in the room)."""
+    aim: dict | None = None
+    """Lift / Position: how the solver aimed while near an X (`training.probe_funnel.ProbeFunnel.aim`; None
+    where it never came near one or the task has no grab)."""
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
@@ -164,6 +167,7 @@ class _Episode:
             self.funnel.answer,
             self.funnel.stage(success),
             self.funnel.saw_referent,
+            self.funnel.aim,
         )
 
 
@@ -405,8 +409,9 @@ def _progress(total: int, enabled: bool):
 def summarise(results: list[ProbeResult], solver: str, wording: str | None = None) -> dict:
     """Returns the per-task success rates with 95% intervals, as `--json` prints them, and each task's
     "funnel" (episodes per stage, `training.probe_funnel.STAGES`) where its results carry stages, with
-    "saw_referent" ({"saw": n, "episodes": m}: of the m episodes where it can be told) where some do."""
-    from training.probe_funnel import funnel_counts
+    "saw_referent" ({"saw": n, "episodes": m}: of the m episodes where it can be told) where some do, and
+    for Lift and Position the "aim" of the episodes that came near an X (`training.probe_funnel.aim_summary`)."""
+    from training.probe_funnel import aim_summary, funnel_counts
 
     out: dict = {"solver": solver, "tasks": {}}
     if wording is not None:
@@ -430,6 +435,9 @@ def summarise(results: list[ProbeResult], solver: str, wording: str | None = Non
         told = [r.saw_referent for r in rows if r.saw_referent is not None]
         if told:
             task["saw_referent"] = {"saw": sum(told), "episodes": len(told)}
+        aim = aim_summary([{"aim": r.aim, "stage": r.stage} for r in rows])
+        if aim is not None:
+            task["aim"] = aim
     return out
 
 
@@ -438,7 +446,7 @@ def probe_json(
 ) -> dict:
     """Returns what `playroom eval probes --json` prints: per task its rate, 95% interval and funnel, the
     run's arguments (wording included), and under "outcomes" every episode's result by task (what
-    `compare_probes` pairs), with its funnel "stage" and "saw_referent"."""
+    `compare_probes` pairs), with its funnel "stage", "saw_referent" and "aim"."""
     check_wording(wording)
     out = summarise(results, solver)["tasks"]
     out |= {
@@ -458,6 +466,7 @@ def probe_json(
                 "answer": r.answer,
                 "stage": r.stage,
                 "saw_referent": r.saw_referent,
+                "aim": r.aim,
             }
             for r in results
             if r.kind == kind

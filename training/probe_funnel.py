@@ -17,10 +17,16 @@ went wrong (for Lift it is also what lost the episode). Milestones count from th
 solver did before it knew the X does not say whether it can find one. Landmarks (door, window, wall shelf)
 are not ray-tested for sight (`AvatarObservation.visible` lists objects, `visible_furniture` furniture), so
 a Go to a landmark cannot be "never_saw" and its `saw_referent` is None.
+
+Lift and Position also measure the aim (`ProbeFunnel.aim`): over the steps the solver stands within
+`APPROACH_M` of an X, how close its view came to pointing at one (the angle between the camera's axis and the
+ray from the camera to the X's centre, with its yaw and pitch parts), and on how many of those steps an X was
+in view. It says whether a "near, never aimed" episode missed by a few degrees or looked elsewhere.
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from sim.relations import horizontal_distance_to_box, matches
@@ -64,8 +70,9 @@ class ProbeFunnel:
     """Follows one probe episode (call `update` on every observed step) and names its `stage`.
 
     Cheap by construction: a milestone, once reached, is never tested again, and the tests are set
-    lookups except the approach distance (one box distance per X and step until the solver is close): ~2 us a
-    step (measured), against ~0.5 ms for the physics step alone.
+    lookups except the approach distance (one box distance per X and step) and, while the solver is near an
+    X, its aim (a few trigonometric calls per near X): microseconds a step, against ~0.5 ms for the physics
+    step alone.
     """
 
     def __init__(self, task: Task) -> None:
@@ -82,6 +89,13 @@ class ProbeFunnel:
         """Lift / Position: whether the solver ever held an X."""
         self.grabbed_wrong = False
         """Lift / Position: whether the solver ever held an object that is not an X."""
+        self.near_steps = 0
+        """Lift / Position: steps the solver stood within `APPROACH_M` of an X (after the instruction)."""
+        self.near_in_view_steps = 0
+        """Lift / Position: of `near_steps`, those with an X in the solver's view."""
+        self._closest: tuple[float, float, float, float] | None = (
+            None  # (angle, yaw, pitch, range), radians / m
+        )
         self._keys: tuple[str, ...] | None = None  # the referents' entity keys, resolved on the first scene
         self._objects: frozenset[int] = frozenset()
         self._furniture: frozenset[int] = frozenset()
@@ -102,10 +116,22 @@ class ProbeFunnel:
             )
         if not self._grabs:
             return
-        if not self.approached:  # a Lift / Position X is a small object: its box, without a key lookup
-            x, y = me.pos_m
-            boxes = ((scene.objects[i].aabb_min_m, scene.objects[i].aabb_max_m) for i in self._objects)
-            self.approached = any(horizontal_distance_to_box(x, y, lo, hi) <= APPROACH_M for lo, hi in boxes)
+        # A Lift / Position X is a small object: its box, without a key lookup.
+        x, y = me.pos_m
+        near = [
+            scene.objects[i]
+            for i in self._objects
+            if horizontal_distance_to_box(x, y, scene.objects[i].aabb_min_m, scene.objects[i].aabb_max_m)
+            <= APPROACH_M
+        ]
+        if near:
+            self.approached = True
+            self.near_steps += 1
+            self.near_in_view_steps += not self._objects.isdisjoint(me.visible)
+            for obj in near:
+                miss = view_miss(me.camera_pos_m, me.yaw_rad, me.pitch_rad, obj.centre_m)
+                if self._closest is None or miss[0] < self._closest[0]:
+                    self._closest = miss
         if not self.aimed and solver is not None and solver.grasp_target in self._objects:
             self.aimed = True
         if me.held >= 0:
@@ -133,6 +159,24 @@ class ProbeFunnel:
         if self._keys is None or not (self._objects or self._furniture):
             return None
         return self.saw
+
+    @property
+    def aim(self) -> dict | None:
+        """Returns how the solver aimed while near an X (Lift / Position; None where it never came within
+        `APPROACH_M`): "near_steps", "in_view_steps", and at its closest aim "closest_deg" (the angle between
+        the view axis and the ray to the X's centre), "yaw_deg" and "pitch_deg" (the X's bearing minus the
+        view's: + left and + up) and "range_m" (camera to the X's centre)."""
+        if self._closest is None:
+            return None
+        angle, yaw, pitch, range_m = self._closest
+        return {
+            "near_steps": self.near_steps,
+            "in_view_steps": self.near_in_view_steps,
+            "closest_deg": round(math.degrees(angle), 2),
+            "yaw_deg": round(math.degrees(yaw), 2),
+            "pitch_deg": round(math.degrees(pitch), 2),
+            "range_m": round(range_m, 3),
+        }
 
     @property
     def answer(self) -> str:
@@ -164,6 +208,51 @@ class ProbeFunnel:
         if self.saw or self.saw_referent is None:
             return "not_approached"
         return "never_saw"
+
+
+def view_miss(camera_m, yaw_rad: float, pitch_rad: float, point_m) -> tuple[float, float, float, float]:
+    """Returns how far a view misses a point: (angle between the view axis and the ray from the camera to
+    the point, the point's bearing minus the view's yaw (+ left), its elevation minus the view's pitch (+ up),
+    the distance), in radians and metres."""
+    dx, dy, dz = (p - c for p, c in zip(point_m, camera_m, strict=True))
+    horizontal = math.hypot(dx, dy)
+    distance = math.hypot(horizontal, dz)
+    yaw = (math.atan2(dy, dx) - yaw_rad + math.pi) % (2 * math.pi) - math.pi
+    pitch = math.atan2(dz, horizontal) - pitch_rad
+    axis = (
+        math.cos(pitch_rad) * math.cos(yaw_rad),
+        math.cos(pitch_rad) * math.sin(yaw_rad),
+        math.sin(pitch_rad),
+    )
+    cos = (axis[0] * dx + axis[1] * dy + axis[2] * dz) / max(distance, 1e-9)
+    return math.acos(max(-1.0, min(1.0, cos))), yaw, pitch, distance
+
+
+def aim_summary(rows) -> dict | None:
+    """Returns the aim of a task's episodes (`ProbeFunnel.aim` of each, with its "stage"): of those that came
+    near an X, how many, and for the ones that never aimed ("not_aimed"), the medians of their closest aim
+    and its parts and their share of near steps with an X in view. None where no episode came near."""
+    near = [r for r in rows if r.get("aim")]
+    if not near:
+        return None
+    out: dict = {"near": len(near)}
+    missed = [r["aim"] for r in near if r.get("stage") == "not_aimed"]
+    out["not_aimed"] = len(missed)
+    if missed:
+        out["not_aimed_median"] = {
+            "closest_deg": _median(a["closest_deg"] for a in missed),
+            "abs_yaw_deg": _median(abs(a["yaw_deg"]) for a in missed),
+            "pitch_deg": _median(a["pitch_deg"] for a in missed),
+            "range_m": _median(a["range_m"] for a in missed),
+            "in_view_share": _median(a["in_view_steps"] / a["near_steps"] for a in missed),
+        }
+    return out
+
+
+def _median(values) -> float:
+    v = sorted(values)
+    mid = len(v) // 2
+    return round(v[mid] if len(v) % 2 else (v[mid - 1] + v[mid]) / 2, 3)
 
 
 def funnel_counts(kind: str, stages) -> dict[str, int]:

@@ -39,15 +39,26 @@ def test_probe_json_keeps_every_episode_and_the_rates():
         "answer": "",
         "stage": None,
         "saw_referent": None,
+        "aim": None,
     }
     assert run["wording"] == "fixed" and "funnel" not in run["go"]  # no stages tracked: no funnel
     assert json.loads(json.dumps(run)) == run
 
 
+AIM = {
+    "near_steps": 40,
+    "in_view_steps": 10,
+    "closest_deg": 7.5,
+    "yaw_deg": 1.0,
+    "pitch_deg": -7.4,
+    "range_m": 1.6,
+}
+
+
 def test_probe_json_counts_each_tasks_stages():
     results = [
         ProbeResult("lift", 0, False, 3800, "failure", "lift a duck", "", "never_saw", False),
-        ProbeResult("lift", 1, False, 3800, "failure", "lift a duck", "", "not_aimed", True),
+        ProbeResult("lift", 1, False, 3800, "failure", "lift a duck", "", "not_aimed", True, AIM),
         ProbeResult("lift", 2, True, 300, "success", "lift a duck", "", "success", True),
         ProbeResult("count", 0, False, 300, "failure", "how many...", "red", "wrong_kind", None),
     ]
@@ -64,6 +75,9 @@ def test_probe_json_counts_each_tasks_stages():
     assert run["lift"]["saw_referent"] == {"saw": 2, "episodes": 3} and "saw_referent" not in run["count"]
     assert run["count"]["funnel"] == {"no_answer": 0, "wrong_kind": 1, "wrong_answer": 0, "success": 0}
     assert [e["stage"] for e in run["outcomes"]["lift"]] == ["never_saw", "not_aimed", "success"]
+    assert run["outcomes"]["lift"][1]["aim"] == AIM and run["outcomes"]["lift"][0]["aim"] is None
+    assert run["lift"]["aim"]["near"] == 1 and run["lift"]["aim"]["not_aimed_median"]["closest_deg"] == 7.5
+    assert "aim" not in run["count"]
     assert run["wording"] == "varied"
     with pytest.raises(ValueError, match="--wording 'paper'"):
         probe_json(results, "x", 1, None, 8, wording="paper")

@@ -2,13 +2,23 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from sim.instructions import Instruction, Ref
 from sim.scene import Landmark, SceneAvatar, SceneFurniture, SceneObject, SceneState
 from sim.tasks import Colour, Existence, Go, Lift, Position
 from sim.world import AvatarObservation, AvatarPose
-from training.probe_funnel import APPROACH_M, STAGES, ProbeFunnel, funnel_counts, funnel_table
+from training.probe_funnel import (
+    APPROACH_M,
+    STAGES,
+    ProbeFunnel,
+    aim_summary,
+    funnel_counts,
+    funnel_table,
+    view_miss,
+)
 
 DELAY = 10  # the instruction is said at step_count 10 and sits at transcript step 11
 ASKED = DELAY + 1
@@ -34,8 +44,10 @@ BED = SceneFurniture(0, "bed", "green", "medium", (6.5, 1.0), 0.0, (6.0, 0.5, 0.
 DOOR = Landmark("door", 0, (0.0, 4.0, 1.05), 5)
 
 
-def _scene(step, solver=(1.0, 1.0), held=-1, visible=(), furniture=(), objects=OBJECTS, said=()):
-    me = SceneAvatar("solver", solver, 0.0, 0.0, (*solver, 1.2), held, tuple(visible), tuple(furniture))
+def _scene(
+    step, solver=(1.0, 1.0), held=-1, visible=(), furniture=(), objects=OBJECTS, said=(), yaw=0.0, pitch=0.0
+):
+    me = SceneAvatar("solver", solver, yaw, pitch, (*solver, 1.2), held, tuple(visible), tuple(furniture))
     setter = SceneAvatar("setter", (7.0, 7.0), 0.0, 0.0, (7.0, 7.0, 1.2))
     transcript = ((ASKED, "setter", "..."), *((s, "solver", t) for s, t in said))
     return SceneState(
@@ -192,6 +204,75 @@ def test_colour_notes_whether_the_x_was_ever_seen():
     )
     stage, funnel = _play(train, [(_scene(ASKED, visible=(0, 1)), -1), (_scene(30, said=((25, "no"),)), -1)])
     assert stage == "success" and funnel.saw_referent is None
+
+
+def test_view_miss_by_hand():
+    deg = math.degrees
+    # One metre ahead and one down from a level view: 45 degrees, all of it pitch.
+    angle, yaw, pitch, distance = view_miss((0.0, 0.0, 1.2), 0.0, 0.0, (1.0, 0.0, 0.2))
+    assert (deg(angle), deg(yaw), deg(pitch), distance) == pytest.approx((45.0, 0.0, -45.0, math.sqrt(2)))
+    # One metre ahead and one to the left at eye height: 45 degrees of yaw, + left.
+    angle, yaw, pitch, _ = view_miss((0.0, 0.0, 1.2), 0.0, 0.0, (1.0, 1.0, 1.2))
+    assert (deg(angle), deg(yaw), deg(pitch)) == pytest.approx((45.0, 45.0, 0.0))
+    # Looking straight at it, facing +y and pitched down 45 degrees.
+    angle, yaw, pitch, _ = view_miss((0.0, 0.0, 1.0), math.pi / 2, -math.pi / 4, (0.0, 1.0, 0.0))
+    assert (angle, yaw, pitch) == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
+    # The bearing wraps: facing yaw 3.0 rad, a point at bearing -3.0 rad is 0.28 rad to the left.
+    _, yaw, _, _ = view_miss((0.0, 0.0, 1.0), 3.0, 0.0, (math.cos(-3.0), math.sin(-3.0), 1.0))
+    assert yaw == pytest.approx(2 * math.pi - 6.0)
+
+
+def test_aim_keeps_the_closest_look_while_near_an_x():
+    near = NEAR_DUCK  # (6.0, 4.5): the duck's centre (6, 6, 0.1) is 1.5 m ahead (+y) and 1.1 m down
+    down = -math.atan2(1.1, 1.5)
+    frames = [
+        (_scene(ASKED, visible=(0,)), -1),  # far: no aim measured
+        (_scene(20, solver=near, yaw=math.pi / 2), -1),  # facing it, level: it is 36 degrees below
+        (_scene(21, solver=near, yaw=math.pi / 2 + 0.1, pitch=down, visible=(0,)), -1),  # 0.1 rad right of it
+        (_scene(22, solver=near, yaw=0.0, pitch=down), -1),  # turned away
+        (_scene(40, solver=(6.0, 5.9 - APPROACH_M - 0.5)), -1),  # walked off: not a near step
+    ]
+    stage, funnel = _play(_lift(), frames)
+    assert stage == "not_aimed"
+    aim = funnel.aim
+    assert (aim["near_steps"], aim["in_view_steps"]) == (3, 1)
+    assert aim["closest_deg"] == pytest.approx(math.degrees(0.1) * math.cos(down), abs=0.05)
+    assert aim["yaw_deg"] == pytest.approx(-math.degrees(0.1), abs=0.01)  # the duck is to the right: -
+    assert aim["pitch_deg"] == pytest.approx(0.0, abs=0.01)
+    assert aim["range_m"] == pytest.approx(math.hypot(1.5, 1.1), abs=1e-3)
+    # Never near: no aim; and a question has none.
+    assert _play(_lift(), frames[:1])[1].aim is None
+    assert _play(_colour(), [(_scene(ASKED, solver=near), -1)])[1].aim is None
+
+
+def test_aim_summary_reads_the_episodes_that_never_aimed():
+    def aim(closest, yaw, pitch, near_steps=10, in_view=5):
+        return {
+            "near_steps": near_steps,
+            "in_view_steps": in_view,
+            "closest_deg": closest,
+            "yaw_deg": yaw,
+            "pitch_deg": pitch,
+            "range_m": 1.5,
+        }
+
+    rows = [
+        {"aim": None, "stage": "never_saw"},
+        {"aim": aim(2.0, 1.0, -1.0), "stage": "success"},
+        {"aim": aim(10.0, -4.0, -9.0, in_view=0), "stage": "not_aimed"},
+        {"aim": aim(20.0, 6.0, -19.0, in_view=10), "stage": "not_aimed"},
+    ]
+    summary = aim_summary(rows)
+    assert (summary["near"], summary["not_aimed"]) == (3, 2)
+    assert summary["not_aimed_median"] == {
+        "closest_deg": 15.0,
+        "abs_yaw_deg": 5.0,
+        "pitch_deg": -14.0,
+        "range_m": 1.5,
+        "in_view_share": 0.5,
+    }
+    assert aim_summary(rows[:1]) is None
+    assert aim_summary(rows[:2]) == {"near": 1, "not_aimed": 0}
 
 
 def test_funnel_counts_and_table():
