@@ -4,7 +4,7 @@
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
 	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
-	dagger-answers-vs-bc dagger-watch-vs-bundled watch-scratch paper-settings-arm
+	dagger-answers-vs-bc dagger-watch-vs-bundled watch-scratch watch-bearing paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -260,6 +260,23 @@ watch-scratch: $(STAMP) ## the one-word recipe from scratch on watching demonstr
 		else echo "pairing at 3,000 steps: run make word-scratch first"; fi
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WATCH_SCRATCH)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WATCH_SCRATCH)/probes_s2.json
+
+# The referent-bearing loss against its control (configs/experiments/watch_bearing.yaml and
+# watch_bearing_control.yaml): both start from the watching clone's 5,000-step milestone (`make watch-scratch`
+# makes it) and train 1,000 more steps on its demonstrations, the same unrolls in the same order, one with a
+# head on the core that says where the instruction's referent lies from the view axis. The two train side by
+# side on one thread each (~1 h on 2 cores, resumable), then play lift and position, where the aim is
+# decided, on probe seeds 1 and 2, paired episode by episode (each episode's aim is in its probe file).
+BEARING_ARMS := runs/watch_bearing_control runs/watch_bearing
+watch-bearing: $(STAMP) ## the referent-bearing loss against its control, from the watching clone's step 5,000
+	test -d $(WATCH_SCRATCH)/checkpoints/step_00005000 || { echo "make watch-scratch first (its step 5,000)"; exit 1; }
+	$(MAKE) THREADS=1 -j2 $(addsuffix /FINISHED,$(BEARING_ARMS))
+	for run in $(BEARING_ARMS); do for s in 1 2; do $(call probes,$$run,$$s,lp_s$$s,--tasks lift position) \
+		|| exit 1; done; done
+	$(BIN)/playroom eval compare runs/watch_bearing_control/probes_lp_s1.json runs/watch_bearing/probes_lp_s1.json \
+		--pair runs/watch_bearing_control/probes_lp_s2.json runs/watch_bearing/probes_lp_s2.json
+runs/watch_bearing_control/FINISHED runs/watch_bearing/FINISHED: runs/%/FINISHED: $(STAMP)
+	$(call stage,configs/experiments/$*.yaml,runs/$*)
 
 # Issue 29's measurement (configs/experiments/finetune_bgra_small_50min_paper.yaml): the 50-minute BGR·A arm
 # with the paper's 15 Hz agent, skip stride, per-head V-trace ratios and 9-slot carried reward buffer, probed

@@ -247,19 +247,35 @@ class Playroom:
         both are in [-1, 1] and depth > 0), depth its distance ahead of the camera. No occlusion test (the
         observation's `visible` has one).
         """
-        if role not in ROLES:
-            raise ValueError(f"view_coordinates role: {role!r}; allowed: {', '.join(ROLES)}")
-        if self.model is None:
-            raise RuntimeError("view_coordinates before reset: build the room first")
-        n = len(self.spec.objects)
-        cam = self._cam[role]
-        points = self.data.site_xpos[np.concatenate([self._sight_sites[:n], self._sight_sites[2 * n :]])]
-        rel = (points - self.data.cam_xpos[cam]) @ self.data.cam_xmat[cam].reshape(3, 3)  # camera axes
+        rel, n = self._in_camera_axes(role, "view_coordinates")
         depth = -rel[:, 2]  # the camera looks down its -z axis
         safe = np.where(depth > 1e-6, depth, 1e-6)
         xy = rel[:, :2] / (safe[:, None] * self._tan_half_fov_xy)
         out = np.concatenate([xy, depth[:, None]], axis=1)
         return out[:n], out[n:]
+
+    def view_bearings(self, role: str) -> tuple[np.ndarray, np.ndarray]:
+        """Returns the direction of each small object's centre and each furniture item's centre from
+        `role`'s view axis, in or out of the frame: objects (n, 2) and furniture (m, 2) float64 arrays of
+        (yaw, pitch) in radians, yaw + right of the axis (in (-pi, pi]: behind is +-pi), pitch + above it
+        (in [-pi/2, pi/2], measured from the camera's horizontal plane)."""
+        rel, n = self._in_camera_axes(role, "view_bearings")
+        yaw = np.arctan2(rel[:, 0], -rel[:, 2])
+        pitch = np.arctan2(rel[:, 1], np.hypot(rel[:, 0], rel[:, 2]))
+        out = np.stack([yaw, pitch], axis=1)
+        return out[:n], out[n:]
+
+    def _in_camera_axes(self, role: str, who: str) -> tuple[np.ndarray, int]:
+        """Returns the object then furniture sight points in `role`'s camera axes (x right, y up, -z
+        ahead), (n + m, 3), and n."""
+        if role not in ROLES:
+            raise ValueError(f"{who} role: {role!r}; allowed: {', '.join(ROLES)}")
+        if self.model is None:
+            raise RuntimeError(f"{who} before reset: build the room first")
+        n = len(self.spec.objects)
+        cam = self._cam[role]
+        points = self.data.site_xpos[np.concatenate([self._sight_sites[:n], self._sight_sites[2 * n :]])]
+        return (points - self.data.cam_xpos[cam]) @ self.data.cam_xmat[cam].reshape(3, 3), n
 
     def held_objects(self) -> dict[str, int]:
         """Returns the held object index (or -1) per role."""

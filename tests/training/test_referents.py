@@ -188,3 +188,98 @@ def test_the_view_map_trains_from_cached_sessions_and_from_a_checkpoint_without_
     assert all(0 < line["view_map"] < 1 for line in lines)
     agent, _ = load_agent(tmp_path / "map" / "checkpoints" / "step_00000004")
     assert hasattr(agent, "view_map_mlp")
+
+
+def test_bearings_follow_the_referent_in_and_out_of_view(sessions):
+    from recordings.schema import fixed_column
+    from sim.room_spec import RoomSpec
+    from training.agent.referents import referent_bearings
+
+    world = Playroom(SimConfig(rendered_roles=()))
+    episode = next(iter(SessionReader(sessions[1])))  # lift: one object the words name
+    bearings = referent_bearings(episode, world)
+    labels = referent_labels(episode, world)
+    assert bearings.shape == (episode.num_steps, 2) and bearings.dtype == np.float32
+    assert np.array_equal(np.isnan(bearings).any(1), labels == NO_TARGET), "a bearing wherever a label"
+    known = ~np.isnan(bearings[:, 0])
+    assert (np.abs(bearings[known, 0]) <= np.pi).all() and (np.abs(bearings[known, 1]) <= np.pi / 2).all()
+    table = episode.table(["qpos", "solver.held"])
+    qpos, held = fixed_column(table, "qpos", "<f8"), table.column("solver.held").to_numpy()
+    world.reset(RoomSpec.from_json(episode.start.roomspec_json))
+    tan_x = world._tan_half_fov_xy[0]
+    grabbed = next(t for t in range(1, len(held)) if held[t] >= 0 and held[t - 1] < 0)
+    # The step whose grab took it: the object is under the reticle (its centre within |x| 0.35 of the
+    # frame's middle, as test_view_coordinates_put_the_grasp_target_near_the_centre has it: 15 degrees).
+    assert np.hypot(*bearings[grabbed - 1]) < np.radians(15)
+    world.pose_kinematics(qpos[grabbed - 1])
+    (x, y, depth), target = world.view_coordinates("solver")[0][held[grabbed]], held[grabbed]
+    assert bearings[grabbed - 1, 0] == pytest.approx(np.arctan(x * tan_x), abs=1e-5)  # the same yaw
+    assert np.sign(bearings[grabbed - 1, 1]) == np.sign(y) or abs(y) < 1e-3
+    # Out of view too: somewhere before the grab the object is outside the frame, and still has a bearing.
+    out = []
+    for t in np.flatnonzero(known):
+        world.pose_kinematics(qpos[t])
+        x, y, depth = world.view_coordinates("solver")[0][target]
+        if depth <= 0 or abs(x) > 1 or abs(y) > 1:
+            out.append(t)
+    assert out and np.isfinite(bearings[out]).all()
+    assert np.abs(bearings[out]).max() > np.radians(30), "outside the frame is beyond its half-angles"
+    world.close()
+
+
+def test_the_bearing_loss_by_hand():
+    from types import SimpleNamespace
+
+    from torch import nn
+
+    from training.agent.losses import Batch, bearing_directions, referent_bearing
+
+    half = np.pi / 2
+    directions = bearing_directions(torch.tensor([[0.0, 0.0], [half, 0.0], [-half, 0.0], [0.0, half]]))
+    expected = torch.tensor([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    torch.testing.assert_close(directions, expected, atol=1e-6, rtol=0)
+    # A head that always points straight ahead (x2: only its direction counts).
+    head = nn.Linear(1, 3)
+    nn.init.zeros_(head.weight)
+    head.bias.data = torch.tensor([0.0, 0.0, -2.0])
+    agent = SimpleNamespace(bearing_head=head)
+    output = SimpleNamespace(core=torch.zeros(1, 3, 1))
+    bearing = torch.tensor([[[0.0, 0.0], [half, 0.0], [float("nan"), float("nan")]]])
+    batch = Batch(inputs=None, actions=None, valid=torch.ones(1, 3, dtype=torch.bool), bearing=bearing)
+    # Right on (0) and 90 degrees off (chord sqrt 2); the unlabelled step does not count.
+    assert float(referent_bearing(agent, output, batch).detach()) == pytest.approx(np.sqrt(2) / 2, abs=1e-4)
+    batch = batch._replace(valid=torch.tensor([[True, False, True]]))
+    assert float(referent_bearing(agent, output, batch).detach()) == pytest.approx(0.0, abs=1e-3)
+
+
+def test_the_bearing_head_trains_from_cached_sessions_and_resumes(sessions, tmp_path):
+    plain = _config(sessions, tmp_path / "plain", agent={}, carry_memory=False, steps=2)
+    train(plain)
+    source = tmp_path / "plain" / "checkpoints" / "step_00000002"
+    agent = {"bearing_weight": 2.0}
+    config = _config(sessions, tmp_path / "b", agent=agent, init_from=str(source), unroll_cache=True, steps=2)
+    lines = train(config)
+    assert all(0 < line["bearing"] <= 2 for line in lines)
+    lines = train(_config(sessions, tmp_path / "b", agent=agent, unroll_cache=True), resume=True)
+    assert lines[-1]["step"] == 4 and "bearing" in lines[-1]
+    assert hasattr(load_agent(tmp_path / "b" / "checkpoints" / "step_00000004")[0], "bearing_head")
+    lines = train(_config(sessions, tmp_path / "u", agent=agent, steps=1))  # decoded without a cache
+    assert 0 < lines[0]["bearing"] <= 2
+
+
+def test_a_run_saved_before_a_field_existed_resumes(sessions, tmp_path):
+    import json
+
+    from training.agent.trainer import TRAIN_CONFIG
+
+    run = tmp_path / "old"
+    train(_config(sessions, run, agent={}, carry_memory=False, steps=2))
+    saved = json.loads((run / TRAIN_CONFIG).read_text())
+    del saved["agent"]["bearing_weight"]  # as a run from before the bearing loss wrote it
+    (run / TRAIN_CONFIG).write_text(json.dumps(saved))
+    lines = train(_config(sessions, run, agent={}, carry_memory=False), resume=True)
+    assert lines[-1]["step"] == 4
+    saved["agent"]["lstm_hidden"] += 1  # a real difference still refuses
+    (run / TRAIN_CONFIG).write_text(json.dumps(saved))
+    with pytest.raises(ValueError, match="another AgentConfig"):
+        train(_config(sessions, run, agent={}, carry_memory=False, steps=6), resume=True)

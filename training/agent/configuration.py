@@ -104,6 +104,11 @@ class AgentConfig:
     """Weight of the Object-in-View map loss (beyond the paper; `training.agent.losses.view_map`): the
     step's Object-in-View pair asked of each visual token, whether it is seen in that token's cell, from
     the simulator's positions. 0 (the paper's agents) builds no map head."""
+    bearing_weight: float = 0.0
+    """Weight of the privileged referent-bearing loss (beyond the paper; `training.agent.losses.
+    referent_bearing`): a regression head on the core says in which direction from the view axis the
+    instruction's referent lies, in view or not (`training.agent.referents.referent_bearings`). 0 (the
+    paper's agents) builds no bearing head."""
 
     # --------------------------------------------------------------------------------------------- ablations
     vision_input: bool = True
@@ -171,6 +176,7 @@ class AgentConfig:
             "ov_weight",
             "referent_weight",
             "view_map_weight",
+            "bearing_weight",
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:

@@ -8,7 +8,8 @@ episode begins, so an unroll that continues an episode sees the same inputs as t
 Object-in-View needs the privileged `visible` indices as (colour, type) word ids, read from each episode's
 recorded room (`EpisodeStart.roomspec_json`); the referent targets (`training.agent.referents`, optional)
 and the object cells of the Object-in-View map (`referents.object_cells`, optional) are computed per
-episode from its recorded positions. All are looked up by the unroll's `source` (the
+episode from its recorded positions, as are the referent bearings (`referents.referent_bearings`,
+optional). All are looked up by the unroll's `source` (the
 episode's position in the input): episode ids repeat across sessions and runs.
 
 `UnrollDataset` keeps every unroll's small arrays in memory; its frames (nearly all of the bytes: 1 MB per
@@ -58,13 +59,15 @@ def unroll_arrays(
     text_tokens: int = 16,
     referents: Sequence[np.ndarray] | None = None,
     cells: Sequence[np.ndarray] | None = None,
+    bearings: Sequence[np.ndarray] | None = None,
 ) -> Iterator[dict[str, np.ndarray]]:
     """Yields each unroll's model inputs, targets and visible (colour, type) pairs as arrays (T, ...).
 
     `rooms[k]` is the k-th input episode's `room_objects`; `referents[k]`, if given, its per-step
     `referent_labels` (then each unroll also has "referent", int64 (T,), -1 where there is none);
     `cells[k]`, if given, its `object_cells` (then each unroll also has "visible_cell", int64 (T, K): the
-    view cell of each "visible" pair, -1 where there is none)."""
+    view cell of each "visible" pair, -1 where there is none); `bearings[k]`, if given, its
+    `referent_bearings` (then each unroll also has "bearing", float32 (T, 2), NaN where there is none)."""
     heard = TextBuffer(text_tokens)
     prev_word, counts, spoke = PAD_ID, np.zeros(3, np.int64), False
     for u in unrolls:
@@ -90,6 +93,8 @@ def unroll_arrays(
             out["referent"] = np.full(T, -1, np.int64)
         if cells is not None:
             out["visible_cell"] = np.full((T, u.visible.shape[1]), -1, np.int64)
+        if bearings is not None:
+            out["bearing"] = np.full((T, 2), np.nan, np.float32)
         for t in range(T):
             if u.first[t]:
                 heard.clear()
@@ -114,6 +119,8 @@ def unroll_arrays(
                 out["referent"][t] = referents[source][u.step[t]]
             if cells is not None:
                 out["visible_cell"][t, : len(index)] = cells[source][u.step[t], index]
+            if bearings is not None:
+                out["bearing"][t] = bearings[source][u.step[t]]
         yield out
 
 
@@ -122,6 +129,13 @@ def referent_label_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
     from training.agent.referents import referent_labels
 
     return _label_list(episodes, referent_labels)
+
+
+def bearing_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
+    """Returns each episode's per-step referent bearings (`training.agent.referents.referent_bearings`)."""
+    from training.agent.referents import referent_bearings
+
+    return _label_list(episodes, referent_bearings)
 
 
 def object_cell_list(episodes: Sequence[EpisodeReader]) -> list[np.ndarray]:
@@ -152,18 +166,20 @@ class UnrollDataset(torch.utils.data.Dataset):
         frames_file: str | Path | None = None,
         referents: bool = False,
         cells: bool = False,
+        bearings: bool = False,
     ) -> None:
         episodes = list(episodes)
         rooms = [room_objects(e) for e in episodes]
         labels = referent_label_list(episodes) if referents else None
         where = object_cell_list(episodes) if cells else None
+        directions = bearing_list(episodes) if bearings else None
         unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
         self.frames: np.ndarray | None = None
         """uint8 (N, T, H, W, 3) memory map of every unroll's frames, when `frames_file` is given."""
         self.items: list[dict[str, torch.Tensor]] = []
         sink = open(frames_file, "wb") if frames_file is not None else None  # noqa: SIM115
         try:
-            for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels, where):
+            for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels, where, directions):
                 if sink is not None:
                     rgb = np.ascontiguousarray(arrays.pop("rgb"), np.uint8)
                     frame_shape = rgb.shape  # (T, H, W, 3), the same for every unroll
@@ -212,7 +228,14 @@ def collate(
         else None
     )
     actions = actions_from_arrays(s["move"], s["look"], s["grab"], s["word"])
-    return Batch(inputs=inputs, actions=actions, valid=s["valid"], ov=ov, referent=s.get("referent"))
+    return Batch(
+        inputs=inputs,
+        actions=actions,
+        valid=s["valid"],
+        ov=ov,
+        referent=s.get("referent"),
+        bearing=s.get("bearing"),
+    )
 
 
 def to_device(batch: Batch, device: torch.device) -> Batch:

@@ -56,6 +56,10 @@ class Batch(NamedTuple):
     referent: torch.Tensor | None = None
     """int64 (B, T): privileged referent labels (`training.agent.referents`; -1 where there is none), or
     None (the referent loss is off for this batch)."""
+    bearing: torch.Tensor | None = None
+    """float (B, T, 2): the referent's (yaw, pitch) from the view axis in radians
+    (`training.agent.referents.referent_bearings`; NaN where there is none), or None (the bearing loss is
+    off for this batch)."""
 
 
 class Losses(NamedTuple):
@@ -129,6 +133,25 @@ def referent_location(agent: Agent, output: AgentOutput, batch: Batch) -> torch.
     return _mean(loss.view_as(labels), mask)
 
 
+def bearing_directions(bearing: torch.Tensor) -> torch.Tensor:
+    """Returns unit vectors (..., 3) in camera axes (x right, y up, -z ahead) of (yaw, pitch) (..., 2)."""
+    yaw, pitch = bearing.unbind(-1)
+    return torch.stack([pitch.cos() * yaw.sin(), pitch.sin(), -pitch.cos() * yaw.cos()], -1)
+
+
+def referent_bearing(agent: Agent, output: AgentOutput, batch: Batch) -> torch.Tensor:
+    """Returns the bearing head's error per labelled step (beyond the paper): the chord between its
+    direction (normalised) and the referent's direction from the view axis, 2 sin(angle / 2), which is
+    about the angle in radians for small ones (0.35 is 20 degrees) and keeps a gradient there, unlike
+    1 - cos."""
+    predicted = agent.bearing_head(output.core).float()  # (B, T, 3)
+    predicted = predicted / predicted.norm(dim=-1, keepdim=True).clamp(min=1e-6)
+    known = ~batch.bearing.isnan().any(-1)  # (B, T)
+    target = bearing_directions(torch.nan_to_num(batch.bearing.float()))
+    chord = ((predicted - target).square().sum(-1) + 1e-8).sqrt()
+    return _mean(chord, batch.valid & known)
+
+
 def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
     """Runs the agent over the batch from `state` and returns the weighted total and every term."""
     config = agent.config
@@ -150,6 +173,9 @@ def compute_losses(agent: Agent, batch: Batch, state: AgentState) -> Losses:
     if config.referent_weight > 0 and batch.referent is not None:
         terms["referent"] = referent_location(agent, output, batch)
         total = total + config.referent_weight * terms["referent"]
+    if config.bearing_weight > 0 and batch.bearing is not None:
+        terms["bearing"] = referent_bearing(agent, output, batch)
+        total = total + config.bearing_weight * terms["bearing"]
     terms["total"] = total
     return Losses(total=total, terms=terms, state=output.state)
 

@@ -180,6 +180,11 @@ class Agent(nn.Module):
                 nn.Linear(config.aux_hidden, CLASSES),
             )
 
+        if config.bearing_weight > 0:  # beyond the paper: training.agent.referents.referent_bearings
+            self.bearing_head = nn.Sequential(
+                nn.Linear(config.core_size, config.aux_hidden), nn.ReLU(), nn.Linear(config.aux_hidden, 3)
+            )
+
     def initial_state(self, batch: int) -> AgentState:
         """Returns the memory at an episode's start for `batch` streams."""
         zeros = torch.zeros(batch, self.config.lstm_layers, self.config.lstm_hidden, device=self.cls.device)

@@ -66,7 +66,11 @@ WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
 LOSS_WEIGHTS = frozenset({"language_weight", "motor_weight", "lm_weight", "ov_weight"})
 """AgentConfig fields that only weigh losses: no parameter depends on them (`init_weights` lets them differ)."""
-TRAINING_HEADS = {"referent_weight": "referent_head.", "view_map_weight": "view_map_mlp."}
+TRAINING_HEADS = {
+    "referent_weight": "referent_head.",
+    "view_map_weight": "view_map_mlp.",
+    "bearing_weight": "bearing_head.",
+}
 """AgentConfig fields that add a training-only head (its parameters' prefix): `init_weights` lets them
 differ, and a head the checkpoint lacks starts from its initialisation (acting never reads it)."""
 

@@ -17,6 +17,9 @@ with Y), the referent is X until the solver holds an X, then Y.
 `object_cells` labels every recorded step with the view cell of each small object's centre (or -1 out of
 the frame), for the Object-in-View map (`training.agent.losses.view_map`), which asks the step's
 Object-in-View pair of every visual token, one per cell, instead of the core.
+
+`referent_bearings` labels every step that has a referent with its direction from the view axis, in or out
+of the frame, for a regression head on the core (`training.agent.losses.referent_bearing`).
 """
 
 from __future__ import annotations
@@ -64,22 +67,18 @@ def _keys(ref, scene) -> tuple[list[int], list[int]]:
     return objects, furniture
 
 
-def referent_labels(episode: EpisodeReader, world) -> np.ndarray:
-    """Returns int64 (N,): the solver's referent label at each of the episode's N recorded steps.
-
-    `world` is a `sim.Playroom` (no rendered roles needed) reset here to the episode's room and moved to
-    each step's recorded positions (`pose_kinematics`).
-    """
+def _referent_steps(episode: EpisodeReader, world):
+    """Yields (step, object indices, furniture indices, visible object indices) for every recorded step that
+    has a referent, with `world` (a `sim.Playroom`) posed at that step; the rules of `referent_labels`."""
     from sim.scripted import bindings
 
     spec = RoomSpec.from_json(episode.start.roomspec_json)
     table = episode.table(["qpos", "solver.visible", "solver.held", "setter.say"])
     n = table.num_rows
-    labels = np.full(n, NO_TARGET, np.int64)
     says = table.column("setter.say").to_pylist()
     heard = [t for t, text in enumerate(says) if text]
     if not heard:
-        return labels
+        return
     world.reset(spec)
     scene = scene_of_room(spec)
     visible = table.column("solver.visible").to_pylist()
@@ -103,8 +102,19 @@ def referent_labels(episode: EpisodeReader, world) -> np.ndarray:
         if not (objects or furniture):
             continue
         world.pose_kinematics(qpos[t])
+        yield t, objects, furniture, visible[t]
+
+
+def referent_labels(episode: EpisodeReader, world) -> np.ndarray:
+    """Returns int64 (N,): the solver's referent label at each of the episode's N recorded steps.
+
+    `world` is a `sim.Playroom` (no rendered roles needed) reset here to the episode's room and moved to
+    each step's recorded positions (`pose_kinematics`).
+    """
+    labels = np.full(episode.num_steps, NO_TARGET, np.int64)
+    for t, objects, furniture, visible in _referent_steps(episode, world):
         object_xy, furniture_xy = world.view_coordinates("solver")
-        in_view = set(visible[t])
+        in_view = set(visible)
         points = [object_xy[i] for i in objects if i in in_view]
         points += [
             furniture_xy[i]
@@ -117,6 +127,24 @@ def referent_labels(episode: EpisodeReader, world) -> np.ndarray:
         x, y, _ = min(points, key=lambda p: p[0] * p[0] + p[1] * p[1])
         labels[t] = 1 + view_cell(float(x), float(y))
     return labels
+
+
+def referent_bearings(episode: EpisodeReader, world) -> np.ndarray:
+    """Returns float32 (N, 2): at each of the episode's N recorded steps, the (yaw, pitch) of the referent
+    from the solver's view axis in radians (`sim.Playroom.view_bearings`: yaw + right, pitch + up), in view
+    or not, occluded or not: the match nearest the axis where several can be meant. NaN where
+    `referent_labels` has `NO_TARGET`. `world` as for `referent_labels`.
+
+    Unlike the label's "not in view", this says where a referent that left the frame went: what a solver
+    walking its last metre to an object below its view has to remember (issue 25, "approached, never
+    aimed")."""
+    bearings = np.full((episode.num_steps, 2), np.nan, np.float32)
+    for t, objects, furniture, _ in _referent_steps(episode, world):
+        object_yp, furniture_yp = world.view_bearings("solver")
+        candidates = np.concatenate([object_yp[objects], furniture_yp[furniture]])  # (k, 2)
+        cos_angle = np.cos(candidates[:, 0]) * np.cos(candidates[:, 1])  # the angle from the axis
+        bearings[t] = candidates[int(np.argmax(cos_angle))]
+    return bearings
 
 
 def object_cells(episode: EpisodeReader, world) -> np.ndarray:

@@ -7,8 +7,8 @@ as one flat uint8 file, the small per-step arrays as `.npy` files, the room's (c
 runs and resumes only map the files. `prepare` builds the missing caches of many sessions over worker
 processes (a job can run it while `playroom generate` is still writing later sessions).
 
-KEY hashes the session's index file, the unroll settings, the text length, whether referent labels and
-object cells are included and `CACHE_VERSION`, so a session that gained episodes, or other settings, get their own cache;
+KEY hashes the session's index file, the unroll settings, the text length, whether referent labels,
+object cells and referent bearings are included and `CACHE_VERSION`, so a session that gained episodes, or other settings, get their own cache;
 a cache is written into a temporary directory and renamed into place complete, so a killed build leaves
 nothing that could be read. Unrolls are cut per session (the last one of a session is padded), so a
 dataset of cached sessions has up to one padded unroll per session more than `UnrollDataset` would.
@@ -38,7 +38,12 @@ _FRAMES, _META, _PAIRS = "frames.u8", "meta.json", "pairs.npy"
 
 
 def cache_key(
-    session: Path, config: UnrollConfig, text_tokens: int, referents: bool, cells: bool = False
+    session: Path,
+    config: UnrollConfig,
+    text_tokens: int,
+    referents: bool,
+    cells: bool = False,
+    bearings: bool = False,
 ) -> str:
     """Returns the cache key of a session under some unroll settings."""
     index = (Path(session) / schema.SESSION_INDEX).read_bytes()
@@ -50,15 +55,23 @@ def cache_key(
     }
     if cells:  # only then: caches built before object cells existed keep their keys
         settings["cells"] = True
+    if bearings:  # likewise for the referent bearings
+        settings["bearings"] = True
     settings = json.dumps(settings, sort_keys=True)
     return hashlib.sha256(index + settings.encode()).hexdigest()[:16]
 
 
 def build(
-    session: Path, config: UnrollConfig, text_tokens: int, referents: bool, cells: bool = False
+    session: Path,
+    config: UnrollConfig,
+    text_tokens: int,
+    referents: bool,
+    cells: bool = False,
+    bearings: bool = False,
 ) -> Path:
     """Builds (unless present) and returns the cache directory of one session."""
     from training.agent.data import (
+        bearing_list,
         object_cell_list,
         referent_label_list,
         room_objects,
@@ -67,7 +80,7 @@ def build(
     )
 
     session = Path(session)
-    final = session / CACHE_DIR / cache_key(session, config, text_tokens, referents, cells)
+    final = session / CACHE_DIR / cache_key(session, config, text_tokens, referents, cells, bearings)
     if (final / _META).is_file():
         return final
     tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
@@ -77,11 +90,12 @@ def build(
     rooms = [room_objects(e) for e in episodes]
     labels = referent_label_list(episodes) if referents else None
     where = object_cell_list(episodes) if cells else None
+    directions = bearing_list(episodes) if bearings else None
     columns: dict[str, list[np.ndarray]] = {}
     frame_shape = None
     with open(tmp / _FRAMES, "wb") as sink:
         unrolls = episode_unrolls(episodes, config, tokenizer=word_target)
-        for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels, where):
+        for arrays in unroll_arrays(unrolls, rooms, text_tokens, labels, where, directions):
             rgb = np.ascontiguousarray(arrays.pop("rgb"), np.uint8)  # (T, H, W, 3)
             frame_shape = list(rgb.shape)
             sink.write(rgb.tobytes())
@@ -118,9 +132,10 @@ def prepare(
     referents: bool,
     workers: int = 1,
     cells: bool = False,
+    bearings: bool = False,
 ) -> list[Path]:
     """Builds every missing cache (over `workers` processes) and returns the caches in session order."""
-    jobs = [(Path(s), config, text_tokens, referents, cells) for s in sessions]
+    jobs = [(Path(s), config, text_tokens, referents, cells, bearings) for s in sessions]
     if workers <= 1 or len(jobs) <= 1:
         return [build(*job) for job in jobs]
     import multiprocessing as mp

@@ -33,6 +33,7 @@ from safetensors.torch import load_file, save_file
 
 from recordings.reader import SessionReader
 from recordings.unroll import UnrollConfig
+from training.agent.configuration import AgentConfig
 from training.agent.data import UnrollDataset, collate, to_device
 from training.agent.losses import compute_losses
 from training.agent.modeling import Agent, AgentState
@@ -201,7 +202,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
     last = run / "checkpoints" / "last"
     if resume and last.is_file():
         saved = json.loads((run / TRAIN_CONFIG).read_text(encoding="utf-8"))
-        if saved["agent"] != record["agent"]:
+        # A field added since the run began is at its default in a saved config that lacks it.
+        if AgentConfig.from_dict(saved["agent"]).to_dict() != record["agent"]:
             raise ValueError(
                 f"{run}: the run was trained with another AgentConfig; resume with the same config"
             )
@@ -242,6 +244,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         frames_file = run / "cache" / "frames.u8"
     referents = agent_config.referent_weight > 0
     cells = agent_config.view_map_weight > 0
+    bearings = agent_config.bearing_weight > 0
     held_out = _episodes(config.validation_data)
     if config.unroll_cache:
         from training.agent import session_cache
@@ -249,7 +252,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
         def cached(directories):
             sessions = session_dirs(directories)
             caches = session_cache.prepare(
-                sessions, unrolls, agent_config.text_tokens, referents, os.cpu_count() or 1, cells
+                sessions, unrolls, agent_config.text_tokens, referents, os.cpu_count() or 1, cells, bearings
             )
             return session_cache.CachedUnrolls(caches)
 
@@ -263,9 +266,17 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = False) -> 
             frames_file,
             referents=referents,
             cells=cells,
+            bearings=bearings,
         )
         validation = (
-            UnrollDataset(held_out, unrolls, agent_config.text_tokens, referents=referents, cells=cells)
+            UnrollDataset(
+                held_out,
+                unrolls,
+                agent_config.text_tokens,
+                referents=referents,
+                cells=cells,
+                bearings=bearings,
+            )
             if held_out
             else None
         )

@@ -1,0 +1,219 @@
+"""Can the agent's vision tell where an object is finely enough to aim at it? A supervised readout test.
+
+    python tools/aim_resolution.py DATA [--episodes 400] [--stride 3] [--steps 3000] [--seed 0]
+        [--arms scratch bundled stride1] [--json]
+
+Every lift and position funnel of issue 25 stops most often at "approached, never aimed": the X within
+1.5 m, never the grasp target, whose rays are 2.5 degrees apart (`SimConfig.grasp_cone_deg`). This asks
+whether the `small` preset's ResNet can place an object that precisely at all, apart from what the
+instruction means: from the recorded solver frames of DATA (a `playroom generate` directory) where exactly
+one small object is in view and it is the instruction's X (so no words are needed to say which), it
+regresses the object centre's angles from the view axis (yaw, pitch, in degrees, from the simulator's
+privileged state) and reports the held-out error near the reticle, where the aim is decided.
+
+Arms (each the same readout, a 256-unit MLP on the ResNet's flattened output map, trained with Adam on an L1
+loss, batch 64, `--steps` steps):
+
+- `scratch`: the `small` preset's ResNet (stride-2 stem, blocks 16-32-32, each pooled), trained with it:
+  what that architecture can learn when the target asks for position;
+- `bundled`: the bundled policy's own ResNet, frozen: what behavioural cloning put in its features;
+- `stride1`: `scratch` with a stride-1 stem (the paper's first block), 4x the first block's work.
+
+Frames are split by episode (every fifth episode held out). Errors are in degrees: the median |error| of
+each angle and the share of frames whose error vector is within 2.5 degrees, over held-out frames whose
+object lies within 10 degrees of the reticle, and over all held-out frames.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+NEAR_DEG = 10.0
+"""Held-out frames whose object lies within this many degrees of the reticle are the ones aiming needs."""
+CONE_DEG = 2.5
+"""The grasp rays' spacing (`SimConfig.grasp_cone_deg`)."""
+
+
+def collect(data: list[Path], episodes: int, stride: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Returns frames uint8 (N, H, W, 3), angles float32 (N, 2) (yaw + right, pitch + up, degrees) and the
+    episode number (N,) of every `stride`-th step after the instruction of the first `episodes` episodes of
+    each DATA with an object X (the instruction's target) as the only small object in the solver's recorded
+    view."""
+    from recordings.reader import SessionReader
+    from recordings.schema import fixed_column
+    from sim import Playroom, SimConfig
+    from sim.relations import matches
+    from sim.room_scene import scene_of_room
+    from sim.room_spec import RoomSpec
+    from sim.scripted import bindings
+
+    world = Playroom(SimConfig(rendered_roles=()))
+    frames, angles, owners = [], [], []
+    every = (e for d in data for e in itertools.islice(_episodes(d, SessionReader), episodes))
+    for seen, episode in enumerate(every):
+        table = episode.table(["qpos", "solver.visible", "setter.say"])
+        says = table.column("setter.say").to_pylist()
+        heard = next((t for t, text in enumerate(says) if text), None)
+        if heard is None:
+            continue
+        try:
+            instruction = bindings.parse(says[heard])
+        except Exception:  # noqa: BLE001 - a recorded utterance may not parse
+            continue
+        if instruction is None or instruction.target is None or instruction.target.category != "object":
+            continue
+        spec = RoomSpec.from_json(episode.start.roomspec_json)
+        targets = {int(k.split(":")[1]) for k in matches(instruction.target, scene_of_room(spec))}
+        visible = table.column("solver.visible").to_pylist()
+        steps = [
+            t
+            for t in range(heard, table.num_rows, stride)
+            if len(visible[t]) == 1 and visible[t][0] in targets
+        ]
+        if not steps:
+            continue
+        world.reset(spec)
+        qpos = fixed_column(table, "qpos", "<f8")
+        tan_half = world._tan_half_fov_xy  # noqa: SLF001 - the view's own field of view
+        kept = []
+        for t in steps:
+            world.pose_kinematics(qpos[t])
+            x, y, depth = world.view_coordinates("solver")[0][visible[t][0]]
+            if depth <= 0 or abs(x) > 1 or abs(y) > 1:
+                continue
+            kept.append(t)
+            angles.append(
+                (math.degrees(math.atan(x * tan_half[0])), math.degrees(math.atan(y * tan_half[1])))
+            )
+        if kept:
+            frames.append(episode.frames("solver")[kept])
+            owners += [seen] * len(kept)
+    if not frames:
+        raise SystemExit(f"{data}: no step of the first {episodes} episodes has an X alone in view")
+    return np.concatenate(frames), np.asarray(angles, np.float32), np.asarray(owners)
+
+
+def _episodes(directory: Path, reader):
+    """Yields a `playroom generate` directory's episodes in order."""
+    for session in sorted(p for p in Path(directory).iterdir() if p.name.startswith("session-")):
+        yield from reader(session)
+
+
+def trunk(arm: str):
+    """Returns (the ResNet's blocks, whether they train) for an arm."""
+    import dataclasses
+
+    from training.agent.configuration import SMALL
+    from training.agent.modeling import ResNet
+
+    if arm == "bundled":
+        from training.agent.policy import load_agent
+        from training.policies import policy_dir
+
+        agent, _ = load_agent(policy_dir("default"))
+        return agent.resnet.blocks, False
+    config = SMALL if arm == "scratch" else dataclasses.replace(SMALL, stem_stride=1)
+    return ResNet(config).blocks, True
+
+
+def run_arm(arm: str, frames, angles, held, steps: int, seed: int) -> dict:
+    """Trains an arm's readout (and trunk, where it trains) and returns its held-out errors."""
+    import torch
+    from torch import nn
+
+    torch.manual_seed(seed)
+    blocks, trains = trunk(arm)
+    blocks.requires_grad_(trains)
+    blocks.train(trains)
+
+    def features(rgb: np.ndarray) -> torch.Tensor:
+        x = torch.from_numpy(rgb).permute(0, 3, 1, 2).float() * (1.0 / 255.0)
+        return blocks(x).flatten(1)
+
+    with torch.no_grad():
+        width = features(frames[:1]).shape[1]
+    head = nn.Sequential(nn.Linear(width, 256), nn.ReLU(), nn.Linear(256, 2))
+    params = list(head.parameters()) + (list(blocks.parameters()) if trains else [])
+    optimiser = torch.optim.Adam(params, lr=1e-3)
+    rng = np.random.default_rng(seed)
+    train = np.flatnonzero(~held)
+    target = torch.from_numpy(angles)
+    for _ in range(steps):
+        batch = rng.choice(train, 64)
+        loss = (head(features(frames[batch])) - target[batch]).abs().mean()
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+    blocks.eval()
+    test = np.flatnonzero(held)
+    with torch.no_grad():
+        chunks = [head(features(frames[test[i : i + 256]])) for i in range(0, len(test), 256)]
+        predicted = torch.cat(chunks).numpy()
+    return {**buckets(predicted - angles[test], angles[test]), "train_frames": len(train)}
+
+
+def buckets(error: np.ndarray, truth: np.ndarray) -> dict:
+    """Returns the errors of held-out frames by how far their object is from the reticle: "centred" (within
+    `CONE_DEG`), "off" (`CONE_DEG` to `NEAR_DEG`: the aim is not there yet, and a look must say which way)
+    and "far" (beyond `NEAR_DEG`)."""
+    off = np.hypot(*truth.T)
+    return {
+        "centred": _errors(error[off < CONE_DEG]),
+        "off": _errors(error[(off >= CONE_DEG) & (off <= NEAR_DEG)]),
+        "far": _errors(error[off > NEAR_DEG]),
+    }
+
+
+def _errors(error: np.ndarray) -> dict:
+    if not len(error):
+        return {"frames": 0}
+    return {
+        "frames": len(error),
+        "median_abs_yaw_deg": round(float(np.median(np.abs(error[:, 0]))), 2),
+        "median_abs_pitch_deg": round(float(np.median(np.abs(error[:, 1]))), 2),
+        "within_cone": round(float(np.mean(np.hypot(*error.T) <= CONE_DEG)), 3),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("data", type=Path, nargs="+")
+    parser.add_argument("--episodes", type=int, default=400)
+    parser.add_argument("--stride", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--arms", nargs="+", default=["scratch", "bundled"], choices=["scratch", "bundled", "stride1"]
+    )
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    frames, angles, owners = collect(args.data, args.episodes, args.stride)
+    held = owners % 5 == 0
+    out = {
+        "data": [str(d) for d in args.data],
+        "episodes": args.episodes,
+        "stride": args.stride,
+        "steps": args.steps,
+        "seed": args.seed,
+        "frames": len(frames),
+        "held_out_frames": int(held.sum()),
+        "predict_zero": buckets(-angles[held], angles[held]),
+        "arms": {},
+    }
+    for arm in args.arms:
+        out["arms"][arm] = run_arm(arm, frames, angles, held, args.steps, args.seed)
+        if not args.json:
+            print(arm, out["arms"][arm], file=sys.stderr)
+    print(json.dumps(out, indent=None if args.json else 2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
