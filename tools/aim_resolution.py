@@ -20,8 +20,9 @@ loss, batch 64, `--steps` steps):
 - `stride1`: `scratch` with a stride-1 stem (the paper's first block), 4x the first block's work.
 
 Frames are split by episode (every fifth episode held out). Errors are in degrees: the median |error| of
-each angle and the share of frames whose error vector is within 2.5 degrees, over held-out frames whose
-object lies within 10 degrees of the reticle, and over all held-out frames.
+each angle and the share of frames whose error vector is within 2.5 degrees, over the held-out frames by how
+far their object is from the reticle (`buckets`: within 2.5 degrees, 2.5 to 10, beyond 10), beside the same
+for predicting the reticle itself ("predict_zero").
 """
 
 from __future__ import annotations

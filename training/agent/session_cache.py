@@ -8,8 +8,8 @@ runs and resumes only map the files. `prepare` builds the missing caches of many
 processes (a job can run it while `playroom generate` is still writing later sessions).
 
 KEY hashes the session's index file, the unroll settings, the text length, whether referent labels,
-object cells and referent bearings are included and `CACHE_VERSION`, so a session that gained episodes, or other settings, get their own cache;
-a cache is written into a temporary directory and renamed into place complete, so a killed build leaves
+object cells and referent bearings are included and `CACHE_VERSION`, so a session that gained episodes,
+or other settings, get their own cache; a cache is written into a temporary directory and renamed into place complete, so a killed build leaves
 nothing that could be read. Unrolls are cut per session (the last one of a session is padded), so a
 dataset of cached sessions has up to one padded unroll per session more than `UnrollDataset` would.
 """
