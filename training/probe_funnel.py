@@ -93,9 +93,8 @@ class ProbeFunnel:
         """Lift / Position: steps the solver stood within `APPROACH_M` of an X (after the instruction)."""
         self.near_in_view_steps = 0
         """Lift / Position: of `near_steps`, those with an X in the solver's view."""
-        self._closest: tuple[float, float, float, float] | None = (
-            None  # (angle, yaw, pitch, range), radians / m
-        )
+        # At the closest aim so far: (angle, yaw, pitch, range), radians and metres.
+        self._closest: tuple[float, float, float, float] | None = None
         self._keys: tuple[str, ...] | None = None  # the referents' entity keys, resolved on the first scene
         self._objects: frozenset[int] = frozenset()
         self._furniture: frozenset[int] = frozenset()
@@ -165,7 +164,8 @@ class ProbeFunnel:
         """Returns how the solver aimed while near an X (Lift / Position; None where it never came within
         `APPROACH_M`): "near_steps", "in_view_steps", and at its closest aim "closest_deg" (the angle between
         the view axis and the ray to the X's centre), "yaw_deg" and "pitch_deg" (the X's bearing minus the
-        view's: + left and + up) and "range_m" (camera to the X's centre)."""
+        view's: + right and + up, as `sim.Playroom.view_bearings`) and "range_m" (camera to the X's
+        centre)."""
         if self._closest is None:
             return None
         angle, yaw, pitch, range_m = self._closest
@@ -212,12 +212,12 @@ class ProbeFunnel:
 
 def view_miss(camera_m, yaw_rad: float, pitch_rad: float, point_m) -> tuple[float, float, float, float]:
     """Returns how far a view misses a point: (angle between the view axis and the ray from the camera to
-    the point, the point's bearing minus the view's yaw (+ left), its elevation minus the view's pitch (+ up),
-    the distance), in radians and metres."""
+    the point, how far right of the view's heading it lies, how far above the view's pitch, the distance),
+    in radians and metres: the signs of `sim.Playroom.view_bearings`."""
     dx, dy, dz = (p - c for p, c in zip(point_m, camera_m, strict=True))
     horizontal = math.hypot(dx, dy)
     distance = math.hypot(horizontal, dz)
-    yaw = (math.atan2(dy, dx) - yaw_rad + math.pi) % (2 * math.pi) - math.pi
+    yaw = -((math.atan2(dy, dx) - yaw_rad + math.pi) % (2 * math.pi) - math.pi)  # headings grow leftward
     pitch = math.atan2(dz, horizontal) - pitch_rad
     axis = (
         math.cos(pitch_rad) * math.cos(yaw_rad),

@@ -211,15 +211,15 @@ def test_view_miss_by_hand():
     # One metre ahead and one down from a level view: 45 degrees, all of it pitch.
     angle, yaw, pitch, distance = view_miss((0.0, 0.0, 1.2), 0.0, 0.0, (1.0, 0.0, 0.2))
     assert (deg(angle), deg(yaw), deg(pitch), distance) == pytest.approx((45.0, 0.0, -45.0, math.sqrt(2)))
-    # One metre ahead and one to the left at eye height: 45 degrees of yaw, + left.
+    # One metre ahead and one to the left (+y, headings turn left) at eye height: 45 degrees of yaw, -.
     angle, yaw, pitch, _ = view_miss((0.0, 0.0, 1.2), 0.0, 0.0, (1.0, 1.0, 1.2))
-    assert (deg(angle), deg(yaw), deg(pitch)) == pytest.approx((45.0, 45.0, 0.0))
+    assert (deg(angle), deg(yaw), deg(pitch)) == pytest.approx((45.0, -45.0, 0.0))
     # Looking straight at it, facing +y and pitched down 45 degrees.
     angle, yaw, pitch, _ = view_miss((0.0, 0.0, 1.0), math.pi / 2, -math.pi / 4, (0.0, 1.0, 0.0))
     assert (angle, yaw, pitch) == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
     # The bearing wraps: facing yaw 3.0 rad, a point at bearing -3.0 rad is 0.28 rad to the left.
     _, yaw, _, _ = view_miss((0.0, 0.0, 1.0), 3.0, 0.0, (math.cos(-3.0), math.sin(-3.0), 1.0))
-    assert yaw == pytest.approx(2 * math.pi - 6.0)
+    assert yaw == pytest.approx(6.0 - 2 * math.pi)
 
 
 def test_aim_keeps_the_closest_look_while_near_an_x():
@@ -228,7 +228,7 @@ def test_aim_keeps_the_closest_look_while_near_an_x():
     frames = [
         (_scene(ASKED, visible=(0,)), -1),  # far: no aim measured
         (_scene(20, solver=near, yaw=math.pi / 2), -1),  # facing it, level: it is 36 degrees below
-        (_scene(21, solver=near, yaw=math.pi / 2 + 0.1, pitch=down, visible=(0,)), -1),  # 0.1 rad right of it
+        (_scene(21, solver=near, yaw=math.pi / 2 + 0.1, pitch=down, visible=(0,)), -1),  # 0.1 rad left of it
         (_scene(22, solver=near, yaw=0.0, pitch=down), -1),  # turned away
         (_scene(40, solver=(6.0, 5.9 - APPROACH_M - 0.5)), -1),  # walked off: not a near step
     ]
@@ -237,7 +237,7 @@ def test_aim_keeps_the_closest_look_while_near_an_x():
     aim = funnel.aim
     assert (aim["near_steps"], aim["in_view_steps"]) == (3, 1)
     assert aim["closest_deg"] == pytest.approx(math.degrees(0.1) * math.cos(down), abs=0.05)
-    assert aim["yaw_deg"] == pytest.approx(-math.degrees(0.1), abs=0.01)  # the duck is to the right: -
+    assert aim["yaw_deg"] == pytest.approx(math.degrees(0.1), abs=0.01)  # the duck is to the right: +
     assert aim["pitch_deg"] == pytest.approx(0.0, abs=0.01)
     assert aim["range_m"] == pytest.approx(math.hypot(1.5, 1.1), abs=1e-3)
     # Never near: no aim; and a question has none.
