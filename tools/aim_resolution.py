@@ -32,6 +32,7 @@ import itertools
 import json
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,59 @@ def collect(data: list[Path], episodes: int, stride: int) -> tuple[np.ndarray, n
     episode number (N,) of every `stride`-th step after the instruction of the first `episodes` episodes of
     each DATA with an object X (the instruction's target) as the only small object in the solver's recorded
     view."""
+    frames, angles, owners = [], [], []
+    for view in instructed_views(data, episodes):
+        steps = [
+            t
+            for t in range(view.heard, len(view.visible), stride)
+            if len(view.visible[t]) == 1 and view.visible[t][0] in view.targets
+        ]
+        kept = []
+        for t in steps:
+            x, y, depth = view.coordinates(t)[view.visible[t][0]]
+            if depth <= 0 or abs(x) > 1 or abs(y) > 1:
+                continue
+            kept.append(t)
+            angles.append(view.degrees(x, y))
+        if kept:
+            frames.append(view.episode.frames("solver")[kept])
+            owners += [view.number] * len(kept)
+    if not frames:
+        raise SystemExit(f"{data}: no step of the first {episodes} episodes has an X alone in view")
+    return np.concatenate(frames), np.asarray(angles, np.float32), np.asarray(owners)
+
+
+@dataclass
+class InstructedView:
+    """One recorded episode whose setter named an object X, ready to be posed step by step: its number among
+    the episodes read, the reader, the instruction's text and step, the room's object indices that match
+    X, and the small objects in the solver's recorded view at each step."""
+
+    number: int
+    episode: object
+    text: str
+    heard: int
+    targets: frozenset[int]
+    visible: list
+    world: object
+    qpos: np.ndarray
+
+    def coordinates(self, t: int) -> np.ndarray:
+        """Returns where each small object lies in the solver's view at step t, (n, 3) of (x, y, depth)
+        (`Playroom.view_coordinates`)."""
+        self.world.pose_kinematics(self.qpos[t])
+        return self.world.view_coordinates("solver")[0]
+
+    def degrees(self, x: float, y: float) -> tuple[float, float]:
+        """Returns a view position (x, y in [-1, 1]) as (yaw + right, pitch + up) degrees off the axis."""
+        tan_half = self.world._tan_half_fov_xy  # noqa: SLF001 - the view's own field of view
+        return math.degrees(math.atan(x * tan_half[0])), math.degrees(math.atan(y * tan_half[1]))
+
+
+def instructed_views(data: list[Path], episodes: int):
+    """Yields an `InstructedView` of each of the first `episodes` episodes of each DATA whose setter's first
+    utterance parses to an instruction about a small object (lift, position, a question about one), the
+    simulator reset to its recorded room (one world, reused: consume each view before the next)."""
     from recordings.reader import SessionReader
     from recordings.schema import fixed_column
     from sim import Playroom, SimConfig
@@ -56,7 +110,6 @@ def collect(data: list[Path], episodes: int, stride: int) -> tuple[np.ndarray, n
     from sim.scripted import bindings
 
     world = Playroom(SimConfig(rendered_roles=()))
-    frames, angles, owners = [], [], []
     every = (e for d in data for e in itertools.islice(_episodes(d, SessionReader), episodes))
     for seen, episode in enumerate(every):
         table = episode.table(["qpos", "solver.visible", "setter.say"])
@@ -71,34 +124,18 @@ def collect(data: list[Path], episodes: int, stride: int) -> tuple[np.ndarray, n
         if instruction is None or instruction.target is None or instruction.target.category != "object":
             continue
         spec = RoomSpec.from_json(episode.start.roomspec_json)
-        targets = {int(k.split(":")[1]) for k in matches(instruction.target, scene_of_room(spec))}
-        visible = table.column("solver.visible").to_pylist()
-        steps = [
-            t
-            for t in range(heard, table.num_rows, stride)
-            if len(visible[t]) == 1 and visible[t][0] in targets
-        ]
-        if not steps:
-            continue
+        targets = frozenset(int(k.split(":")[1]) for k in matches(instruction.target, scene_of_room(spec)))
         world.reset(spec)
-        qpos = fixed_column(table, "qpos", "<f8")
-        tan_half = world._tan_half_fov_xy  # noqa: SLF001 - the view's own field of view
-        kept = []
-        for t in steps:
-            world.pose_kinematics(qpos[t])
-            x, y, depth = world.view_coordinates("solver")[0][visible[t][0]]
-            if depth <= 0 or abs(x) > 1 or abs(y) > 1:
-                continue
-            kept.append(t)
-            angles.append(
-                (math.degrees(math.atan(x * tan_half[0])), math.degrees(math.atan(y * tan_half[1])))
-            )
-        if kept:
-            frames.append(episode.frames("solver")[kept])
-            owners += [seen] * len(kept)
-    if not frames:
-        raise SystemExit(f"{data}: no step of the first {episodes} episodes has an X alone in view")
-    return np.concatenate(frames), np.asarray(angles, np.float32), np.asarray(owners)
+        yield InstructedView(
+            number=seen,
+            episode=episode,
+            text=says[heard],
+            heard=heard,
+            targets=targets,
+            visible=table.column("solver.visible").to_pylist(),
+            world=world,
+            qpos=fixed_column(table, "qpos", "<f8"),
+        )
 
 
 def _episodes(directory: Path, reader):
