@@ -187,7 +187,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--arms", nargs="+", default=["words", "no-words", "bundled"], choices=["words", "no-words", "bundled"]
+        "--arms",
+        nargs="+",
+        default=["words", "no-words", "bundled"],
+        choices=["words", "no-words", "bundled"],
     )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
