@@ -4,7 +4,8 @@
 
 .PHONY: ablation-table stage2-policy stage2r-policy finetune-table finetune-long one-change-arms scaling-curve \
 	answer-words-arm word-scratch word-long dagger-vs-bc dagger-runon-vs-bc dagger-condense-vs-bc \
-	dagger-answers-vs-bc dagger-watch-vs-bundled watch-scratch watch-bearing paper-settings-arm
+	dagger-answers-vs-bc dagger-watch-vs-bundled watch-scratch watch-bearing dagger-watch-clone \
+	paper-settings-arm
 
 # The BC ablations beside the bundled policy (docs/experiments/bc-ablations.md): B, B(no vis.) and
 # B(no lang.), each trained exactly as the bundled B·A (same 800 demonstrations, batch 8x50, 7,500 steps),
@@ -260,6 +261,27 @@ watch-scratch: $(STAMP) ## the one-word recipe from scratch on watching demonstr
 		else echo "pairing at 3,000 steps: run make word-scratch first"; fi
 	$(BIN)/playroom eval compare runs/baseline/probes_s1.json $(WATCH_SCRATCH)/probes_s1.json \
 		--pair runs/baseline/probes_s2.json $(WATCH_SCRATCH)/probes_s2.json
+
+# DAgger from the watching clone (configs/experiments/dagger_from_watch_clone.yaml): the settings of
+# `make dagger-watch-vs-bundled` started from `make watch-scratch`'s last checkpoint, whose states bring the
+# watching expert to its grab; against the same clone trained on by BC for the same 3,600 s
+# (watch_clone_bc.yaml) and against the clone itself, each paired on probe seeds 1 and 2. The DAgger arm
+# first (~1 h 10 min with its probes), then the BC arm (as long); each resumes where it stopped.
+DAGGER_CLONE := runs/dagger_watch_clone
+CLONE_BC := runs/watch_clone_bc
+dagger-watch-clone: watch-scratch ## DAgger from the watching clone against BC going on for as long, and its start
+	test -f $(DAGGER_CLONE)/FINISHED || { if test -f $(DAGGER_CLONE)/agent/checkpoints/last; then \
+		src="--resume $(DAGGER_CLONE)"; else src=configs/experiments/dagger_from_watch_clone.yaml; fi; \
+		OMP_NUM_THREADS=2 $(BIN)/playroom train $$src && touch $(DAGGER_CLONE)/FINISHED; }
+	ckpt=$(DAGGER_CLONE)/agent/checkpoints; for s in 1 2; do test -s $(DAGGER_CLONE)/probes_s$$s.json || \
+		$(BIN)/playroom eval probes --solver $$ckpt/$$(cat $$ckpt/last) --episodes 20 --seed $$s --json \
+		> $(DAGGER_CLONE)/probes_s$$s.json || exit 1; done
+	$(BIN)/playroom eval compare $(WATCH_SCRATCH)/probes_s1.json $(DAGGER_CLONE)/probes_s1.json \
+		--pair $(WATCH_SCRATCH)/probes_s2.json $(DAGGER_CLONE)/probes_s2.json
+	$(call stage,configs/experiments/watch_clone_bc.yaml,$(CLONE_BC))
+	for s in 1 2; do $(call probes,$(CLONE_BC),$$s,s$$s,) || exit 1; done
+	$(BIN)/playroom eval compare $(CLONE_BC)/probes_s1.json $(DAGGER_CLONE)/probes_s1.json \
+		--pair $(CLONE_BC)/probes_s2.json $(DAGGER_CLONE)/probes_s2.json
 
 # The referent-bearing loss against its control (configs/experiments/watch_bearing.yaml and
 # watch_bearing_control.yaml): both start from the watching clone's 5,000-step milestone (`make watch-scratch`
