@@ -2,31 +2,40 @@
 readout test.
 
     python tools/referent_grounding.py DATA [--episodes 400] [--stride 3] [--steps 3000] [--seed 0]
-        [--arms words no-words bundled] [--json]
+        [--readout regress|score] [--arms words no-words bundled bundled-no-words] [--json]
 
 `tools/aim_resolution.py` found that the `small` ResNet places an object alone in view to under a degree,
 so where the probes' lift and position episodes never bring the X under the reticle, it is not for want of
 resolution. What it left open is the other half of finding the X: telling it from the other toys in view,
 which takes the words. From the recorded solver frames of DATA (a `playroom generate` directory) where the
 instruction's X and at least one other small object are in view (and only one object in view matches the
-instruction), a readout given the frame and the instruction regresses the X's direction from the view axis
-(yaw, pitch, degrees, from the simulator's privileged state); the object in view whose direction is nearest
-the prediction is its pick. Reported on held-out frames: how often the pick is the X, overall and by the X's
-depth (near: under 1.5 m, the probes' "approached"; mid: 1.5-3 m; far: beyond), beside chance (one over the
-objects in view) and the pick of a solver that takes the object nearest the reticle; and again on the frames
-where another object is nearer the reticle than the X (the demonstrator mostly looks toward the X, so the
-object in the middle of the view is often the X without any words).
+instruction), a readout given the frame and the instruction picks one of the objects in view. Reported on
+held-out frames: how often the pick is the X, overall and by the X's depth (near: under 1.5 m, the probes'
+"approached"; mid: 1.5-3 m; far: beyond), beside chance (one over the objects in view) and the pick of a
+solver that takes the object nearest the reticle; and again on the frames where another object is nearer
+the reticle than the X (the demonstrator mostly looks toward the X, so the object in the middle of the view
+is often the X without any words).
 
-Arms (each a 256-unit MLP on the ResNet's flattened output map, the map's channels scaled and shifted by the
-instruction (FiLM: a bag of 32-unit word embeddings, mean over the words, to a gain and a bias per channel),
-trained with Adam on an L1 loss, batch 64, `--steps` steps):
+Readouts (each trained with Adam, batch 64, `--steps` steps; the words are a bag of 32-unit embeddings, the
+mean over the instruction's words):
 
-- `words`: the `small` preset's ResNet trained with it: what this architecture can learn of which object the
-  words mean, from these frames;
-- `no-words`: the same with the instruction left out: the floor a solver deaf to the words reaches (it can
-  still learn which object a demonstrator tends to look at);
-- `bundled`: the bundled policy's ResNet, frozen, with the words: whether behavioural cloning kept in its
-  features what tells the toys apart.
+- `regress`: a 256-unit MLP on the ResNet's flattened output map, the map's channels scaled and shifted by
+  the words (FiLM: a gain and a bias per channel), regresses the X's direction from the view axis (yaw,
+  pitch, degrees, from the simulator's privileged state) on an L1 loss; its pick is the object in view whose
+  direction is nearest the prediction. The readout has to find the objects as well as choose among them.
+- `score`: each object in view is scored by a 256-unit MLP from the output map's features where it lies
+  (bilinear, at its centre: the 5x6 map is what the agent's core attends over), its place in the frame and
+  the words, with a softmax over the objects in view (cross-entropy); its pick is the best scored. The
+  objects are given, so this asks only whether the features there say which of them the words name.
+
+Arms:
+
+- `words`: the `small` preset's ResNet trained with the readout: what this architecture can learn of which
+  object the words mean, from these frames;
+- `no-words`: the same with the words left out: the floor a solver deaf to the words reaches (it can still
+  learn which object a demonstrator tends to look at);
+- `bundled`, `bundled-no-words`: the bundled policy's ResNet, frozen, with and without the words: whether
+  behavioural cloning kept in its features what tells the toys apart.
 
 Frames are split by episode (every fifth episode held out).
 """
@@ -49,13 +58,14 @@ DEPTHS = (("near", 0.0, 1.5), ("mid", 1.5, 3.0), ("far", 3.0, float("inf")))
 
 def collect(data: list[Path], episodes: int, stride: int) -> dict[str, np.ndarray]:
     """Returns the frames (N, H, W, 3) uint8 with the instruction's word ids (N, 16), the directions of the
-    objects in view (N, MAX_OBJECTS, 2) degrees (yaw + right, pitch + up; NaN past the frame's objects), which
-    of them is the X (N,), the X's depth (N,) and the episode number (N,) of every `stride`-th step after the
+    objects in view (N, MAX_OBJECTS, 2) degrees (yaw + right, pitch + up; NaN past the frame's objects) and
+    their places in the frame (`spots`, the same shape: x, y in [-1, 1], right and up), which of them is the
+    X (N,), the X's depth (N,) and the episode number (N,) of every `stride`-th step after the
     instruction of the first `episodes` episodes of each DATA where the X and another small object are in
     the solver's recorded view and no other object in view matches the instruction."""
     from sim import language
 
-    frames, words, candidates, which, depths, owners = [], [], [], [], [], []
+    frames, words, candidates, spots, which, depths, owners = [], [], [], [], [], [], []
     for view in instructed_views(data, episodes):
         ids = language.encode(view.text, language.MAX_TOKENS).astype(np.int64)
         kept = []
@@ -72,11 +82,14 @@ def collect(data: list[Path], episodes: int, stride: int) -> dict[str, np.ndarra
             if not any(i in view.targets for i in inside):
                 continue
             row = np.full((MAX_OBJECTS, 2), np.nan, np.float32)
+            spot = np.full((MAX_OBJECTS, 2), np.nan, np.float32)
             for k, i in enumerate(inside):
                 row[k] = view.degrees(where[i, 0], where[i, 1])
+                spot[k] = where[i, :2]
             x = next(k for k, i in enumerate(inside) if i in view.targets)
             kept.append(t)
             candidates.append(row)
+            spots.append(spot)
             which.append(x)
             depths.append(float(where[inside[x], 2]))
         if kept:
@@ -89,6 +102,7 @@ def collect(data: list[Path], episodes: int, stride: int) -> dict[str, np.ndarra
         "frames": np.concatenate(frames),
         "words": np.stack(words),
         "candidates": np.stack(candidates),
+        "spots": np.stack(spots),
         "which": np.asarray(which),
         "depth": np.asarray(depths, np.float32),
         "owner": np.asarray(owners),
@@ -130,7 +144,13 @@ def baselines(data: dict[str, np.ndarray], rows: np.ndarray) -> dict:
     }
 
 
-def run_arm(arm: str, data: dict[str, np.ndarray], held: np.ndarray, steps: int, seed: int) -> dict:
+ARMS = ("words", "no-words", "bundled", "bundled-no-words")
+READOUTS = ("regress", "score")
+
+
+def run_arm(
+    arm: str, data: dict[str, np.ndarray], held: np.ndarray, steps: int, seed: int, readout: str = "regress"
+) -> dict:
     """Trains an arm's readout (and trunk, where it trains) and returns its held-out picks' scores."""
     import torch
     from torch import nn
@@ -138,45 +158,71 @@ def run_arm(arm: str, data: dict[str, np.ndarray], held: np.ndarray, steps: int,
     from sim import language
 
     torch.manual_seed(seed)
-    blocks, trains = trunk("bundled" if arm == "bundled" else "scratch")
+    blocks, trains = trunk("bundled" if arm.startswith("bundled") else "scratch")
     blocks.requires_grad_(trains)
     blocks.train(trains)
-    hears = arm != "no-words"
+    hears = not arm.endswith("no-words")
     frames = data["frames"]
     with torch.no_grad():
         shape = blocks(torch.zeros(1, 3, *frames.shape[1:3])).shape
     channels = shape[1]
     embed = nn.EmbeddingBag(len(language.VOCAB), 32, mode="mean", padding_idx=language.PAD_ID)
-    film = nn.Linear(32, 2 * channels)
-    nn.init.zeros_(film.weight)
-    nn.init.zeros_(film.bias)
-    head = nn.Sequential(nn.Linear(int(np.prod(shape[1:])), 256), nn.ReLU(), nn.Linear(256, 2))
-    target = torch.from_numpy(np.nan_to_num(data["candidates"][np.arange(len(frames)), data["which"]]))
+    modules = [embed]
+    which = torch.from_numpy(data["which"])
+    present = torch.from_numpy(~np.isnan(data["spots"][:, :, 0]))
+    # grid_sample's grid: x left to right, y top to bottom, both in [-1, 1]
+    grid = torch.from_numpy(np.nan_to_num(data["spots"] * np.array([1.0, -1.0], np.float32)))
+    if readout == "regress":
+        film = nn.Linear(32, 2 * channels)
+        nn.init.zeros_(film.weight)
+        nn.init.zeros_(film.bias)
+        head = nn.Sequential(nn.Linear(int(np.prod(shape[1:])), 256), nn.ReLU(), nn.Linear(256, 2))
+        modules += [film, head]
+        target = torch.from_numpy(np.nan_to_num(data["candidates"][np.arange(len(frames)), data["which"]]))
+    else:
+        head = nn.Sequential(nn.Linear(channels + 2 + 32, 256), nn.ReLU(), nn.Linear(256, 1))
+        modules += [head]
 
-    def predict(rows: np.ndarray) -> torch.Tensor:
+    def words(rows: np.ndarray) -> torch.Tensor:
+        w = embed(torch.from_numpy(data["words"][rows]))
+        return w if hears else torch.zeros_like(w)
+
+    def forward(rows: np.ndarray) -> torch.Tensor:
         x = torch.from_numpy(frames[rows]).permute(0, 3, 1, 2).float() * (1.0 / 255.0)
         fmap = blocks(x)
-        if hears:
-            gain, bias = film(embed(torch.from_numpy(data["words"][rows]))).chunk(2, dim=1)
-            fmap = torch.relu(fmap * (1 + gain[:, :, None, None]) + bias[:, :, None, None])
-        return head(fmap.flatten(1))
+        if readout == "regress":
+            if hears:
+                gain, bias = film(words(rows)).chunk(2, dim=1)
+                fmap = torch.relu(fmap * (1 + gain[:, :, None, None]) + bias[:, :, None, None])
+            return head(fmap.flatten(1))
+        # Each object in view scored from the map's features where it lies, its place, and the words.
+        spots = grid[rows]
+        local = nn.functional.grid_sample(fmap, spots[:, :, None, :], align_corners=False)[..., 0]
+        w = words(rows)[:, None, :].expand(-1, spots.shape[1], -1)
+        logits = head(torch.cat([local.transpose(1, 2), spots, w], dim=2))[..., 0]
+        return logits.masked_fill(~present[rows], float("-inf"))
 
-    params = [*head.parameters(), *embed.parameters(), *film.parameters()]
-    params += list(blocks.parameters()) if trains else []
+    def loss_of(rows: np.ndarray) -> torch.Tensor:
+        out = forward(rows)
+        if readout == "regress":
+            return (out - target[rows]).abs().mean()
+        return nn.functional.cross_entropy(out, which[rows])
+
+    params = [q for m in modules for q in m.parameters()] + (list(blocks.parameters()) if trains else [])
     optimiser = torch.optim.Adam(params, lr=1e-3)
     rng = np.random.default_rng(seed)
     train = np.flatnonzero(~held)
     for _ in range(steps):
-        batch = rng.choice(train, 64)
-        loss = (predict(batch) - target[batch]).abs().mean()
+        loss = loss_of(rng.choice(train, 64))
         optimiser.zero_grad()
         loss.backward()
         optimiser.step()
     blocks.eval()
     test = np.flatnonzero(held)
     with torch.no_grad():
-        predicted = torch.cat([predict(test[i : i + 256]) for i in range(0, len(test), 256)]).numpy()
-    return {**scores(picks(predicted, data["candidates"][test]), data, test), "train_frames": len(train)}
+        out = torch.cat([forward(test[i : i + 256]) for i in range(0, len(test), 256)]).numpy()
+    chosen = picks(out, data["candidates"][test]) if readout == "regress" else out.argmax(axis=1)
+    return {**scores(chosen, data, test), "train_frames": len(train)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -186,12 +232,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--stride", type=int, default=3)
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument(
-        "--arms",
-        nargs="+",
-        default=["words", "no-words", "bundled"],
-        choices=["words", "no-words", "bundled"],
-    )
+    parser.add_argument("--arms", nargs="+", default=list(ARMS[:3]), choices=ARMS)
+    parser.add_argument("--readout", default="regress", choices=READOUTS)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     data = collect(args.data, args.episodes, args.stride)
@@ -203,13 +245,14 @@ def main(argv: list[str] | None = None) -> int:
         "stride": args.stride,
         "steps": args.steps,
         "seed": args.seed,
+        "readout": args.readout,
         "frames": len(data["frames"]),
         "held_out_frames": len(test),
         **baselines(data, test),
         "arms": {},
     }
     for arm in args.arms:
-        out["arms"][arm] = run_arm(arm, data, held, args.steps, args.seed)
+        out["arms"][arm] = run_arm(arm, data, held, args.steps, args.seed, args.readout)
         if not args.json:
             print(arm, out["arms"][arm], file=sys.stderr)
     print(json.dumps(out, indent=None if args.json else 2))

@@ -61,3 +61,45 @@ def test_collect_keeps_frames_with_the_x_beside_another_object(tmp_path):
     assert (data["depth"] > 0).all() and set(data["owner"].tolist()) <= {0, 1, 2}
     with pytest.raises(SystemExit, match="no step"):
         tool.collect([tmp_path], episodes=0, stride=2)
+
+
+def _coloured_patches(n: int, seed: int) -> dict[str, np.ndarray]:
+    """Frames of two 16-pixel squares, one red and one blue, at random places, and the words "lift the red
+    duck" or "lift the blue duck": the X is the square of the colour named."""
+    from sim import language
+
+    rng = np.random.default_rng(seed)
+    frames = np.full((n, 72, 96, 3), 90, np.uint8)
+    spots = np.full((n, 8, 2), np.nan, np.float32)
+    words, which = [], []
+    for i in range(n):
+        cells = rng.choice(6 * 5, 2, replace=False)
+        for k, cell in enumerate(cells):
+            row, col = divmod(int(cell), 6)
+            frames[i, row * 14 : row * 14 + 14, col * 16 : col * 16 + 16] = (
+                (220, 30, 30) if k == 0 else (30, 30, 220)
+            )
+            spots[i, k] = ((col + 0.5) / 6 * 2 - 1, 1 - (row + 0.5) / 5 * 2)
+        named = int(rng.integers(2))
+        which.append(named)
+        words.append(language.encode(f"lift the {('red', 'blue')[named]} duck", 16).astype(np.int64))
+    return {
+        "frames": frames,
+        "words": np.stack(words),
+        "candidates": spots * 30.0,
+        "spots": spots,
+        "which": np.asarray(which),
+        "depth": np.full(n, 2.0, np.float32),
+        "owner": np.arange(n),
+    }
+
+
+def test_the_scoring_readout_learns_which_object_the_words_name_and_the_deaf_arm_cannot():
+    tool = load_tool("referent_grounding")
+    data = _coloured_patches(200, seed=3)
+    held = data["owner"] % 5 == 0
+    heard = tool.run_arm("words", data, held, steps=80, seed=0, readout="score")
+    deaf = tool.run_arm("no-words", data, held, steps=80, seed=0, readout="score")
+    assert heard["frames"] == deaf["frames"] == 40 and heard["train_frames"] == 160
+    assert heard["accuracy"] >= 0.9  # the colour named is in the features where each square lies
+    assert deaf["accuracy"] <= 0.8  # without the words, which of two squares is a coin toss (0.8: p < 1e-3)
