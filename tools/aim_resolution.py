@@ -179,22 +179,32 @@ def run_arm(arm: str, frames, angles, held, steps: int, seed: int) -> dict:
         width = features(frames[:1]).shape[1]
     head = nn.Sequential(nn.Linear(width, 256), nn.ReLU(), nn.Linear(256, 2))
     params = list(head.parameters()) + (list(blocks.parameters()) if trains else [])
-    optimiser = torch.optim.Adam(params, lr=1e-3)
-    rng = np.random.default_rng(seed)
-    train = np.flatnonzero(~held)
     target = torch.from_numpy(angles)
-    for _ in range(steps):
-        batch = rng.choice(train, 64)
-        loss = (head(features(frames[batch])) - target[batch]).abs().mean()
-        optimiser.zero_grad()
-        loss.backward()
-        optimiser.step()
+    train = fit(
+        lambda rows: (head(features(frames[rows])) - target[rows]).abs().mean(), params, held, steps, seed
+    )
     blocks.eval()
     test = np.flatnonzero(held)
     with torch.no_grad():
         chunks = [head(features(frames[test[i : i + 256]])) for i in range(0, len(test), 256)]
         predicted = torch.cat(chunks).numpy()
     return {**buckets(predicted - angles[test], angles[test]), "train_frames": len(train)}
+
+
+def fit(loss_of, params, held: np.ndarray, steps: int, seed: int) -> np.ndarray:
+    """Minimises `loss_of(rows)` over `steps` batches of 64 rows drawn (with `seed`) from those not `held`,
+    with Adam at 1e-3 on `params`; returns the training rows."""
+    import torch
+
+    optimiser = torch.optim.Adam(params, lr=1e-3)
+    rng = np.random.default_rng(seed)
+    train = np.flatnonzero(~held)
+    for _ in range(steps):
+        loss = loss_of(rng.choice(train, 64))
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+    return train
 
 
 def buckets(error: np.ndarray, truth: np.ndarray) -> dict:

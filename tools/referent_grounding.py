@@ -48,7 +48,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from aim_resolution import instructed_views, trunk
+from aim_resolution import fit, instructed_views, trunk
 
 MAX_OBJECTS = 8
 """Objects in view kept per frame (the nearest the reticle first); a frame with more keeps these."""
@@ -209,14 +209,7 @@ def run_arm(
         return nn.functional.cross_entropy(out, which[rows])
 
     params = [q for m in modules for q in m.parameters()] + (list(blocks.parameters()) if trains else [])
-    optimiser = torch.optim.Adam(params, lr=1e-3)
-    rng = np.random.default_rng(seed)
-    train = np.flatnonzero(~held)
-    for _ in range(steps):
-        loss = loss_of(rng.choice(train, 64))
-        optimiser.zero_grad()
-        loss.backward()
-        optimiser.step()
+    train = fit(loss_of, params, held, steps, seed)
     blocks.eval()
     test = np.flatnonzero(held)
     with torch.no_grad():
